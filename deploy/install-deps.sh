@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package pitsense needs. Idempotent: when everything is present it
+# prints nothing and takes well under a second; it runs `apt-get update` only when something
+# is missing. Usage: deploy/install-deps.sh [--bench]   (--bench adds the benchmark peers)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  # DDS: both vendors and their code generators / tools
+  cyclonedds-dev cyclonedds-tools libfastrtps-dev fastddsgen
+  # algorithms and formats
+  libeigen3-dev libgeographiclib-dev libyaml-cpp-dev nlohmann-json3-dev libnanoflann-dev
+  libpcl-dev libprotobuf-dev protobuf-compiler libzstd-dev libpng-dev
+  # reference implementations used by tests (CGAL bilateral smoothing)
+  libcgal-dev
+  # tests, fuzzing, network-namespace tests, report plots
+  libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
+  iproute2 nftables procps psmisc python3 python3-matplotlib python3-numpy
+)
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(libopen3d-dev)
+fi
+
+missing=()
+while read -r name status; do
+  [[ "$status" == "installed" ]] || missing+=("$name")
+done < <(dpkg-query -W -f='${Package} ${db:Status-Status}\n' "${packages[@]}" 2>/dev/null || true)
+# dpkg-query prints nothing for packages it has never heard of: add those too.
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null | grep -qx installed || {
+    [[ " ${missing[*]:-} " == *" $p "* ]] || missing+=("$p")
+  }
+done
+
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} missing package(s): ${missing[*]}" >&2
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done" >&2

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The test command (README, .ci/run): installs what is missing, builds with warnings as errors,
+# runs every test tier with ctest, then a short fuzz pass per decoder when clang is present.
+# PITSENSE_SANITIZE=1 deploy/test.sh runs the same suite under ASan+UBSan (build-asan/).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export PITSENSE_WERROR=1
+if [[ "${PITSENSE_SANITIZE:-0}" == 1 || "${PITSENSE_SANITIZE:-}" == ON ]]; then
+  export PITSENSE_SANITIZE=ON
+  export PITSENSE_BUILD_DIR="${PITSENSE_BUILD_DIR:-$root/build-asan}"
+fi
+build="${PITSENSE_BUILD_DIR:-$root/build}"
+"$root/deploy/build.sh"
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600 "$@"
+if [[ -x "$root/tests/fuzz/run.sh" && -z "${PITSENSE_NO_FUZZ:-}" ]]; then
+  "$root/tests/fuzz/run.sh" --seconds "${PITSENSE_FUZZ_SECONDS:-30}"
+fi
