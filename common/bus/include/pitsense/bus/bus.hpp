@@ -1,0 +1,134 @@
+// OVERVIEW
+// pitsense::bus — the only library that knows DDS (DESIGN §2). Services publish and subscribe
+// *domain* types (pitsense::msg::*, plain structs); the bus converts them to the types
+// generated from idl/ for the selected vendor (Cyclone DDS C API or Fast DDS), field for field.
+// Both backends put the same bytes on the wire (XCDR1, @final types, ROS 2 names), so a
+// Cyclone service and a Fast DDS service interoperate.
+//
+// Threading: callbacks run on a bus-owned thread (one per subscription or per participant,
+// backend-specific); a callback must not block for long. Publishers are thread-safe.
+// Ownership: Publisher/Subscription keep their Participant alive (shared_ptr).
+//
+//   auto opts = pitsense::bus::parse_options(argc, argv);   // --dds, --domain, --dds-xml, env
+//   auto p = pitsense::bus::Participant::create(opts.value());
+//   auto pub = p.value()->advertise<msg::Odometry>("/pitsense/pose", qos::stream(200));
+//   auto sub = p.value()->subscribe<msg::Odometry>("/pitsense/pose", qos::stream(200),
+//                                                  [](const msg::Odometry& o) { ... });
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "pitsense/core/result.hpp"
+#include "pitsense/msgs/msgs.hpp"
+
+namespace pitsense::bus {
+
+enum class Vendor { kCyclone, kFastDds };
+
+/// "cyclone" | "fastdds" -> Vendor; anything else is an error naming the value and the choices.
+Result<Vendor> parse_vendor(const std::string& name);
+std::string to_string(Vendor v);
+
+struct Qos {
+  enum class Reliability { kReliable, kBestEffort };
+  enum class Durability { kVolatile, kTransientLocal };
+  Reliability reliability = Reliability::kReliable;
+  Durability durability = Durability::kVolatile;
+  int32_t depth = 10;  // keep-last history depth
+};
+
+namespace qos {
+/// reliable, transient-local, keep-last 1: latched state (/pitsense/time/status).
+Qos state();
+/// reliable, volatile, keep-last `depth`: streams (frames, pose, diagnostics).
+Qos stream(int32_t depth);
+/// best-effort, volatile, keep-last 10: viewer data (LaserScan).
+Qos sensor();
+/// reliable, transient-local, keep-last `depth`: clouds (a late joiner gets the last sweep).
+Qos cloud(int32_t depth = 1);
+}  // namespace qos
+
+struct ParticipantOptions {
+  Vendor vendor = Vendor::kCyclone;
+  int32_t domain_id = 0;   // 0..232 (RTPS port mapping limit)
+  std::string xml_file;    // optional vendor XML (Cyclone config / Fast DDS profiles)
+  std::string name = "pitsense";  // participant name, shown in discovery
+};
+
+/// Reads --dds cyclone|fastdds, --domain N, --dds-xml FILE from argv (removing them) with the
+/// environment as fallback: PITSENSE_DDS, PITSENSE_DOMAIN (else ROS_DOMAIN_ID), and the
+/// vendors' usual variables CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE for the XML.
+/// Bad values are errors naming the value and what is allowed.
+Result<ParticipantOptions> parse_options(int& argc, char** argv);
+
+/// "/pitsense/pose" -> "rt/pitsense/pose" (ROS 2 topic mangling).
+std::string dds_topic_name(const std::string& ros_topic);
+
+template <class T>
+class Publisher;
+class Subscription;
+
+class Participant : public std::enable_shared_from_this<Participant> {
+ public:
+  static Result<std::shared_ptr<Participant>> create(const ParticipantOptions& options);
+  virtual ~Participant() = default;
+
+  /// T is one of the supported domain types (see kSupportedTypes in the implementation):
+  /// msg::ScanFrame, TimeSyncStatus, LaserScan, PointCloud2, NavSatFix, Imu, Odometry,
+  /// PoseWithCovarianceStamped, TransformStamped, DiagnosticArray.
+  template <class T>
+  Result<std::unique_ptr<Publisher<T>>> advertise(const std::string& ros_topic, const Qos& qos);
+
+  template <class T>
+  Result<std::unique_ptr<Subscription>> subscribe(const std::string& ros_topic, const Qos& qos,
+                                                  std::function<void(const T&)> callback);
+
+  virtual Vendor vendor() const = 0;
+  /// Stops callbacks and deletes all entities; idempotent. Also done by the destructor.
+  virtual void shutdown() = 0;
+
+ protected:
+  Participant() = default;
+};
+
+/// Type-erased writer handle; the vendor backend implements it.
+class WriterImpl {
+ public:
+  virtual ~WriterImpl() = default;
+  virtual Status write(const void* domain_sample) = 0;
+  virtual int matched_readers() const = 0;
+};
+
+template <class T>
+class Publisher {
+ public:
+  explicit Publisher(std::unique_ptr<WriterImpl> impl) : impl_(std::move(impl)) {}
+  Status publish(const T& sample) { return impl_->write(&sample); }
+  /// Readers currently matched (discovery), for start-up waits in tests and tools.
+  int matched_readers() const { return impl_->matched_readers(); }
+
+ private:
+  std::unique_ptr<WriterImpl> impl_;
+};
+
+class Subscription {
+ public:
+  virtual ~Subscription() = default;
+  virtual int matched_writers() const = 0;
+  /// Samples delivered to the callback so far.
+  virtual uint64_t received() const = 0;
+};
+
+/// CDR (XCDR1, little-endian, with the 4-byte encapsulation header) of a domain sample as the
+/// given vendor's generated type serializes it. For tests, conformance and tools.
+template <class T>
+Result<std::vector<uint8_t>> serialize(Vendor vendor, const T& sample);
+template <class T>
+Result<T> deserialize(Vendor vendor, std::span<const uint8_t> cdr);
+
+}  // namespace pitsense::bus
