@@ -57,20 +57,20 @@ void Node::error(const std::string& key, const std::string& reason) {
 }
 
 bool Node::has(const std::string& key) const {
-  return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+  if (!node_.IsMap()) return false;
+  const YAML::Node& cn = node_;  // const access never inserts the key
+  const YAML::Node n = cn[key];
+  return n.IsDefined() && !n.IsNull();
 }
 
-YAML::Node Node::lookup(const std::string& key, bool required) {
+std::optional<YAML::Node> Node::lookup(const std::string& key, bool required) {
   used_.insert(key);
-  if (!node_.IsMap()) {
-    return YAML::Node();
-  }
-  YAML::Node n = node_[key];
-  if (!n.IsDefined() || n.IsNull()) {
+  if (!has(key)) {
     if (required) error(key, "missing required key");
-    return YAML::Node();
+    return std::nullopt;
   }
-  return n;
+  const YAML::Node& cn = node_;
+  return cn[key];
 }
 
 template <class T>
@@ -108,22 +108,23 @@ std::optional<T> Node::convert(const YAML::Node& n, const std::string& key, Rang
 
 template <class T>
 T Node::get(const std::string& key, Range range, T fallback) {
-  YAML::Node n = lookup(key, true);
+  auto n = lookup(key, true);
   if (!n) return fallback;
-  return convert<T>(n, key, range).value_or(fallback);
+  return convert<T>(*n, key, range).value_or(fallback);
 }
 
 template <class T>
 std::optional<T> Node::get_optional(const std::string& key, Range range) {
-  YAML::Node n = lookup(key, false);
+  auto n = lookup(key, false);
   if (!n) return std::nullopt;
-  return convert<T>(n, key, range);
+  return convert<T>(*n, key, range);
 }
 
 std::optional<std::vector<double>> Node::get_vector_optional(const std::string& key, size_t size,
                                                              Range range) {
-  YAML::Node n = lookup(key, false);
-  if (!n) return std::nullopt;
+  auto found = lookup(key, false);
+  if (!found) return std::nullopt;
+  const YAML::Node n = *found;
   if (!n.IsSequence() || (size != 0 && n.size() != size)) {
     error(key, "expected a list of " + std::to_string(size) + " numbers");
     return std::nullopt;
@@ -167,25 +168,26 @@ std::string Node::get_enum(const std::string& key, const std::vector<std::string
 }
 
 Node Node::child(const std::string& key) {
-  YAML::Node n = lookup(key, true);
-  if (n && !n.IsMap()) error(key, "expected a map");
-  return Node(reader_, n && n.IsMap() ? n : YAML::Node(YAML::NodeType::Map), key_path(key));
+  auto n = lookup(key, true);
+  if (n && !n->IsMap()) error(key, "expected a map");
+  return Node(reader_, n && n->IsMap() ? *n : YAML::Node(YAML::NodeType::Map), key_path(key));
 }
 
 std::optional<Node> Node::child_optional(const std::string& key) {
-  YAML::Node n = lookup(key, false);
+  auto n = lookup(key, false);
   if (!n) return std::nullopt;
-  if (!n.IsMap()) {
+  if (!n->IsMap()) {
     error(key, "expected a map");
     return std::nullopt;
   }
-  return Node(reader_, n, key_path(key));
+  return Node(reader_, *n, key_path(key));
 }
 
 std::vector<Node> Node::children(const std::string& key) {
-  YAML::Node n = lookup(key, true);
+  auto found = lookup(key, true);
   std::vector<Node> out;
-  if (!n) return out;
+  if (!found) return out;
+  const YAML::Node n = *found;
   if (!n.IsSequence()) {
     error(key, "expected a list");
     return out;

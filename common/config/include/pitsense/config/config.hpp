@@ -74,7 +74,7 @@ class Node {
   YAML::Node raw() const { return node_; }
 
  private:
-  YAML::Node lookup(const std::string& key, bool required);
+  std::optional<YAML::Node> lookup(const std::string& key, bool required);
   std::string key_path(const std::string& key) const;
   template <class T>
   std::optional<T> convert(const YAML::Node& n, const std::string& key, Range range);

@@ -1,0 +1,156 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "pitsense/io/pcd.hpp"
+#include "pitsense/io/serial.hpp"
+#include "pitsense/io/socket.hpp"
+
+using namespace pitsense;
+
+TEST(Endpoint, ParsesHostAndPort) {
+  auto e = io::parse_endpoint("127.0.0.1:25100");
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(e->host, "127.0.0.1");
+  EXPECT_EQ(e->port, 25100);
+}
+
+TEST(Endpoint, RejectsMissingOrBadPortNamingTheText) {
+  for (const char* bad : {"127.0.0.1", "host:", "h:70000", "h:12x"}) {
+    auto e = io::parse_endpoint(bad);
+    ASSERT_FALSE(e.ok()) << bad;
+    EXPECT_NE(e.error().message.find(bad), std::string::npos);
+  }
+}
+
+TEST(Udp, DeliversADatagramOnLoopbackAndReportsTheSender) {
+  auto rx = io::UdpSocket::bind({"127.0.0.1", 0});
+  ASSERT_TRUE(rx.ok()) << rx.error().to_string();
+  auto tx = io::UdpSocket::sender();
+  ASSERT_TRUE(tx.ok());
+  const std::vector<uint8_t> msg = {1, 2, 3, 4, 5};
+  ASSERT_TRUE(tx->send_to(msg, {"127.0.0.1", rx->local_port()}).ok());
+  std::vector<uint8_t> buf(64);
+  io::Endpoint from;
+  auto n = rx->recv(buf, 1000, &from);
+  ASSERT_TRUE(n.ok());
+  ASSERT_EQ(n.value(), msg.size());
+  EXPECT_EQ(std::vector<uint8_t>(buf.begin(), buf.begin() + 5), msg);
+  EXPECT_EQ(from.host, "127.0.0.1");
+}
+
+TEST(Udp, ReportsAnOversizeDatagramAsTruncatedNotAsData) {
+  auto rx = io::UdpSocket::bind({"127.0.0.1", 0});
+  auto tx = io::UdpSocket::sender();
+  ASSERT_TRUE(rx.ok() && tx.ok());
+  std::vector<uint8_t> big(100, 7);
+  ASSERT_TRUE(tx->send_to(big, {"127.0.0.1", rx->local_port()}).ok());
+  std::vector<uint8_t> buf(10);
+  auto n = rx->recv(buf, 1000);
+  ASSERT_FALSE(n.ok());
+  EXPECT_EQ(n.error().code, "truncated_datagram");
+}
+
+TEST(Udp, TimesOutWithZeroBytes) {
+  auto rx = io::UdpSocket::bind({"127.0.0.1", 0});
+  ASSERT_TRUE(rx.ok());
+  std::vector<uint8_t> buf(10);
+  auto n = rx->recv(buf, 20);
+  ASSERT_TRUE(n.ok());
+  EXPECT_EQ(n.value(), 0u);
+}
+
+TEST(Tcp, ConnectsSendsAndSeesEof) {
+  auto l = io::TcpListener::bind({"127.0.0.1", 0});
+  ASSERT_TRUE(l.ok());
+  auto c = io::TcpStream::connect({"127.0.0.1", l->local_port()}, 1000);
+  ASSERT_TRUE(c.ok()) << c.error().to_string();
+  auto s = l->accept(1000);
+  ASSERT_TRUE(s.ok());
+  const std::vector<uint8_t> msg = {9, 8, 7};
+  ASSERT_TRUE(c->write_all(msg).ok());
+  std::vector<uint8_t> buf(16);
+  auto n = s->read(buf, 1000);
+  ASSERT_TRUE(n.ok());
+  EXPECT_EQ(n.value(), 3u);
+  { auto closing = std::move(c.value()); }
+  auto eof = s->read(buf, 1000);
+  ASSERT_FALSE(eof.ok());
+  EXPECT_EQ(eof.error().code, "eof");
+}
+
+TEST(Tcp, ConnectToAClosedPortFails) {
+  auto l = io::TcpListener::bind({"127.0.0.1", 0});
+  ASSERT_TRUE(l.ok());
+  const uint16_t port = l->local_port();
+  { auto gone = std::move(l.value()); }
+  auto c = io::TcpStream::connect({"127.0.0.1", port}, 500);
+  EXPECT_FALSE(c.ok());
+}
+
+TEST(Pty, CarriesBytesFromMasterToSlave) {
+  auto pty = io::open_pty();
+  ASSERT_TRUE(pty.ok()) << pty.error().to_string();
+  auto port = io::SerialPort::open(pty->slave_path, 115200);
+  ASSERT_TRUE(port.ok()) << port.error().to_string();
+  const std::string line = "$GPGGA,test*00\r\n";
+  ASSERT_EQ(::write(pty->master.get(), line.data(), line.size()), static_cast<ssize_t>(line.size()));
+  std::vector<uint8_t> buf(64);
+  auto n = port->read(buf, 1000);
+  ASSERT_TRUE(n.ok());
+  EXPECT_EQ(std::string(buf.begin(), buf.begin() + static_cast<long>(n.value())), line);
+}
+
+TEST(Serial, RejectsAnUnsupportedBaudRate) {
+  auto port = io::SerialPort::open("/dev/null", 12345);
+  ASSERT_FALSE(port.ok());
+  EXPECT_EQ(port.error().code, "bad_baud");
+}
+
+TEST(Pcd, WritesBinaryAndReadsBackEveryFieldByteForByte) {
+  msg::PointCloud2 c;
+  c.header.frame_id = "site";
+  c.header.stamp = UtcTime{1'700'000'000'123'456'000};
+  c.fields = {{"x", 0, msg::PointField::kFloat32, 1}, {"y", 4, msg::PointField::kFloat32, 1},
+              {"z", 8, msg::PointField::kFloat32, 1}, {"lidar", 12, msg::PointField::kUint8, 1},
+              {"echo", 13, msg::PointField::kUint8, 1}, {"beam", 14, msg::PointField::kUint16, 1}};
+  c.point_step = 16;
+  c.width = 3;
+  c.row_step = 48;
+  for (int i = 0; i < 48; ++i) c.data.push_back(static_cast<uint8_t>(i * 5 + 1));
+  const std::string path = ::testing::TempDir() + "/io_test.pcd";
+  ASSERT_TRUE(io::write_pcd(path, c).ok());
+  auto back = io::read_pcd(path);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->width, 3u);
+  EXPECT_EQ(back->point_step, 16u);
+  EXPECT_EQ(back->data, c.data);
+  ASSERT_EQ(back->fields.size(), c.fields.size());
+  for (size_t i = 0; i < c.fields.size(); ++i) {
+    EXPECT_EQ(back->fields[i].name, c.fields[i].name);
+    EXPECT_EQ(back->fields[i].datatype, c.fields[i].datatype);
+    EXPECT_EQ(back->fields[i].offset, c.fields[i].offset);
+  }
+  std::remove(path.c_str());
+}
+
+TEST(Pcd, RejectsACloudWhoseDataDoesNotMatchItsSize) {
+  msg::PointCloud2 c;
+  c.fields = {{"x", 0, msg::PointField::kFloat32, 1}};
+  c.point_step = 4;
+  c.width = 10;
+  c.row_step = 40;
+  c.data.resize(12);
+  auto s = io::write_pcd(::testing::TempDir() + "/bad.pcd", c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, "bad_cloud");
+}
+
+TEST(Pcd, ReadingAMissingFileIsAnErrorNamingIt) {
+  auto r = io::read_pcd("/nonexistent/x.pcd");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().where, "/nonexistent/x.pcd");
+}
