@@ -1,0 +1,94 @@
+// pitsense-eval --scene FILE --cloud FILE.pcd [--margin M] [--stray-radius R]
+// Prints per-object heights (measured vs the scene's truth) as one JSON document.
+// The estimator is documented in common/eval/include/pitsense/eval/heights.hpp.
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pitsense/cloud/pointcloud2.hpp"
+#include "pitsense/config/config.hpp"
+#include "pitsense/eval/heights.hpp"
+#include "pitsense/io/pcd.hpp"
+#include "pitsense/sim/scene.hpp"
+
+using namespace pitsense;
+
+int main(int argc, char** argv) {
+  std::string scene_path, cloud_path;
+  eval::EstimatorParams params;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+    if (a == "--scene") {
+      scene_path = next();
+    } else if (a == "--cloud") {
+      cloud_path = next();
+    } else if (a == "--margin") {
+      params.margin_m = std::stod(next());
+    } else if (a == "--stray-radius") {
+      params.stray_radius_m = std::stod(next());
+    } else if (a == "--help" || a == "-h") {
+      std::cout << "usage: pitsense eval --scene FILE --cloud FILE.pcd [--margin M] [--stray-radius R]\n";
+      return 0;
+    } else {
+      std::cerr << "pitsense-eval: unknown argument '" << a << "' (see --help)\n";
+      return 2;
+    }
+  }
+  if (scene_path.empty() || cloud_path.empty()) {
+    std::cerr << "pitsense-eval: --scene FILE and --cloud FILE.pcd are required\n";
+    return 2;
+  }
+  auto doc = config::load_file(scene_path);
+  if (!doc.ok()) {
+    std::cerr << doc.error().message << "\n";
+    return 2;
+  }
+  auto scene = sim::parse_scene(doc.value());
+  if (!scene.ok()) {
+    std::cerr << scene.error().message << "\n";
+    return 2;
+  }
+  auto pc = io::read_pcd(cloud_path);
+  if (!pc.ok()) {
+    std::cerr << "pitsense-eval: " << pc.error().to_string() << "\n";
+    return 1;
+  }
+  auto cloud = cloud::from_pointcloud2(pc.value());
+  if (!cloud.ok()) {
+    std::cerr << "pitsense-eval: " << cloud_path << ": " << cloud.error().to_string() << "\n";
+    return 1;
+  }
+  const auto heights = eval::measure_heights(scene.value(), cloud->xyz, params);
+  const auto summary = eval::summarize(heights);
+  nlohmann::json out;
+  out["scene"] = scene_path;
+  out["cloud"] = cloud_path;
+  out["cloud_points"] = cloud->size();
+  out["estimator"] = params.describe();
+  out["objects"] = nlohmann::json::array();
+  for (const auto& h : heights) {
+    nlohmann::json o = {{"name", h.name},
+                        {"shape", h.shape},
+                        {"true_m", h.true_m},
+                        {"points", h.points},
+                        {"ground_z_m", h.ground_z_m},
+                        {"ground_points", h.ground_points},
+                        {"range_m", std::round(h.range_m * 100) / 100}};
+    if (h.measured_m) {
+      o["measured_m"] = std::round(*h.measured_m * 1e4) / 1e4;
+      o["error_mm"] = std::round(h.error_mm * 10) / 10;
+    } else {
+      o["measured_m"] = nullptr;
+      o["error_mm"] = nullptr;
+    }
+    out["objects"].push_back(o);
+  }
+  out["summary"] = {{"measured", summary.measured},
+                    {"objects", summary.objects},
+                    {"mean_abs_error_mm", std::round(summary.mean_abs_error_mm * 10) / 10},
+                    {"max_abs_error_mm", std::round(summary.max_abs_error_mm * 10) / 10}};
+  std::cout << out.dump(2) << "\n";
+  return summary.measured == summary.objects ? 0 : 3;
+}
