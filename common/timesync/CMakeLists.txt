@@ -1,0 +1,12 @@
+# pitsense::timesync — beam timing, tick->UTC estimation, frame sequence checks, the GNSS time
+# gate and LiDAR message builders. Pure (no sockets/files).
+pitsense_library(NAME timesync
+  SOURCES src/tick_to_utc.cpp src/frame_sequence.cpp src/time_gate.cpp src/scan_frame.cpp
+  PUBLIC_LIBS pitsense::core pitsense::msgs)
+
+# The CoLa adapter is the only part that sees codec types.
+if(TARGET pitsense::codec)
+  pitsense_library(NAME timesync_cola
+    SOURCES src/scanframe_from_cola.cpp
+    PUBLIC_LIBS pitsense::timesync pitsense::codec)
+endif()
