@@ -1,0 +1,173 @@
+// OVERVIEW
+// SweepAssembler: poses and LiDAR frames in, one merged site-frame cloud per sweep out.
+//
+//   auto a = SweepAssembler::create(cfg);                  // Result<SweepAssembler>
+//   a->add_pose(pose_sample_from_odometry(odom), now);     // now: injected SteadyTime
+//   a->add_frame(scan_frame, now);
+//   a->poll(now);                                          // timers: waits, idle rule
+//   for (Sweep& s : a->take_sweeps()) publish(s);
+//   a->flush(now);                                         // end of input
+//
+// Flow: a frame waits (at most max_pose_wait, in `now` time) in a bounded queue until the pose
+// samples after it have arrived, is then transformed (geometry.hpp) into a FrameCloud and kept
+// as pending. Sweep boundaries ("cuts") come from the pose stream (yaw of base_link):
+//   - reversal: yaw retreats by reversal_hysteresis_deg from its extreme -> cut at the extreme;
+//   - end of dwell: yaw stayed within ±dwell_band_deg for >= dwell_min_s and now leaves it;
+//   - max duration / max yaw span since the sweep's start;
+// and from the frame stream: no frame for idle_timeout (in `now` time) ends the sweep, and
+// flush() ends it at end of input. A frame belongs to the sweep whose interval holds the frame's
+// centre-beam time. A sweep is emitted once its cut is known, no waiting frame precedes the
+// cut, and every LiDAR has delivered a frame past the cut (or max_pose_wait has passed).
+// Late frames (before an emitted cut), duplicates (same LiDAR, same stamp) and out-of-order
+// frames (older than that LiDAR's newest) are counted; late and duplicate ones are dropped.
+// All queues are bounded; overflow drops the oldest entry and counts it.
+//
+// Threading: none inside; one owner (the node serializes calls). No clock is read here.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "pitsense/assembly/geometry.hpp"
+#include "pitsense/assembly/pose.hpp"
+#include "pitsense/cloud/cloud.hpp"
+#include "pitsense/core/result.hpp"
+#include "pitsense/core/time.hpp"
+#include "pitsense/msgs/msgs.hpp"
+
+namespace pitsense::assembly {
+
+struct SweepRules {
+  double reversal_hysteresis_deg = 1.0;  // retreat from the extreme that marks a reversal
+  double dwell_band_deg = 0.5;           // |yaw - anchor| within this counts as standing still
+  Duration dwell_min = Duration::from_ms(300);   // standing still at least this long = a dwell
+  Duration max_duration = Duration::from_seconds(20.0);
+  double max_yaw_span_deg = 360.0;
+  Duration idle_timeout = Duration::from_seconds(1.0);  // in `now` (steady) time
+};
+
+struct AssemblerConfig {
+  std::vector<LidarMount> lidars;  // lidar index in the cloud = position here
+  InterpolationConfig interpolation;
+  DeskewConfig deskew;
+  EchoPolicy echo = EchoPolicy::kFirst;
+  SweepRules sweep;
+  Duration max_pose_wait = Duration::from_ms(200);  // a frame waits this long (steady) for poses
+  size_t max_waiting_frames = 200;   // frames waiting for poses
+  size_t max_pending_frames = 4000;  // transformed frames not yet in an emitted sweep
+  size_t max_output_sweeps = 8;      // completed sweeps not yet taken
+};
+
+enum class SweepEnd { kReversal, kDwellEnd, kMaxDuration, kMaxSpan, kIdle, kFlush };
+const char* to_string(SweepEnd e);
+
+struct Sweep {
+  uint64_t index = 0;      // 0, 1, ... in emission order
+  UtcTime stamp;           // earliest first-beam time of its frames; time_offset is relative to it
+  UtcTime end;             // the cut (exclusive) or, for idle/flush, the last beam time
+  SweepEnd reason = SweepEnd::kFlush;
+  double yaw_start_rad = 0, yaw_end_rad = 0;  // base_link yaw at the sweep's cuts (unwrapped)
+  std::vector<uint32_t> frames_per_lidar;
+  cloud::Cloud cloud;      // organized: frame = per-lidar frame index in the sweep
+};
+
+struct AssemblerCounters {
+  uint64_t poses_received = 0, poses_duplicate = 0, poses_out_of_order = 0;
+  uint64_t frames_received = 0, frames_assembled = 0;
+  uint64_t frames_duplicate = 0, frames_out_of_order = 0, frames_late = 0;
+  uint64_t frames_unknown_lidar = 0, frames_malformed = 0;
+  uint64_t frames_waited = 0;                 // had to wait for poses at least once
+  uint64_t frames_extrapolated = 0;           // used an extrapolated pose within the bound
+  uint64_t frames_extrapolation_refused = 0;  // dropped: pose beyond the extrapolation bound
+  uint64_t frames_dropped_overflow = 0;       // dropped: waiting/pending queue full
+  uint64_t beams = 0, points = 0, values_invalid = 0, values_gated = 0;
+  uint64_t sweeps_emitted = 0, sweeps_dropped_overflow = 0;
+  uint64_t cuts_reversal = 0, cuts_dwell = 0, cuts_max_duration = 0, cuts_max_span = 0;
+  uint64_t cuts_idle = 0, cuts_flush = 0;
+};
+
+class SweepAssembler {
+ public:
+  /// Validates the configuration (error code "config", message names the field).
+  static Result<SweepAssembler> create(AssemblerConfig config);
+
+  void add_pose(const PoseSample& pose, SteadyTime now);
+  void add_frame(const msg::ScanFrame& frame, SteadyTime now);
+  /// Runs the timers (pose waits, idle rule). add_* call it too.
+  void poll(SteadyTime now);
+  /// End of input: transforms every waiting frame (extrapolating within the bound) and emits
+  /// all pending frames as a last sweep (reason kFlush), if any.
+  void flush(SteadyTime now);
+
+  /// Completed sweeps in order, moved out.
+  std::vector<Sweep> take_sweeps();
+
+  [[nodiscard]] const AssemblerCounters& counters() const { return counters_; }
+  [[nodiscard]] const AssemblerConfig& config() const { return config_; }
+  [[nodiscard]] const PoseHistory& poses() const { return history_; }
+  [[nodiscard]] size_t waiting_frames() const { return waiting_.size(); }
+  [[nodiscard]] size_t pending_frames() const { return pending_.size(); }
+  /// Index of a LiDAR id in the config, or -1.
+  [[nodiscard]] int lidar_index(const std::string& id) const;
+
+ private:
+  explicit SweepAssembler(AssemblerConfig config);
+
+  struct Waiting {
+    msg::ScanFrame frame;
+    uint8_t lidar = 0;
+    UtcTime mid;
+    SteadyTime arrived;
+    bool waited = false;
+  };
+  struct Cut {
+    UtcTime t;
+    double yaw_rad = 0;
+    SweepEnd reason = SweepEnd::kReversal;
+    SteadyTime detected;
+  };
+  struct LidarState {
+    bool seen = false;
+    UtcTime newest_stamp;
+    UtcTime newest_mid;
+    std::deque<UtcTime> recent;  // recent stamps for duplicate detection (bounded)
+  };
+  struct Segmenter {
+    bool started = false;
+    UtcTime start;
+    double start_yaw = 0;
+    int dir = 0;  // +1 / -1 / 0 = unknown
+    double extreme_yaw = 0;
+    UtcTime extreme_t;
+    double anchor_yaw = 0;
+    UtcTime anchor_t;
+    UtcTime prev_t;
+  };
+
+  void segment(const PoseSample& s, SteadyTime now);
+  void push_cut(UtcTime t, double yaw, SweepEnd reason, SteadyTime now);
+  void process_waiting(SteadyTime now, bool force);
+  void emit_ready(SteadyTime now);
+  void emit(UtcTime end, double yaw_end, SweepEnd reason, bool all);
+
+  AssemblerConfig config_;
+  PoseHistory history_;
+  FrameTransformer transformer_;
+  AssemblerCounters counters_;
+  std::vector<LidarState> lidars_;
+  std::deque<Waiting> waiting_;
+  std::deque<FrameCloud> pending_;  // sorted by mid
+  std::deque<Cut> cuts_;
+  std::deque<Sweep> out_;
+  Segmenter seg_;
+  bool have_emitted_ = false;
+  UtcTime emitted_until_;  // frames with mid < this are late
+  double last_cut_yaw_ = 0;
+  bool have_frame_arrival_ = false;
+  SteadyTime last_frame_arrival_;
+  uint64_t next_index_ = 0;
+};
+
+}  // namespace pitsense::assembly

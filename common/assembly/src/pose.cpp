@@ -1,0 +1,196 @@
+#include "pitsense/assembly/pose.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+
+namespace pitsense::assembly {
+
+namespace {
+constexpr int kMaxWindow = 8;
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+Eigen::Isometry3d InterpolatedPose::isometry() const {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = orientation.toRotationMatrix();
+  t.translation() = position;
+  return t;
+}
+
+double wrap_pi(double a) {
+  a = std::fmod(a + kPi, 2 * kPi);
+  if (a <= 0) a += 2 * kPi;
+  return a - kPi;
+}
+
+Eigen::Quaterniond quaternion_from_ypr(double yaw_rad, double pitch_rad, double roll_rad) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()));
+}
+
+Eigen::Vector3d ypr_from_quaternion(const Eigen::Quaterniond& qin) {
+  const Eigen::Quaterniond q = qin.normalized();
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  const double yaw = std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+  const double s = std::clamp(2 * (w * y - z * x), -1.0, 1.0);
+  const double pitch = std::asin(s);
+  const double roll = std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y));
+  return {yaw, pitch, roll};
+}
+
+PoseSample pose_sample_from_odometry(const msg::Odometry& odom) {
+  const auto& p = odom.pose.pose;
+  PoseSample s;
+  s.stamp = odom.header.stamp;
+  s.position = {p.position.x, p.position.y, p.position.z};
+  const Eigen::Vector3d ypr = ypr_from_quaternion(
+      Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z));
+  s.yaw_rad = ypr[0];
+  s.pitch_rad = ypr[1];
+  s.roll_rad = ypr[2];
+  return s;
+}
+
+// Eq. 2: H_i(T) = prod_{j != i} (T - t_j) / (t_i - t_j).
+void lagrange_weights(std::span<const double> tau, double T, std::span<double> w) {
+  const size_t n = tau.size();
+  assert(w.size() >= n);
+  for (size_t i = 0; i < n; ++i) {
+    double h = 1.0;
+    for (size_t j = 0; j < n; ++j) {
+      if (j != i) h *= (T - tau[j]) / (tau[i] - tau[j]);
+    }
+    w[i] = h;
+  }
+}
+
+PoseHistory::PoseHistory(InterpolationConfig config) : config_(config) {
+  config_.lagrange_n = std::clamp(config_.lagrange_n, 1, kMaxWindow);
+  config_.capacity = std::max<size_t>(config_.capacity, static_cast<size_t>(kMaxWindow));
+}
+
+int PoseHistory::window_size() const {
+  switch (config_.method) {
+    case InterpolationMethod::kNearest: return 1;
+    case InterpolationMethod::kLinear: return 2;
+    case InterpolationMethod::kLagrange: return config_.lagrange_n;
+  }
+  return 1;
+}
+
+PushResult PoseHistory::push(PoseSample s) {
+  if (!samples_.empty()) {
+    const PoseSample& prev = samples_.back();
+    if (s.stamp == prev.stamp) return PushResult::kDuplicate;
+    if (s.stamp < prev.stamp) return PushResult::kOutOfOrder;
+    s.yaw_rad = prev.yaw_rad + wrap_pi(s.yaw_rad - prev.yaw_rad);
+    s.pitch_rad = prev.pitch_rad + wrap_pi(s.pitch_rad - prev.pitch_rad);
+    s.roll_rad = prev.roll_rad + wrap_pi(s.roll_rad - prev.roll_rad);
+  }
+  if (samples_.size() >= config_.capacity) samples_.pop_front();
+  samples_.push_back(s);
+  return PushResult::kAccepted;
+}
+
+EvalStatus PoseHistory::evaluate(UtcTime T, bool allow_extrapolation, InterpolatedPose* out) const {
+  if (samples_.empty()) return EvalStatus::kEmpty;
+  const int n_total = static_cast<int>(samples_.size());
+  const int m = std::min(window_size(), n_total);
+  const auto it = std::lower_bound(samples_.begin(), samples_.end(), T,
+                                   [](const PoseSample& s, UtcTime t) { return s.stamp < t; });
+  const int idx = static_cast<int>(it - samples_.begin());  // first sample with stamp >= T
+  auto dist = [&](int i) { return std::llabs((samples_[i].stamp - T).ns); };
+
+  int lo = 0, hi = 0;  // inclusive window
+  bool outside = false;
+  if (idx == n_total) {  // after the newest
+    outside = true;
+    hi = n_total - 1;
+    lo = hi - m + 1;
+  } else if (idx == 0 && samples_[0].stamp > T) {  // before the oldest
+    outside = true;
+    lo = 0;
+    hi = m - 1;
+  } else if (config_.method == InterpolationMethod::kLinear) {
+    if (samples_[idx].stamp == T || idx == 0) {
+      lo = hi = idx;
+      if (m == 2) (idx + 1 < n_total) ? ++hi : --lo;
+    } else {
+      lo = idx - 1;
+      hi = idx;
+    }
+  } else {
+    // The m samples nearest T: start from the nearer bracketing sample, grow toward the nearer.
+    lo = hi = (idx > 0 && dist(idx - 1) <= dist(idx)) ? idx - 1 : idx;
+    while (hi - lo + 1 < m) {
+      const bool can_lo = lo > 0, can_hi = hi + 1 < n_total;
+      if (can_lo && (!can_hi || dist(lo - 1) <= dist(hi + 1))) {
+        --lo;
+      } else {
+        ++hi;
+      }
+    }
+  }
+
+  if (outside) {
+    const int64_t d = (idx == n_total) ? (T - samples_.back().stamp).ns
+                                       : (samples_.front().stamp - T).ns;
+    if (!allow_extrapolation) return idx == n_total ? EvalStatus::kWait : EvalStatus::kRefused;
+    if (d > config_.max_extrapolation.ns) return EvalStatus::kRefused;
+  } else if (!allow_extrapolation) {
+    // Final only if no later sample can be nearer than the window's farthest one (and the
+    // window is full, or the bracketing pair exists for the linear method).
+    int64_t far = 0;
+    for (int i = lo; i <= hi; ++i) far = std::max<int64_t>(far, dist(i));
+    const int64_t ahead = (samples_.back().stamp - T).ns;
+    const bool full = (hi - lo + 1) == window_size();
+    const bool final_window = config_.method == InterpolationMethod::kLinear
+                                  ? (ahead >= 0 && full)
+                                  : (full && ahead >= far);
+    if (!final_window) return EvalStatus::kWait;
+  }
+
+  InterpolatedPose p;
+  const int count = hi - lo + 1;
+  if (count == 1) {
+    const PoseSample& s = samples_[lo];
+    p.position = s.position;
+    p.yaw_rad = s.yaw_rad;
+    p.pitch_rad = s.pitch_rad;
+    p.roll_rad = s.roll_rad;
+    p.orientation = quaternion_from_ypr(p.yaw_rad, p.pitch_rad, p.roll_rad);
+  } else if (config_.method == InterpolationMethod::kLinear) {
+    const PoseSample& a = samples_[lo];
+    const PoseSample& b = samples_[hi];
+    const double alpha = static_cast<double>((T - a.stamp).ns) / static_cast<double>((b.stamp - a.stamp).ns);
+    p.position = a.position + alpha * (b.position - a.position);
+    p.yaw_rad = a.yaw_rad + alpha * (b.yaw_rad - a.yaw_rad);
+    p.pitch_rad = a.pitch_rad + alpha * (b.pitch_rad - a.pitch_rad);
+    p.roll_rad = a.roll_rad + alpha * (b.roll_rad - a.roll_rad);
+    const Eigen::Quaterniond qa = quaternion_from_ypr(a.yaw_rad, a.pitch_rad, a.roll_rad);
+    const Eigen::Quaterniond qb = quaternion_from_ypr(b.yaw_rad, b.pitch_rad, b.roll_rad);
+    p.orientation = qa.slerp(alpha, qb).normalized();
+  } else {
+    // Eq. 1 (and 3–5 for n = 3) on x, y, z, yaw, pitch, roll; nodes relative to T (seconds)
+    // so that nanosecond epochs keep their precision.
+    std::array<double, kMaxWindow> tau{}, w{};
+    for (int i = 0; i < count; ++i) tau[i] = (samples_[lo + i].stamp - T).seconds();
+    lagrange_weights(std::span<const double>(tau.data(), count), 0.0,
+                     std::span<double>(w.data(), count));
+    for (int i = 0; i < count; ++i) {
+      const PoseSample& s = samples_[lo + i];
+      p.position += w[i] * s.position;
+      p.yaw_rad += w[i] * s.yaw_rad;
+      p.pitch_rad += w[i] * s.pitch_rad;
+      p.roll_rad += w[i] * s.roll_rad;
+    }
+    p.orientation = quaternion_from_ypr(p.yaw_rad, p.pitch_rad, p.roll_rad);
+  }
+  if (out) *out = p;
+  return outside ? EvalStatus::kExtrapolated : EvalStatus::kOk;
+}
+
+}  // namespace pitsense::assembly

@@ -1,0 +1,362 @@
+#include "pitsense/assembly/sweep_assembler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace pitsense::assembly {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr size_t kRecentStamps = 64;
+}  // namespace
+
+const char* to_string(SweepEnd e) {
+  switch (e) {
+    case SweepEnd::kReversal: return "reversal";
+    case SweepEnd::kDwellEnd: return "dwell_end";
+    case SweepEnd::kMaxDuration: return "max_duration";
+    case SweepEnd::kMaxSpan: return "max_span";
+    case SweepEnd::kIdle: return "idle";
+    case SweepEnd::kFlush: return "flush";
+  }
+  return "?";
+}
+
+Result<SweepAssembler> SweepAssembler::create(AssemblerConfig c) {
+  std::string err;
+  auto bad = [&](const std::string& what) { err += (err.empty() ? "" : "\n") + what; };
+  if (c.lidars.empty()) bad("lidars: at least one LiDAR is required");
+  if (c.lidars.size() > 255) bad("lidars: at most 255 LiDARs");
+  std::set<std::string> ids;
+  for (size_t i = 0; i < c.lidars.size(); ++i) {
+    const auto& l = c.lidars[i];
+    const std::string where = "lidars[" + std::to_string(i) + "]";
+    if (l.id.empty()) bad(where + ".id: empty");
+    if (!ids.insert(l.id).second) bad(where + ".id: duplicate id '" + l.id + "'");
+    if (!(l.min_range_m >= 0) || !(l.max_range_m > l.min_range_m)) {
+      bad(where + ": need 0 <= min_range_m < max_range_m");
+    }
+  }
+  if (c.interpolation.lagrange_n < 1 || c.interpolation.lagrange_n > 8) {
+    bad("interpolation.lagrange_n: must be in 1..8");
+  }
+  if (c.interpolation.max_extrapolation.ns < 0) bad("interpolation.max_extrapolation: negative");
+  if (c.interpolation.capacity < 8) bad("interpolation.capacity: must be >= 8");
+  if (c.deskew.knot_spacing_beams < 1) bad("deskew.knot_spacing_beams: must be >= 1");
+  if (!(c.sweep.reversal_hysteresis_deg > 0)) bad("sweep.reversal_hysteresis_deg: must be > 0");
+  if (!(c.sweep.dwell_band_deg > 0)) bad("sweep.dwell_band_deg: must be > 0");
+  if (c.sweep.dwell_min.ns <= 0) bad("sweep.dwell_min: must be > 0");
+  if (c.sweep.max_duration.ns <= 0) bad("sweep.max_duration: must be > 0");
+  if (!(c.sweep.max_yaw_span_deg > 0)) bad("sweep.max_yaw_span_deg: must be > 0");
+  if (c.sweep.idle_timeout.ns <= 0) bad("sweep.idle_timeout: must be > 0");
+  if (c.max_pose_wait.ns < 0) bad("max_pose_wait: negative");
+  if (c.max_waiting_frames < 1 || c.max_pending_frames < 1 || c.max_output_sweeps < 1) {
+    bad("queue bounds must be >= 1");
+  }
+  if (!err.empty()) return make_error("config", err);
+  return SweepAssembler(std::move(c));
+}
+
+SweepAssembler::SweepAssembler(AssemblerConfig config)
+    : config_(std::move(config)),
+      history_(config_.interpolation),
+      transformer_(config_.deskew, config_.echo),
+      lidars_(config_.lidars.size()) {}
+
+int SweepAssembler::lidar_index(const std::string& id) const {
+  for (size_t i = 0; i < config_.lidars.size(); ++i) {
+    if (config_.lidars[i].id == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+std::vector<Sweep> SweepAssembler::take_sweeps() {
+  std::vector<Sweep> v;
+  v.reserve(out_.size());
+  for (auto& s : out_) v.push_back(std::move(s));
+  out_.clear();
+  return v;
+}
+
+void SweepAssembler::add_pose(const PoseSample& pose, SteadyTime now) {
+  ++counters_.poses_received;
+  switch (history_.push(pose)) {
+    case PushResult::kDuplicate: ++counters_.poses_duplicate; break;
+    case PushResult::kOutOfOrder: ++counters_.poses_out_of_order; break;
+    case PushResult::kAccepted: segment(history_.back(), now); break;
+  }
+  poll(now);
+}
+
+void SweepAssembler::add_frame(const msg::ScanFrame& f, SteadyTime now) {
+  ++counters_.frames_received;
+  have_frame_arrival_ = true;
+  last_frame_arrival_ = now;
+  std::string id = f.lidar_id;
+  if (id.empty() && f.header.frame_id.rfind("lidar_", 0) == 0) id = f.header.frame_id.substr(6);
+  const int idx = lidar_index(id);
+  if (idx < 0) {
+    ++counters_.frames_unknown_lidar;
+    poll(now);
+    return;
+  }
+  if (!frame_well_formed(f)) {
+    ++counters_.frames_malformed;
+    poll(now);
+    return;
+  }
+  LidarState& ls = lidars_[idx];
+  if (std::find(ls.recent.begin(), ls.recent.end(), f.header.stamp) != ls.recent.end()) {
+    ++counters_.frames_duplicate;
+    poll(now);
+    return;
+  }
+  ls.recent.push_back(f.header.stamp);
+  if (ls.recent.size() > kRecentStamps) ls.recent.pop_front();
+  const UtcTime mid = frame_mid_time(f);
+  if (ls.seen && f.header.stamp < ls.newest_stamp) ++counters_.frames_out_of_order;
+  if (have_emitted_ && mid < emitted_until_) {
+    ++counters_.frames_late;
+    poll(now);
+    return;
+  }
+  if (!ls.seen || f.header.stamp > ls.newest_stamp) {
+    ls.newest_stamp = f.header.stamp;
+    ls.newest_mid = mid;
+  }
+  ls.seen = true;
+  waiting_.push_back(Waiting{f, static_cast<uint8_t>(idx), mid, now, false});
+  process_waiting(now, false);
+  while (waiting_.size() > config_.max_waiting_frames) {
+    waiting_.pop_front();
+    ++counters_.frames_dropped_overflow;
+  }
+  emit_ready(now);
+}
+
+void SweepAssembler::poll(SteadyTime now) {
+  process_waiting(now, false);
+  emit_ready(now);
+}
+
+void SweepAssembler::flush(SteadyTime now) {
+  process_waiting(now, true);
+  while (!cuts_.empty()) {
+    const Cut c = cuts_.front();
+    cuts_.pop_front();
+    if (have_emitted_ && c.t <= emitted_until_) continue;
+    emit(c.t, c.yaw_rad, c.reason, false);
+  }
+  if (!pending_.empty()) {
+    emit(UtcTime{}, history_.empty() ? last_cut_yaw_ : history_.back().yaw_rad, SweepEnd::kFlush,
+         true);
+  }
+}
+
+// Sweep boundaries from the yaw of base_link (see the OVERVIEW in the header).
+void SweepAssembler::segment(const PoseSample& s, SteadyTime now) {
+  Segmenter& g = seg_;
+  const double yaw = s.yaw_rad;
+  if (!g.started) {
+    g.started = true;
+    g.start = g.extreme_t = g.anchor_t = g.prev_t = s.stamp;
+    g.start_yaw = g.extreme_yaw = g.anchor_yaw = yaw;
+    g.dir = 0;
+    last_cut_yaw_ = yaw;
+    return;
+  }
+  const SweepRules& r = config_.sweep;
+  const double hyst = r.reversal_hysteresis_deg * kDeg;
+  const double band = r.dwell_band_deg * kDeg;
+  bool cut = false;
+  if (std::abs(yaw - g.anchor_yaw) > band) {
+    if (g.prev_t - g.anchor_t >= r.dwell_min) {
+      push_cut(s.stamp, yaw, SweepEnd::kDwellEnd, now);
+      g.dir = 0;
+      g.extreme_yaw = yaw;
+      g.extreme_t = s.stamp;
+      cut = true;
+    }
+    g.anchor_yaw = yaw;
+    g.anchor_t = s.stamp;
+  }
+  if (!cut) {
+    if (g.dir == 0) {
+      if (std::abs(yaw - g.extreme_yaw) > hyst) {
+        g.dir = yaw > g.extreme_yaw ? 1 : -1;
+        g.extreme_yaw = yaw;
+        g.extreme_t = s.stamp;
+      }
+    } else if (g.dir * (yaw - g.extreme_yaw) > 0) {
+      g.extreme_yaw = yaw;
+      g.extreme_t = s.stamp;
+    } else if (g.dir * (g.extreme_yaw - yaw) > hyst) {
+      push_cut(g.extreme_t, g.extreme_yaw, SweepEnd::kReversal, now);
+      g.dir = -g.dir;
+      g.extreme_yaw = yaw;
+      g.extreme_t = s.stamp;
+      cut = true;
+    }
+  }
+  if (!cut) {
+    if (s.stamp - g.start >= r.max_duration) {
+      push_cut(s.stamp, yaw, SweepEnd::kMaxDuration, now);
+    } else if (std::abs(yaw - g.start_yaw) >= r.max_yaw_span_deg * kDeg) {
+      push_cut(s.stamp, yaw, SweepEnd::kMaxSpan, now);
+    }
+  }
+  g.prev_t = s.stamp;
+}
+
+void SweepAssembler::push_cut(UtcTime t, double yaw, SweepEnd reason, SteadyTime now) {
+  seg_.start = t;
+  seg_.start_yaw = yaw;
+  if (have_emitted_ && t <= emitted_until_) return;
+  if (!cuts_.empty() && t <= cuts_.back().t) return;
+  switch (reason) {
+    case SweepEnd::kReversal: ++counters_.cuts_reversal; break;
+    case SweepEnd::kDwellEnd: ++counters_.cuts_dwell; break;
+    case SweepEnd::kMaxDuration: ++counters_.cuts_max_duration; break;
+    case SweepEnd::kMaxSpan: ++counters_.cuts_max_span; break;
+    default: break;
+  }
+  cuts_.push_back(Cut{t, yaw, reason, now});
+}
+
+void SweepAssembler::process_waiting(SteadyTime now, bool force) {
+  for (auto it = waiting_.begin(); it != waiting_.end();) {
+    const bool expired = force || now - it->arrived >= config_.max_pose_wait;
+    FrameCloud fc;
+    const LidarMount& mount = config_.lidars[it->lidar];
+    FrameStatus st = transformer_.transform(it->frame, it->lidar, mount, history_, false, &fc);
+    if (st == FrameStatus::kRefused || (st == FrameStatus::kWait && expired)) {
+      st = transformer_.transform(it->frame, it->lidar, mount, history_, true, &fc);
+    }
+    if (st == FrameStatus::kWait) {
+      if (!it->waited) {
+        it->waited = true;
+        ++counters_.frames_waited;
+      }
+      ++it;
+      continue;
+    }
+    if (st == FrameStatus::kRefused) {
+      ++counters_.frames_extrapolation_refused;
+    } else if (st == FrameStatus::kMalformed) {
+      ++counters_.frames_malformed;
+    } else if (have_emitted_ && fc.mid < emitted_until_) {
+      ++counters_.frames_late;
+    } else {
+      ++counters_.frames_assembled;
+      if (fc.extrapolated_knots > 0) ++counters_.frames_extrapolated;
+      counters_.beams += fc.beams;
+      counters_.points += fc.size();
+      counters_.values_invalid += fc.invalid;
+      counters_.values_gated += fc.gated;
+      const auto pos = std::upper_bound(
+          pending_.begin(), pending_.end(), fc.mid,
+          [](UtcTime t, const FrameCloud& c) { return t < c.mid; });
+      pending_.insert(pos, std::move(fc));
+      while (pending_.size() > config_.max_pending_frames) {
+        pending_.pop_front();
+        ++counters_.frames_dropped_overflow;
+      }
+    }
+    it = waiting_.erase(it);
+  }
+}
+
+void SweepAssembler::emit_ready(SteadyTime now) {
+  while (!cuts_.empty()) {
+    const Cut c = cuts_.front();
+    if (have_emitted_ && c.t <= emitted_until_) {
+      cuts_.pop_front();
+      continue;
+    }
+    const bool waiting_before = std::any_of(waiting_.begin(), waiting_.end(),
+                                            [&](const Waiting& w) { return w.mid < c.t; });
+    if (waiting_before) break;
+    const bool timed_out = now - c.detected >= config_.max_pose_wait;
+    bool all_past = true;
+    for (const auto& l : lidars_) {
+      if (l.seen && l.newest_mid < c.t) all_past = false;
+    }
+    if (!all_past && !timed_out) break;
+    cuts_.pop_front();
+    emit(c.t, c.yaw_rad, c.reason, false);
+  }
+  if (have_frame_arrival_ && now - last_frame_arrival_ >= config_.sweep.idle_timeout &&
+      (!pending_.empty() || !waiting_.empty())) {
+    process_waiting(now, true);
+    if (!pending_.empty()) {
+      emit(UtcTime{}, history_.empty() ? last_cut_yaw_ : history_.back().yaw_rad, SweepEnd::kIdle,
+           true);
+    }
+  }
+}
+
+void SweepAssembler::emit(UtcTime end, double yaw_end, SweepEnd reason, bool all) {
+  size_t count = 0;
+  if (all) {
+    count = pending_.size();
+  } else {
+    while (count < pending_.size() && pending_[count].mid < end) ++count;
+  }
+  if (all && count > 0) {
+    UtcTime last_mid = pending_[0].mid, last_beam = pending_[0].stamp;
+    for (size_t i = 0; i < count; ++i) {
+      const FrameCloud& f = pending_[i];
+      last_mid = std::max(last_mid, f.mid);
+      const float dt_last = f.dt_s.empty() ? 0.0f : f.dt_s.back();
+      last_beam = std::max(last_beam, f.stamp + Duration::from_seconds(dt_last));
+    }
+    end = std::max(last_beam, last_mid) + Duration{1};
+    if (reason == SweepEnd::kIdle) ++counters_.cuts_idle;
+    if (reason == SweepEnd::kFlush) ++counters_.cuts_flush;
+  }
+  if (!have_emitted_ || end > emitted_until_) emitted_until_ = end;
+  have_emitted_ = true;
+  const double yaw_start = last_cut_yaw_;
+  last_cut_yaw_ = yaw_end;
+  if (all) {
+    seg_.start = history_.empty() ? end : history_.newest();
+    seg_.start_yaw = yaw_end;
+  }
+  if (count == 0) return;
+
+  Sweep s;
+  s.index = next_index_++;
+  s.end = end;
+  s.reason = reason;
+  s.yaw_start_rad = yaw_start;
+  s.yaw_end_rad = yaw_end;
+  s.frames_per_lidar.assign(config_.lidars.size(), 0);
+  s.stamp = pending_[0].stamp;
+  size_t points = 0;
+  for (size_t i = 0; i < count; ++i) {
+    s.stamp = std::min(s.stamp, pending_[i].stamp);
+    points += pending_[i].size();
+  }
+  cloud::Cloud& c = s.cloud;
+  c.organized = true;
+  c.reserve(points);
+  for (size_t i = 0; i < count; ++i) {
+    const FrameCloud& f = pending_[i];
+    const uint32_t frame_index = s.frames_per_lidar[f.lidar]++;
+    const double base = (f.stamp - s.stamp).seconds();
+    for (size_t k = 0; k < f.size(); ++k) {
+      c.push_back(f.xyz[k], f.intensity[k], f.lidar, f.echo[k], frame_index, f.beam[k],
+                  static_cast<float>(base + f.dt_s[k]));
+    }
+  }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(count));
+  ++counters_.sweeps_emitted;
+  out_.push_back(std::move(s));
+  while (out_.size() > config_.max_output_sweeps) {
+    out_.pop_front();
+    ++counters_.sweeps_dropped_overflow;
+  }
+}
+
+}  // namespace pitsense::assembly
