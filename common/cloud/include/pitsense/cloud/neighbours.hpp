@@ -1,0 +1,54 @@
+// OVERVIEW
+// k-nearest-neighbour queries for the cloud filters. Two strategies:
+//  - organized (range-image window): a swept cloud indexes its points by (lidar, frame, beam);
+//    the candidates of point i are the points in frames f-wf..f+wf and beams b-wb..b+wb of the
+//    same lidar (all echoes); the k nearest of those are returned. Cost O((2wf+1)(2wb+1)) per
+//    query, independent of the cloud size. Approximate: a true neighbour outside the window is
+//    missed (measured against exact k-NN in tests/bench/cloud).
+//  - kd-tree (nanoflann): exact k-NN for merged / unorganized clouds.
+// Results are sorted by (squared distance, index), the query point itself excluded, so a query
+// is a pure function of the cloud: results never depend on threads or call order.
+// Threading: knn() is const and safe to call from many threads at once.
+// Ownership: the search keeps a pointer to cloud.xyz; the cloud must outlive it and its
+// positions must not change while it is used (the organized index itself depends only on
+// lidar/frame/beam, see rebind()).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "pitsense/cloud/cloud.hpp"
+
+namespace pitsense::cloud {
+
+inline constexpr int kMaxK = 64;
+
+struct NeighbourOptions {
+  enum class Mode { kAuto, kOrganized, kKdTree };
+  Mode mode = Mode::kAuto;  // kAuto: organized window when cloud.organized, else kd-tree
+  int window_frames = 2;    // wf: frames either side of the query point's frame
+  int window_beams = 2;     // wb: beams either side
+};
+
+class NeighbourSearch {
+ public:
+  NeighbourSearch(const Cloud& cloud, const NeighbourOptions& options);
+  ~NeighbourSearch();
+  NeighbourSearch(NeighbourSearch&&) noexcept;
+  NeighbourSearch& operator=(NeighbourSearch&&) noexcept;
+
+  /// Up to k (<= kMaxK) nearest neighbours of point i, self excluded, ascending (d2, index).
+  /// Writes idx[0..n) and d2[0..n) (squared distances [m^2]); returns n.
+  int knn(uint32_t i, int k, uint32_t* idx, float* d2) const;
+  [[nodiscard]] bool organized() const;
+  /// Points the search at new positions of the same cloud (same size, same lidar/frame/beam):
+  /// free for the organized index, rebuilds the kd-tree otherwise.
+  void rebind(const Cloud& cloud);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pitsense::cloud

@@ -1,0 +1,35 @@
+// OVERVIEW
+// Voxel-centroid compression (paper §4.2, eq. 13–18).
+//  - fixed: cubes of side leaf_m on a grid anchored at floor(min/leaf) per axis (eq. 13–15);
+//    each occupied cube becomes one point at the centroid of its m points (eq. 16–18).
+//  - adaptive (§4.2 steps 1–5): start from the same cubes of side leaf_m (the largest block) and
+//    split a block into 8 octants while it holds more than max_points (M) points, never below
+//    min_leaf_m; each final block becomes its centroid. Dense regions keep more detail.
+// Keys are 64-bit (21 bits per axis relative to the cloud's minimum cell), so 20 mm over 40 km
+// works; PCL's VoxelGrid (int32 index) refuses such grids and returns the input unfiltered.
+// Output attributes: xyz = centroid (sums in double, in input order), intensity and
+// time_offset = means; lidar, echo, frame, beam = those of the block's first input point
+// (lowest index). The output is unorganized. Output order: ascending key (z, y, x) of the
+// leaf_m cube, then octree (Morton) order inside an adaptive block. Single-threaded and
+// deterministic.
+#pragma once
+
+#include <cstddef>
+
+#include "pitsense/cloud/cloud.hpp"
+#include "pitsense/core/result.hpp"
+
+namespace pitsense::cloud {
+
+struct VoxelParams {
+  enum class Mode { kFixed, kAdaptive };
+  Mode mode = Mode::kFixed;
+  double leaf_m = 0;        // [m] cube side l (the largest block in adaptive mode)
+  size_t max_points = 0;    // M: adaptive mode splits blocks holding more than M points
+  double min_leaf_m = 0;    // [m] adaptive mode: smallest block side
+};
+
+/// Errors: "bad_parameter", "grid_too_large". Non-finite points are dropped.
+[[nodiscard]] Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& params);
+
+}  // namespace pitsense::cloud

@@ -1,0 +1,141 @@
+// The conditioning chain: YAML config and the stage runner.
+#include "pitsense/cloud/chain.hpp"
+
+#include <sstream>
+
+namespace pitsense::cloud {
+
+std::string to_string(Stage s) {
+  switch (s) {
+    case Stage::kGridOutliers: return "grid_outliers";
+    case Stage::kStatisticalOutliers: return "statistical_outliers";
+    case Stage::kBilateral: return "bilateral";
+    case Stage::kVoxel: return "voxel";
+  }
+  return "?";
+}
+
+ChainConfig parse_chain_config(config::Node node) {
+  using config::Range;
+  ChainConfig c;
+  c.threads = node.get<int>("threads", Range{1, 64}, 1);
+  {
+    auto nb = node.child("neighbours");
+    const std::string mode = nb.get_enum("mode", {"auto", "organized", "kdtree"});
+    c.neighbours.mode = mode == "organized" ? NeighbourOptions::Mode::kOrganized
+                        : mode == "kdtree"  ? NeighbourOptions::Mode::kKdTree
+                                            : NeighbourOptions::Mode::kAuto;
+    c.neighbours.window_frames = nb.get<int>("window_frames", Range{0, 16}, 2);
+    c.neighbours.window_beams = nb.get<int>("window_beams", Range{0, 16}, 2);
+    nb.finish();
+  }
+  {
+    // A comma-separated list of stage names, run in this order (each at most once).
+    const std::string list = node.get<std::string>("stages");
+    std::stringstream ss(list);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+      if (b == std::string::npos) continue;
+      item = item.substr(b, e - b + 1);
+      bool found = false;
+      for (Stage s : {Stage::kGridOutliers, Stage::kStatisticalOutliers, Stage::kBilateral,
+                      Stage::kVoxel}) {
+        if (item != to_string(s)) continue;
+        found = true;
+        for (Stage t : c.stages)
+          if (t == s) node.error("stages", "stage '" + item + "' listed twice");
+        c.stages.push_back(s);
+      }
+      if (!found) {
+        node.error("stages", "unknown stage '" + item +
+                                 "' (grid_outliers, statistical_outliers, bilateral, voxel)");
+      }
+    }
+  }
+  {
+    auto g = node.child("grid_outliers");
+    c.grid_outliers.cell_m = g.get<double>("cell_m", Range{1e-3, 1e3}, 1.0);
+    c.grid_outliers.connectivity = g.get<int>("connectivity", Range{6, 26}, 26);
+    if (c.grid_outliers.connectivity != 6 && c.grid_outliers.connectivity != 26) {
+      g.error("connectivity", "must be 6 or 26");
+    }
+    c.grid_outliers.min_component_points =
+        static_cast<size_t>(g.get<int64_t>("min_component_points", Range{0, 1e12}, 0));
+    g.finish();
+  }
+  {
+    auto s = node.child("statistical_outliers");
+    c.statistical_outliers.k = s.get<int>("k", Range{1, kMaxK}, 16);
+    c.statistical_outliers.stddev_mul = s.get<double>("stddev_mul", Range{-10, 100}, 1.0);
+    s.finish();
+  }
+  {
+    auto b = node.child("bilateral");
+    c.bilateral.k = b.get<int>("k", Range{2, kMaxK}, 16);
+    c.bilateral.sigma_c_m = b.get<double>("sigma_c_m", Range{1e-4, 100}, 0.1);
+    c.bilateral.sigma_s = b.get<double>("sigma_s", Range{0, 10}, 0.0);
+    c.bilateral.sigma_h_m = b.get<double>("sigma_h_m", Range{0, 100}, 0.0);
+    c.bilateral.iterations = b.get<int>("iterations", Range{0, 100}, 1);
+    b.finish();
+  }
+  {
+    auto v = node.child("voxel");
+    const std::string mode = v.get_enum("mode", {"fixed", "adaptive"});
+    c.voxel.mode = mode == "adaptive" ? VoxelParams::Mode::kAdaptive : VoxelParams::Mode::kFixed;
+    c.voxel.leaf_m = v.get<double>("leaf_m", Range{1e-3, 1e3}, 0.05);
+    c.voxel.max_points = static_cast<size_t>(v.get<int64_t>("max_points", Range{1, 1e9}, 8));
+    c.voxel.min_leaf_m = v.get<double>("min_leaf_m", Range{1e-3, 1e3}, 0.01);
+    if (c.voxel.min_leaf_m > c.voxel.leaf_m) v.error("min_leaf_m", "must be <= leaf_m");
+    v.finish();
+  }
+  node.finish();
+  return c;
+}
+
+Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& clock) {
+  ChainOutput out;
+  const SteadyTime t_all = clock();
+  for (Stage s : cfg.stages) {
+    StageStats st{s, cloud.size(), 0, {}};
+    const SteadyTime t0 = clock();
+    const auto fail = [&](const Error& e) {
+      Error err = e;
+      err.where = to_string(s) + (e.where.empty() ? "" : "." + e.where);
+      return err;
+    };
+    switch (s) {
+      case Stage::kGridOutliers: {
+        auto r = grid_outliers(cloud.xyz, cfg.grid_outliers);
+        if (!r) return fail(r.error());
+        cloud.filter(r->keep);
+        break;
+      }
+      case Stage::kStatisticalOutliers: {
+        auto r = statistical_outliers(cloud, cfg.statistical_outliers, cfg.neighbours, cfg.threads);
+        if (!r) return fail(r.error());
+        cloud.filter(r->keep);
+        break;
+      }
+      case Stage::kBilateral: {
+        auto r = bilateral_filter(cloud, cfg.bilateral, cfg.neighbours, cfg.threads);
+        if (!r) return fail(r.error());
+        break;
+      }
+      case Stage::kVoxel: {
+        auto r = voxel_compress(cloud, cfg.voxel);
+        if (!r) return fail(r.error());
+        cloud = std::move(r).value();
+        break;
+      }
+    }
+    st.points_out = cloud.size();
+    st.elapsed = Duration{clock().ns - t0.ns};
+    out.stages.push_back(st);
+  }
+  out.elapsed = Duration{clock().ns - t_all.ns};
+  out.cloud = std::move(cloud);
+  return out;
+}
+
+}  // namespace pitsense::cloud

@@ -1,0 +1,164 @@
+// k-NN: organized range-image window, or nanoflann kd-tree (see neighbours.hpp).
+#include "pitsense/cloud/neighbours.hpp"
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <array>
+
+namespace pitsense::cloud {
+namespace {
+
+struct XyzAdaptor {
+  const std::vector<Eigen::Vector3f>* pts;
+  [[nodiscard]] size_t kdtree_get_point_count() const { return pts->size(); }
+  [[nodiscard]] float kdtree_get_pt(size_t i, size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
+  template <class B>
+  bool kdtree_get_bbox(B& /*bb*/) const {
+    return false;
+  }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, XyzAdaptor>,
+                                                   XyzAdaptor, 3, uint32_t>;
+
+/// Bounded sorted list of the k best (d2, index) pairs.
+struct TopK {
+  int k, n = 0;
+  uint32_t* idx;
+  float* d2;
+  inline void offer(uint32_t j, float d) {
+    if (n == k && !(d < d2[n - 1] || (d == d2[n - 1] && j < idx[n - 1]))) return;
+    int p = n < k ? n++ : n - 1;
+    while (p > 0 && (d < d2[p - 1] || (d == d2[p - 1] && j < idx[p - 1]))) {
+      d2[p] = d2[p - 1];
+      idx[p] = idx[p - 1];
+      --p;
+    }
+    d2[p] = d;
+    idx[p] = j;
+  }
+};
+
+}  // namespace
+
+struct NeighbourSearch::Impl {
+  const Cloud* cloud = nullptr;
+  bool organized = false;
+  int wf = 2, wb = 2;
+  // organized index
+  struct Lidar {
+    bool present = false;
+    uint32_t fmin = UINT32_MAX, fmax = 0;
+    uint32_t nb = 0;  // beams per frame (max beam + 1)
+    size_t base = 0;  // first cell
+  };
+  std::array<Lidar, 256> lidars{};
+  std::vector<uint32_t> cell_start;  // CSR over cells
+  std::vector<uint32_t> cell_points;
+  // kd-tree
+  XyzAdaptor adaptor{nullptr};
+  std::unique_ptr<KdTree> tree;
+
+  bool build_organized(const Cloud& c) {
+    const size_t n = c.size();
+    if (c.frame.size() != n || c.beam.size() != n || c.lidar.size() != n) return false;
+    for (size_t i = 0; i < n; ++i) {
+      Lidar& L = lidars[c.lidar[i]];
+      L.present = true;
+      L.fmin = std::min(L.fmin, c.frame[i]);
+      L.fmax = std::max(L.fmax, c.frame[i]);
+      L.nb = std::max<uint32_t>(L.nb, c.beam[i] + 1u);
+    }
+    size_t cells = 0;
+    for (Lidar& L : lidars) {
+      if (!L.present) continue;
+      L.base = cells;
+      cells += static_cast<size_t>(L.fmax - L.fmin + 1) * L.nb;
+      if (cells > 8 * n + 65536) return false;  // too sparse to be a range image
+    }
+    cell_start.assign(cells + 1, 0);
+    cell_points.resize(n);
+    const auto cell_of = [&](size_t i) {
+      const Lidar& L = lidars[c.lidar[i]];
+      return L.base + static_cast<size_t>(c.frame[i] - L.fmin) * L.nb + c.beam[i];
+    };
+    for (size_t i = 0; i < n; ++i) ++cell_start[cell_of(i) + 1];
+    for (size_t k = 0; k < cells; ++k) cell_start[k + 1] += cell_start[k];
+    std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (size_t i = 0; i < n; ++i) cell_points[fill[cell_of(i)]++] = static_cast<uint32_t>(i);
+    return true;
+  }
+
+  void build_tree(const Cloud& c) {
+    adaptor.pts = &c.xyz;
+    tree = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    tree->buildIndex();
+  }
+
+  int knn_organized(uint32_t i, int k, uint32_t* idx, float* d2) const {
+    const Cloud& c = *cloud;
+    const Lidar& L = lidars[c.lidar[i]];
+    const int64_t f = static_cast<int64_t>(c.frame[i] - L.fmin), b = c.beam[i];
+    const int64_t nf = static_cast<int64_t>(L.fmax - L.fmin) + 1, nb = L.nb;
+    const int64_t f0 = std::max<int64_t>(0, f - wf), f1 = std::min<int64_t>(nf - 1, f + wf);
+    const int64_t b0 = std::max<int64_t>(0, b - wb), b1 = std::min<int64_t>(nb - 1, b + wb);
+    const Eigen::Vector3f q = c.xyz[i];
+    TopK top{k, 0, idx, d2};
+    for (int64_t ff = f0; ff <= f1; ++ff) {
+      const size_t row = L.base + static_cast<size_t>(ff * nb);
+      const uint32_t s = cell_start[row + static_cast<size_t>(b0)];
+      const uint32_t e = cell_start[row + static_cast<size_t>(b1) + 1];
+      for (uint32_t p = s; p < e; ++p) {
+        const uint32_t j = cell_points[p];
+        if (j == i) continue;
+        top.offer(j, (c.xyz[j] - q).squaredNorm());
+      }
+    }
+    return top.n;
+  }
+
+  int knn_tree(uint32_t i, int k, uint32_t* idx, float* d2) const {
+    std::array<uint32_t, kMaxK + 1> ri;
+    std::array<float, kMaxK + 1> rd;
+    const Eigen::Vector3f& q = cloud->xyz[i];
+    const size_t got = tree->knnSearch(q.data(), static_cast<size_t>(k) + 1, ri.data(), rd.data());
+    TopK top{k, 0, idx, d2};
+    for (size_t r = 0; r < got; ++r) {
+      if (ri[r] != i) top.offer(ri[r], rd[r]);
+    }
+    return top.n;
+  }
+};
+
+NeighbourSearch::NeighbourSearch(const Cloud& cloud, const NeighbourOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->cloud = &cloud;
+  impl_->wf = std::max(0, options.window_frames);
+  impl_->wb = std::max(0, options.window_beams);
+  const bool want_org = options.mode == NeighbourOptions::Mode::kOrganized ||
+                        (options.mode == NeighbourOptions::Mode::kAuto && cloud.organized);
+  if (want_org && impl_->build_organized(cloud)) {
+    impl_->organized = true;
+  } else {
+    impl_->build_tree(cloud);
+  }
+}
+
+NeighbourSearch::~NeighbourSearch() = default;
+NeighbourSearch::NeighbourSearch(NeighbourSearch&&) noexcept = default;
+NeighbourSearch& NeighbourSearch::operator=(NeighbourSearch&&) noexcept = default;
+
+int NeighbourSearch::knn(uint32_t i, int k, uint32_t* idx, float* d2) const {
+  k = std::clamp(k, 0, kMaxK);
+  if (k == 0 || i >= impl_->cloud->size()) return 0;
+  return impl_->organized ? impl_->knn_organized(i, k, idx, d2) : impl_->knn_tree(i, k, idx, d2);
+}
+
+bool NeighbourSearch::organized() const { return impl_->organized; }
+
+void NeighbourSearch::rebind(const Cloud& cloud) {
+  impl_->cloud = &cloud;
+  if (!impl_->organized) impl_->build_tree(cloud);
+}
+
+}  // namespace pitsense::cloud

@@ -1,0 +1,196 @@
+// Grid largest-connected-region (paper §4.1, Fig. 5b) and statistical outlier removal.
+#include "pitsense/cloud/outliers.hpp"
+
+#include <array>
+#include <cmath>
+#include <tuple>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "hash.hpp"
+#include "parallel.hpp"
+
+namespace pitsense::cloud {
+namespace {
+
+constexpr int64_t kAxisCells = int64_t{1} << 21;
+
+inline uint64_t pack(int64_t x, int64_t y, int64_t z) {
+  return static_cast<uint64_t>(x) | (static_cast<uint64_t>(y) << 21) |
+         (static_cast<uint64_t>(z) << 42);
+}
+
+struct UnionFind {
+  std::vector<uint32_t> parent;
+  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  uint32_t find(uint32_t a) {
+    while (parent[a] != a) {
+      parent[a] = parent[parent[a]];
+      a = parent[a];
+    }
+    return a;
+  }
+  void unite(uint32_t a, uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (a < b) std::swap(a, b);
+    parent[a] = b;  // the smaller id (first seen) becomes the root
+  }
+};
+
+}  // namespace
+
+Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
+                                        const GridOutlierParams& p) {
+  if (!(p.cell_m > 0) || !std::isfinite(p.cell_m)) {
+    return make_error("bad_parameter", "cell_m must be > 0", "cell_m");
+  }
+  if (p.connectivity != 6 && p.connectivity != 26) {
+    return make_error("bad_parameter", "connectivity must be 6 or 26", "connectivity");
+  }
+  const size_t n = xyz.size();
+  GridOutlierResult out;
+  out.keep.assign(n, false);
+  if (n == 0) return out;
+  const double inv = 1.0 / p.cell_m;
+  double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                  std::numeric_limits<double>::infinity()};
+  for (const auto& q : xyz) {
+    if (!q.allFinite()) continue;
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], static_cast<double>(q[a]));
+  }
+  if (!std::isfinite(lo[0])) return out;  // no finite point
+  int64_t o[3];
+  for (int a = 0; a < 3; ++a) o[a] = static_cast<int64_t>(std::floor(lo[a] * inv));
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<uint32_t> cell_of(n, kNone);
+  detail::KeyIndex index(std::min<size_t>(n, 1u << 24));
+  std::vector<uint64_t> cell_key;
+  std::vector<uint32_t> cell_points;
+  uint64_t last_key = detail::KeyIndex::kEmpty;
+  uint32_t last_cell = kNone;
+  for (size_t i = 0; i < n; ++i) {
+    const auto& q = xyz[i];
+    if (!q.allFinite()) continue;
+    int64_t c[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = static_cast<int64_t>(std::floor(static_cast<double>(q[a]) * inv)) - o[a];
+      if (c[a] >= kAxisCells) {
+        return make_error("grid_too_large", "more than 2^21 cells along an axis at cell_m = " +
+                                                std::to_string(p.cell_m));
+      }
+    }
+    const uint64_t key = pack(c[0], c[1], c[2]);
+    if (key != last_key) {
+      last_key = key;
+      last_cell = index.insert(key);
+      if (last_cell == cell_key.size()) {
+        cell_key.push_back(key);
+        cell_points.push_back(0);
+      }
+    }
+    cell_of[i] = last_cell;
+    ++cell_points[last_cell];
+  }
+  const size_t cells = cell_key.size();
+  UnionFind uf(cells);
+  // Half of the neighbourhood offsets suffices: unite() is symmetric.
+  std::vector<std::array<int, 3>> offsets;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int manhattan = std::abs(dx) + std::abs(dy) + std::abs(dz);
+        if (manhattan == 0 || (p.connectivity == 6 && manhattan != 1)) continue;
+        if (std::make_tuple(dz, dy, dx) > std::make_tuple(0, 0, 0)) offsets.push_back({dx, dy, dz});
+      }
+  const uint64_t m21 = (uint64_t{1} << 21) - 1;
+  for (uint32_t cid = 0; cid < cells; ++cid) {
+    const uint64_t k = cell_key[cid];
+    const int64_t x = static_cast<int64_t>(k & m21), y = static_cast<int64_t>((k >> 21) & m21),
+                  z = static_cast<int64_t>(k >> 42);
+    for (const auto& d : offsets) {
+      const int64_t nx = x + d[0], ny = y + d[1], nz = z + d[2];
+      if (nx < 0 || ny < 0 || nx >= kAxisCells || ny >= kAxisCells || nz >= kAxisCells) continue;
+      const uint32_t other = index.find(pack(nx, ny, nz));
+      if (other != UINT32_MAX) uf.unite(cid, other);
+    }
+  }
+  std::vector<size_t> comp_points(cells, 0);
+  size_t components = 0;
+  for (uint32_t cid = 0; cid < cells; ++cid) {
+    const uint32_t r = uf.find(cid);
+    if (r == cid) ++components;
+    comp_points[r] += cell_points[cid];
+  }
+  uint32_t best = 0;
+  for (uint32_t cid = 0; cid < cells; ++cid) {
+    if (comp_points[cid] > comp_points[best]) best = cid;  // ties: first seen (smaller id)
+  }
+  std::vector<bool> keep_comp(cells, false);
+  for (uint32_t cid = 0; cid < cells; ++cid) {
+    const uint32_t r = uf.parent[cid] == cid ? cid : uf.find(cid);
+    keep_comp[cid] = r == best ||
+                     (p.min_component_points > 0 && comp_points[r] >= p.min_component_points);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    out.keep[i] = cell_of[i] != kNone && keep_comp[cell_of[i]];
+    out.removed += out.keep[i] ? 0 : 1;
+  }
+  out.cells = cells;
+  out.components = components;
+  return out;
+}
+
+Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
+                                       const NeighbourOptions& nopt, int threads) {
+  if (p.k < 1 || p.k > kMaxK) {
+    return make_error("bad_parameter", "k must be in [1, " + std::to_string(kMaxK) + "]", "k");
+  }
+  if (!std::isfinite(p.stddev_mul)) {
+    return make_error("bad_parameter", "stddev_mul must be finite", "stddev_mul");
+  }
+  const size_t n = cloud.size();
+  SorResult out;
+  out.mean_distance_m.assign(n, std::numeric_limits<float>::infinity());
+  out.keep.assign(n, false);
+  if (n == 0) return out;
+  const NeighbourSearch search(cloud, nopt);
+  float* dist = out.mean_distance_m.data();
+  detail::parallel_for(n, threads, [&](size_t b, size_t e) {
+    uint32_t idx[kMaxK];
+    float d2[kMaxK];
+    for (size_t i = b; i < e; ++i) {
+      const int got = search.knn(static_cast<uint32_t>(i), p.k, idx, d2);
+      if (got == 0) continue;
+      double sum = 0;
+      for (int r = 0; r < got; ++r) sum += std::sqrt(d2[r]);
+      dist[i] = static_cast<float>(sum / got);
+    }
+  });
+  // Serial reduction in index order (PCL: double sums, sample variance).
+  double sum = 0, sq = 0;
+  size_t valid = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(dist[i])) continue;
+    sum += dist[i];
+    sq += static_cast<double>(dist[i]) * dist[i];
+    ++valid;
+  }
+  if (valid > 0) {
+    out.mean_m = sum / static_cast<double>(valid);
+    const double var =
+        valid > 1 ? (sq - sum * sum / static_cast<double>(valid)) / static_cast<double>(valid - 1)
+                  : 0.0;
+    out.stddev_m = std::sqrt(std::max(0.0, var));
+  }
+  out.threshold_m = out.mean_m + p.stddev_mul * out.stddev_m;
+  for (size_t i = 0; i < n; ++i) {
+    out.keep[i] = std::isfinite(dist[i]) && static_cast<double>(dist[i]) <= out.threshold_m;
+    out.removed += out.keep[i] ? 0 : 1;
+  }
+  return out;
+}
+
+}  // namespace pitsense::cloud

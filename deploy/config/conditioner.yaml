@@ -1,0 +1,29 @@
+# pitsense-conditioner: the conditioning chain (common/cloud, paper §4.1–4.2).
+# Every key is required; unknown keys are errors. Units in the key names.
+chain:
+  threads: 1                      # worker threads per stage; output bytes do not depend on it
+  neighbours:
+    mode: auto                    # auto | organized | kdtree (auto: range-image window when the
+                                  # cloud carries frame/beam, nanoflann kd-tree otherwise)
+    window_frames: 2              # organized window: frames either side
+    window_beams: 2               # organized window: beams either side
+  # Order of the stages (comma-separated, each at most once).
+  stages: grid_outliers, statistical_outliers, bilateral, voxel
+  grid_outliers:                  # global outliers: largest connected region (Fig. 5b)
+    cell_m: 0.5
+    connectivity: 26              # 6 | 26
+    min_component_points: 200     # also keep every region with at least this many points (0: only the largest)
+  statistical_outliers:           # local outliers: mean k-NN distance > mean + stddev_mul * sigma
+    k: 16
+    stddev_mul: 2.0
+  bilateral:                      # eq. 6–12
+    k: 16
+    sigma_c_m: 0.10               # Wc, spatial [m]
+    sigma_s: 0.1                  # Ws on 1 - |n_i . n_j| [-] (0 disables)
+    sigma_h_m: 0.03               # Wh on the height over the tangent plane [m] (0 disables)
+    iterations: 1
+  voxel:                          # eq. 13–18
+    mode: fixed                   # fixed | adaptive (split blocks holding > max_points)
+    leaf_m: 0.05
+    max_points: 8                 # adaptive only
+    min_leaf_m: 0.0125            # adaptive only

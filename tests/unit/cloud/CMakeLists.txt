@@ -1,0 +1,20 @@
+find_package(nlohmann_json REQUIRED)
+pitsense_gtest(NAME cloud_unit_tests
+  SOURCES test_pointcloud2.cpp test_outliers.cpp test_bilateral.cpp test_voxel.cpp test_chain.cpp
+  LIBS pitsense::cloud nlohmann_json::nlohmann_json
+  LABELS unit cloud)
+target_include_directories(cloud_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(cloud_unit_tests PRIVATE -O2)
+
+# Reference test against CGAL's bilateral_smooth_point_set: CGAL only in this file (slow to
+# compile, header-only).
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  pitsense_gtest(NAME cloud_cgal_reference_tests
+    SOURCES test_bilateral_cgal.cpp
+    LIBS pitsense::cloud CGAL::CGAL
+    LABELS unit cloud reference TIMEOUT 300)
+  target_include_directories(cloud_cgal_reference_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+else()
+  message(STATUS "CGAL not found: cloud_cgal_reference_tests skipped")
+endif()

@@ -1,0 +1,138 @@
+// Bilateral filter (paper eq. 6–12): flattens noise, keeps a step edge; Gaussian blurs it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "pitsense/cloud/bilateral.hpp"
+#include "synthetic.hpp"
+
+namespace pc = pitsense::cloud;
+using pc::testing::grid_surface;
+using pc::testing::Truth;
+
+namespace {
+
+constexpr double kSpacing = 0.05;  // [m]
+constexpr double kSigma = 0.01;    // [m] noise
+constexpr double kStep = 0.10;     // [m] step height (2 spacings)
+
+double rms_z(const pc::Cloud& c, const Truth& t) {
+  double s = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const double e = c.xyz[i].z() - t.point[i].z();
+    s += e * e;
+  }
+  return std::sqrt(s / static_cast<double>(c.size()));
+}
+
+/// Edge width: the 10%–90% rise distance of the step's mean profile (mean z per grid column,
+/// linearly interpolated between columns). The raw edge rises between the two columns next
+/// to x = 0, i.e. over 0.8 spacing; a sharp edge keeps its width within one spacing.
+double rise_width(const pc::Cloud& c, const Truth& t) {
+  constexpr int kCols = 16;  // columns x = (k - 8 + 0.5) s
+  double sum[kCols] = {0};
+  int cnt[kCols] = {0};
+  for (size_t i = 0; i < c.size(); ++i) {
+    const int k = static_cast<int>(std::floor(t.point[i].x() / kSpacing + kCols / 2));
+    if (k < 0 || k >= kCols) continue;
+    sum[k] += c.xyz[i].z();
+    ++cnt[k];
+  }
+  const auto crossing = [&](double level) {
+    for (int k = 0; k + 1 < kCols; ++k) {
+      const double z0 = sum[k] / cnt[k], z1 = sum[k + 1] / cnt[k + 1];
+      if (z0 < level && z1 >= level) return (k - kCols / 2 + 0.5 + (level - z0) / (z1 - z0)) * kSpacing;
+    }
+    return 1e9;
+  };
+  return crossing(0.9 * kStep) - crossing(0.1 * kStep);
+}
+
+pc::BilateralParams params() {
+  pc::BilateralParams p;
+  p.k = 16;
+  p.sigma_c_m = 2 * kSpacing;
+  p.sigma_s = 0.1;
+  p.sigma_h_m = 3 * kSigma;
+  p.iterations = 2;
+  return p;
+}
+
+const auto kPlane = [](double, double) { return 0.0; };
+const auto kStepFn = [](double x, double) { return x > 0 ? kStep : 0.0; };
+
+}  // namespace
+
+TEST(CloudBilateral, NoisyPlaneRmsToTruePlaneDropsAtLeastTwofold) {
+  Truth t;
+  pc::Cloud c = grid_surface(60, 60, kSpacing, kSigma, kPlane, 3, &t);
+  const double before = rms_z(c, t);
+  ASSERT_NEAR(before, kSigma, 0.1 * kSigma);
+  auto r = pc::bilateral_filter(c, params(), {});
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  const double after = rms_z(c, t);
+  std::printf("plane rms before %.5f after %.5f\n", before, after);
+  EXPECT_LE(after, before / 2);
+}
+
+TEST(CloudBilateral, StepEdgeStaysWithinOnePointSpacing) {
+  Truth t;
+  pc::Cloud c = grid_surface(60, 60, kSpacing, kSigma, kStepFn, 4, &t);
+  const pc::Cloud raw = grid_surface(60, 60, kSpacing, kSigma, kStepFn, 4);
+  auto r = pc::bilateral_filter(c, params(), {});
+  ASSERT_TRUE(r.ok());
+  const double width = rise_width(c, t);
+  std::printf("bilateral edge width %.4f m (raw %.4f)\n", width, rise_width(raw, t));
+  EXPECT_LE(width, kSpacing);
+  // Away from the edge the surface still gets flatter.
+  double s = 0, s0 = 0;
+  size_t m = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (std::abs(t.point[i].x()) < 4 * kSpacing) continue;
+    s += std::pow(c.xyz[i].z() - t.point[i].z(), 2);
+    s0 += std::pow(raw.xyz[i].z() - t.point[i].z(), 2);
+    ++m;
+  }
+  EXPECT_LE(std::sqrt(s / m), std::sqrt(s0 / m) / 2);
+}
+
+TEST(CloudBilateral, GaussianSmoothingOfTheSameStrengthBlursTheEdge) {
+  Truth t;
+  pc::Cloud c = grid_surface(60, 60, kSpacing, kSigma, kStepFn, 4, &t);
+  const auto p = params();
+  ASSERT_TRUE(pc::gaussian_smooth(c, p.k, p.sigma_c_m, p.iterations, {}).ok());
+  const double width = rise_width(c, t);
+  std::printf("gaussian edge width %.4f m\n", width);
+  EXPECT_GT(width, kSpacing);
+}
+
+TEST(CloudBilateral, SameBytesForOneAndTwoThreads) {
+  pc::Cloud a = grid_surface(120, 100, kSpacing, kSigma, kStepFn, 5);
+  pc::Cloud b = a;
+  ASSERT_TRUE(pc::bilateral_filter(a, params(), {}, 1).ok());
+  ASSERT_TRUE(pc::bilateral_filter(b, params(), {}, 2).ok());
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.xyz.data(), b.xyz.data(), a.size() * sizeof(Eigen::Vector3f)));
+}
+
+TEST(CloudBilateral, KdTreeFallbackAlsoFlattensThePlane) {
+  Truth t;
+  pc::Cloud c = grid_surface(40, 40, kSpacing, kSigma, kPlane, 6, &t);
+  c.organized = false;
+  const double before = rms_z(c, t);
+  pc::NeighbourOptions kd;
+  kd.mode = pc::NeighbourOptions::Mode::kKdTree;
+  ASSERT_TRUE(pc::bilateral_filter(c, params(), kd).ok());
+  EXPECT_LE(rms_z(c, t), before / 2);
+}
+
+TEST(CloudBilateral, RejectsBadParameters) {
+  pc::Cloud c = grid_surface(4, 4, kSpacing, kSigma, kPlane, 7);
+  auto p = params();
+  p.sigma_c_m = 0;
+  auto r = pc::bilateral_filter(c, p, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, "bad_parameter");
+}

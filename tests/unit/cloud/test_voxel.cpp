@@ -1,0 +1,124 @@
+// Voxel-centroid compression (eq. 13–18) against a brute-force reference; 20 mm over 200 m.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+
+#include "pitsense/cloud/voxel.hpp"
+#include "synthetic.hpp"
+
+namespace pc = pitsense::cloud;
+
+namespace {
+
+/// The definition, written the slow way: std::map keyed by (iz, iy, ix) cell, double sums in
+/// input order, lidar/echo of the first point.
+pc::Cloud brute_force(const pc::Cloud& c, double leaf) {
+  struct S { double x = 0, y = 0, z = 0, i = 0, t = 0; size_t m = 0, first = 0; };
+  std::map<std::tuple<int64_t, int64_t, int64_t>, S> cells;
+  for (size_t k = 0; k < c.size(); ++k) {
+    const auto& q = c.xyz[k];
+    const auto f = [&](int a) { return static_cast<int64_t>(std::floor(double(q[a]) * (1.0 / leaf))); };
+    S& s = cells[{f(2), f(1), f(0)}];
+    if (s.m == 0) s.first = k;
+    s.x += q.x(); s.y += q.y(); s.z += q.z(); s.i += c.intensity[k]; s.t += c.time_offset[k];
+    ++s.m;
+  }
+  pc::Cloud out;
+  for (const auto& [key, s] : cells) {
+    const double m = double(s.m);
+    out.push_back(Eigen::Vector3f(float(s.x / m), float(s.y / m), float(s.z / m)), float(s.i / m),
+                  c.lidar[s.first], c.echo[s.first], c.frame[s.first], c.beam[s.first],
+                  float(s.t / m));
+  }
+  return out;
+}
+
+void expect_identical(const pc::Cloud& a, const pc::Cloud& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.xyz, b.xyz);
+  EXPECT_EQ(a.intensity, b.intensity);
+  EXPECT_EQ(a.lidar, b.lidar);
+  EXPECT_EQ(a.echo, b.echo);
+  EXPECT_EQ(a.time_offset, b.time_offset);
+}
+
+}  // namespace
+
+TEST(CloudVoxel, FixedGridEqualsBruteForceExactly) {
+  pc::testing::SweepParams sp;
+  sp.target_points = 40000;
+  const pc::Cloud c = pc::testing::sweep(sp);
+  for (double leaf : {0.05, 0.1, 0.37}) {
+    auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0});
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    EXPECT_LT(r->size(), c.size());
+    EXPECT_FALSE(r->organized);
+    expect_identical(*r, brute_force(c, leaf));
+  }
+}
+
+TEST(CloudVoxel, TwentyMillimetreVoxelsOver200MetresWork) {
+  // Corners of a 200 m x 200 m x 40 m box plus a random fill: every point is its own voxel
+  // except the planted pairs 5 mm apart inside one voxel.
+  pc::Cloud c;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> ux(-100.f, 100.f), uz(0.f, 40.f);
+  for (int i = 0; i < 20000; ++i) c.push_back({ux(rng), ux(rng), uz(rng)}, 1, 0, 0, 0, 0, 0);
+  c.push_back({-100.f, -100.f, 0.f}, 1, 0, 0, 0, 0, 0);
+  c.push_back({99.99f, 99.99f, 39.99f}, 1, 0, 0, 0, 0, 0);
+  c.push_back({10.001f, 10.001f, 10.001f}, 1, 0, 0, 0, 0, 0);
+  c.push_back({10.011f, 10.011f, 10.011f}, 3, 0, 0, 0, 0, 0);
+  auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, 0.02, 0, 0});
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  expect_identical(*r, brute_force(c, 0.02));
+  EXPECT_EQ(r->size(), c.size() - 1);  // random points never share a 20 mm voxel here
+  bool found = false;
+  for (size_t i = 0; i < r->size(); ++i) {
+    if ((r->xyz[i] - Eigen::Vector3f(10.006f, 10.006f, 10.006f)).norm() < 1e-4f) {
+      found = true;
+      EXPECT_FLOAT_EQ(r->intensity[i], 2.f);
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(CloudVoxel, AdaptiveSplitsOnlyCrowdedBlocks) {
+  // One 1 m block with 8 points, one at the centre of each octant, and a sparse block with 2.
+  pc::Cloud c;
+  for (int o = 0; o < 8; ++o)
+    c.push_back({0.25f + 0.5f * (o & 1), 0.25f + 0.5f * ((o >> 1) & 1), 0.25f + 0.5f * (o >> 2)},
+                float(o), 0, 0, 0, 0, 0);
+  c.push_back({5.2f, 0.2f, 0.2f}, 0, 0, 0, 0, 0, 0);
+  c.push_back({5.4f, 0.4f, 0.4f}, 0, 0, 0, 0, 0, 0);
+  pc::VoxelParams p{pc::VoxelParams::Mode::kAdaptive, 1.0, 4, 0.25};
+  auto r = pc::voxel_compress(c, p);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  ASSERT_EQ(r->size(), 9u);  // 8 octants of the crowded block + 1 centroid of the sparse one
+  for (int o = 0; o < 8; ++o) EXPECT_EQ(r->xyz[o], c.xyz[o]) << o;  // Morton order = octant order
+  EXPECT_TRUE(r->xyz[8].isApprox(Eigen::Vector3f(5.3f, 0.3f, 0.3f)));
+  // With M >= 8 nothing splits: the fixed-grid answer.
+  p.max_points = 8;
+  auto f = pc::voxel_compress(c, p);
+  ASSERT_TRUE(f.ok());
+  expect_identical(*f, brute_force(c, 1.0));
+}
+
+TEST(CloudVoxel, AdaptiveStopsAtMinimumLeafOnDuplicates) {
+  pc::Cloud c;
+  for (int i = 0; i < 100; ++i) c.push_back({0.3f, 0.3f, 0.3f}, 0, 0, 0, 0, 0, 0);
+  auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kAdaptive, 1.0, 2, 0.1});
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->size(), 1u);
+}
+
+TEST(CloudVoxel, RejectsBadParametersAndTooLargeGrids) {
+  pc::Cloud c;
+  c.push_back({0, 0, 0}, 0, 0, 0, 0, 0, 0);
+  c.push_back({1e5f, 0, 0}, 0, 0, 0, 0, 0, 0);
+  EXPECT_EQ(pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, 0, 0, 0}).error().code, "bad_parameter");
+  EXPECT_EQ(pc::voxel_compress(c, {pc::VoxelParams::Mode::kAdaptive, 1, 0, 0.1}).error().code, "bad_parameter");
+  EXPECT_EQ(pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, 0.01, 0, 0}).error().code, "grid_too_large");
+}
