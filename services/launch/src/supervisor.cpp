@@ -150,7 +150,7 @@ struct Supervisor::Impl {
   std::deque<std::string> stop_queue;  // processed front to back, one at a time
   int stop_all_depth = 0;              // > 0 while a stop_all() runs: no restarts
   bool quit = false;
-  std::vector<Line> pending;  // filled under mu, emitted outside it
+  std::vector<Line> pending;  // filled and emitted under mu
   int wake[2] = {-1, -1};
   std::thread thread;
 
@@ -400,8 +400,8 @@ struct Supervisor::Impl {
   }
 
   void signal_group(Child& c, int sig) {
-    if (c.pid > 1) ::kill(-c.pid, sig);
-    if (c.pid > 1) ::kill(c.pid, sig);  // in case setpgid lost a race
+    if (c.pid <= 1) return;
+    if (::kill(-c.pid, sig) != 0) ::kill(c.pid, sig);  // no group (setpgid failed): the child
   }
 
   void run_stop_queue(SteadyTime now) {
@@ -527,12 +527,11 @@ struct Supervisor::Impl {
         run_restarts(now);
         bool live = false;
         for (const auto& c : children) live = live || c->pid > 0;
+        // Emitted under mu, so that whoever sees a state change also sees every line
+        // (and supervisor message) that preceded it.
         lines.swap(pending);
-        if (quit && !live && start_queue.empty()) {
-          lk.unlock();
-          emit(lines);
-          return;
-        }
+        emit(lines);
+        if (quit && !live && start_queue.empty()) return;
         fds.clear();
         owners.clear();
         fds.push_back({wake[0], POLLIN, 0});
@@ -545,7 +544,6 @@ struct Supervisor::Impl {
         }
         timeout = poll_timeout_ms(now);
       }
-      emit(lines);
       const int n = ::poll(fds.data(), fds.size(), timeout);
       if (n <= 0) continue;
       if (fds[0].revents & POLLIN) {
@@ -557,6 +555,8 @@ struct Supervisor::Impl {
       for (size_t i = 1; i < fds.size(); ++i) {
         if (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) drain(*owners[i]);
       }
+      lines.swap(pending);
+      emit(lines);
     }
   }
 };

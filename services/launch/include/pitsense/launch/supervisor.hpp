@@ -72,7 +72,9 @@ struct SupervisorOptions {
   /// Prefix of the supervisor's own messages ("[launch] started sim (pid 123)").
   std::string self_name = "launch";
   /// Called with (name, line) for every line, including the supervisor's own messages
-  /// (name = self_name), on the internal thread; must not call back into the Supervisor.
+  /// (name = self_name), on the internal thread with the internal lock held: it must not
+  /// call back into the Supervisor. Lines are emitted before the state change they precede
+  /// becomes visible (wait_for_exit() returns after the exit message was written).
   std::function<void(const std::string& name, const std::string& line)> on_line;
 };
 
