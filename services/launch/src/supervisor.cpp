@@ -452,7 +452,7 @@ struct Supervisor::Impl {
   void run_restarts(SteadyTime now) {
     if (stop_all_depth > 0) return;
     for (auto& c : children) {
-      if (c->state != ProcessState::backoff || now < c->restart_at) continue;
+      if (c->state != ProcessState::backoff || now < c->restart_at || stop_in_progress(*c)) continue;
       ++c->restarts;
       Status s = spawn(*c);
       if (!s) {
