@@ -72,6 +72,25 @@ std::string dds_topic_name(const std::string& ros_topic);
 template <class T>
 class Publisher;
 class Subscription;
+class WriterImpl;
+
+namespace detail {
+/// The topic types the bus can carry; one entry per explicit instantiation in bus.cpp.
+enum class TypeId {
+  kScanFrame,
+  kTimeSyncStatus,
+  kLaserScan,
+  kPointCloud2,
+  kNavSatFix,
+  kImu,
+  kOdometry,
+  kPoseWithCovarianceStamped,
+  kTransformStamped,
+  kDiagnosticArray,
+};
+/// Callback on a type-erased domain sample (points to the domain type of the TypeId).
+using SampleCallback = std::function<void(const void*)>;
+}  // namespace detail
 
 class Participant : public std::enable_shared_from_this<Participant> {
  public:
@@ -89,11 +108,19 @@ class Participant : public std::enable_shared_from_this<Participant> {
                                                   std::function<void(const T&)> callback);
 
   virtual Vendor vendor() const = 0;
+  virtual int32_t domain_id() const = 0;
   /// Stops callbacks and deletes all entities; idempotent. Also done by the destructor.
   virtual void shutdown() = 0;
 
  protected:
   Participant() = default;
+  // Backend seam (implemented per vendor in common/bus/src).
+  virtual Result<std::unique_ptr<WriterImpl>> create_writer(detail::TypeId type,
+                                                            const std::string& dds_topic,
+                                                            const Qos& qos) = 0;
+  virtual Result<std::unique_ptr<Subscription>> create_reader(
+      detail::TypeId type, const std::string& dds_topic, const Qos& qos,
+      detail::SampleCallback callback) = 0;
 };
 
 /// Type-erased writer handle; the vendor backend implements it.

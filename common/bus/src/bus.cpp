@@ -1,0 +1,229 @@
+// Vendor-neutral part of pitsense::bus: options, QoS profiles, topic names, and the typed
+// front end (advertise/subscribe/serialize) instantiated for every supported domain type.
+#include "pitsense/bus/bus.hpp"
+
+#include <charconv>
+#include <cstdlib>
+#include <fstream>
+
+#include "internal.hpp"
+
+namespace pitsense::bus {
+
+namespace {
+constexpr int32_t kMaxDomainId = 232;  // RTPS port mapping: 7400 + 250 * d + 13 < 65536
+
+Result<int32_t> parse_domain(const std::string& text, const std::string& source) {
+  int32_t v = -1;
+  const char* b = text.data();
+  const char* e = b + text.size();
+  auto [ptr, ec] = std::from_chars(b, e, v);
+  if (text.empty() || ec != std::errc() || ptr != e || v < 0 || v > kMaxDomainId) {
+    return make_error("bad_domain_id",
+                      "domain id '" + text + "' is not allowed (allowed: an integer 0.." +
+                          std::to_string(kMaxDomainId) + ")",
+                      source);
+  }
+  return v;
+}
+
+const char* getenv_or_null(const char* name) {
+  const char* v = std::getenv(name);
+  return (v != nullptr && *v != '\0') ? v : nullptr;
+}
+}  // namespace
+
+Result<Vendor> parse_vendor(const std::string& name) {
+  if (name == "cyclone") return Vendor::kCyclone;
+  if (name == "fastdds") return Vendor::kFastDds;
+  return make_error("bad_dds_vendor",
+                    "unknown DDS vendor '" + name + "' (allowed: cyclone, fastdds)");
+}
+
+std::string to_string(Vendor v) { return v == Vendor::kCyclone ? "cyclone" : "fastdds"; }
+
+namespace qos {
+Qos state() { return {Qos::Reliability::kReliable, Qos::Durability::kTransientLocal, 1}; }
+Qos stream(int32_t depth) { return {Qos::Reliability::kReliable, Qos::Durability::kVolatile, depth}; }
+Qos sensor() { return {Qos::Reliability::kBestEffort, Qos::Durability::kVolatile, 10}; }
+Qos cloud(int32_t depth) {
+  return {Qos::Reliability::kReliable, Qos::Durability::kTransientLocal, depth};
+}
+}  // namespace qos
+
+Result<ParticipantOptions> parse_options(int& argc, char** argv) {
+  ParticipantOptions o;
+  std::string vendor_arg, domain_arg, xml_arg;
+  bool have_vendor = false, have_domain = false, have_xml = false;
+  int out = argc > 0 ? 1 : 0;
+  for (int i = out; i < argc; ++i) {
+    std::string a = argv[i];
+    auto take = [&](const std::string& flag, std::string& dst, bool& have) -> Result<bool> {
+      if (a == flag) {
+        if (i + 1 >= argc) {
+          return make_error("missing_value", flag + " needs a value", flag);
+        }
+        dst = argv[++i];
+        have = true;
+        return true;
+      }
+      if (a.rfind(flag + "=", 0) == 0) {
+        dst = a.substr(flag.size() + 1);
+        have = true;
+        return true;
+      }
+      return false;
+    };
+    bool consumed = false;
+    for (auto [flag, dst, have] : {std::tuple{"--dds", &vendor_arg, &have_vendor},
+                                   std::tuple{"--domain", &domain_arg, &have_domain},
+                                   std::tuple{"--dds-xml", &xml_arg, &have_xml}}) {
+      auto r = take(flag, *dst, *have);
+      if (!r.ok()) return r.error();
+      if (r.value()) {
+        consumed = true;
+        break;
+      }
+    }
+    if (!consumed) argv[out++] = argv[i];
+  }
+  if (argc > 0) {
+    for (int i = out; i < argc; ++i) argv[i] = nullptr;
+    argc = out;
+  }
+
+  if (!have_vendor) {
+    if (const char* env = getenv_or_null("PITSENSE_DDS")) {
+      vendor_arg = env;
+      have_vendor = true;
+    }
+  }
+  if (have_vendor) {
+    auto v = parse_vendor(vendor_arg);
+    if (!v.ok()) {
+      Error e = v.error();
+      e.where = argv != nullptr && have_vendor ? "--dds / PITSENSE_DDS" : "";
+      return e;
+    }
+    o.vendor = v.value();
+  }
+  if (!have_domain) {
+    if (const char* env = getenv_or_null("PITSENSE_DOMAIN")) {
+      domain_arg = env;
+      have_domain = true;
+    } else if (const char* ros = getenv_or_null("ROS_DOMAIN_ID")) {
+      domain_arg = ros;
+      have_domain = true;
+    }
+  }
+  if (have_domain) {
+    auto d = parse_domain(domain_arg, "--domain / PITSENSE_DOMAIN / ROS_DOMAIN_ID");
+    if (!d.ok()) return d.error();
+    o.domain_id = d.value();
+  }
+  if (!have_xml) {
+    const char* env = getenv_or_null(o.vendor == Vendor::kCyclone ? "CYCLONEDDS_URI"
+                                                                  : "FASTRTPS_DEFAULT_PROFILES_FILE");
+    if (env != nullptr) {
+      xml_arg = env;
+      if (xml_arg.rfind("file://", 0) == 0) xml_arg = xml_arg.substr(7);
+      have_xml = true;
+    }
+  }
+  if (have_xml) {
+    auto st = internal::check_xml_file(xml_arg);
+    if (!st.ok()) return st.error();
+    o.xml_file = xml_arg;
+  }
+  return o;
+}
+
+std::string dds_topic_name(const std::string& ros_topic) {
+  if (ros_topic.empty() || ros_topic[0] != '/') return "rt/" + ros_topic;
+  return "rt" + ros_topic;
+}
+
+namespace internal {
+Status check_xml_file(const std::string& path) {
+  if (path.empty()) return Ok{};
+  if (!path.empty() && path[0] == '<') return Ok{};  // inline XML (Cyclone style)
+  std::ifstream f(path);
+  if (!f.good()) {
+    return make_error("bad_dds_xml",
+                      "vendor XML file '" + path +
+                          "' does not exist or is not readable (allowed: a readable Cyclone DDS "
+                          "config or Fast DDS profiles XML file)",
+                      path);
+  }
+  return Ok{};
+}
+}  // namespace internal
+
+Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOptions& options) {
+  if (options.domain_id < 0 || options.domain_id > kMaxDomainId) {
+    return make_error("bad_domain_id", "domain id '" + std::to_string(options.domain_id) +
+                                           "' is not allowed (allowed: 0.." +
+                                           std::to_string(kMaxDomainId) + ")");
+  }
+  auto st = internal::check_xml_file(options.xml_file);
+  if (!st.ok()) return st.error();
+  switch (options.vendor) {
+    case Vendor::kCyclone: return internal::create_cyclone(options);
+    case Vendor::kFastDds: return internal::create_fastdds(options);
+  }
+  return make_error("bad_dds_vendor", "unknown DDS vendor (allowed: cyclone, fastdds)");
+}
+
+template <class T>
+Result<std::unique_ptr<Publisher<T>>> Participant::advertise(const std::string& ros_topic,
+                                                             const Qos& q) {
+  auto w = create_writer(internal::type_id_of<T>(), dds_topic_name(ros_topic), q);
+  if (!w.ok()) return w.error();
+  return std::make_unique<Publisher<T>>(std::move(w.value()));
+}
+
+template <class T>
+Result<std::unique_ptr<Subscription>> Participant::subscribe(const std::string& ros_topic,
+                                                             const Qos& q,
+                                                             std::function<void(const T&)> cb) {
+  if (!cb) return make_error("bad_callback", "subscribe to '" + ros_topic + "' without a callback");
+  return create_reader(internal::type_id_of<T>(), dds_topic_name(ros_topic), q,
+                       [cb = std::move(cb)](const void* s) { cb(*static_cast<const T*>(s)); });
+}
+
+template <class T>
+Result<std::vector<uint8_t>> serialize(Vendor vendor, const T& sample) {
+  return vendor == Vendor::kCyclone ? internal::cyclone_serialize(internal::type_id_of<T>(), &sample)
+                                    : internal::fastdds_serialize(internal::type_id_of<T>(), &sample);
+}
+
+template <class T>
+Result<T> deserialize(Vendor vendor, std::span<const uint8_t> cdr) {
+  T out{};
+  auto st = vendor == Vendor::kCyclone
+                ? internal::cyclone_deserialize(internal::type_id_of<T>(), cdr, &out)
+                : internal::fastdds_deserialize(internal::type_id_of<T>(), cdr, &out);
+  if (!st.ok()) return st.error();
+  return out;
+}
+
+#define PITSENSE_BUS_INSTANTIATE(T)                                                           \
+  template Result<std::unique_ptr<Publisher<msg::T>>> Participant::advertise<msg::T>(         \
+      const std::string&, const Qos&);                                                        \
+  template Result<std::unique_ptr<Subscription>> Participant::subscribe<msg::T>(              \
+      const std::string&, const Qos&, std::function<void(const msg::T&)>);                    \
+  template Result<std::vector<uint8_t>> serialize<msg::T>(Vendor, const msg::T&);             \
+  template Result<msg::T> deserialize<msg::T>(Vendor, std::span<const uint8_t>);
+PITSENSE_BUS_INSTANTIATE(ScanFrame)
+PITSENSE_BUS_INSTANTIATE(TimeSyncStatus)
+PITSENSE_BUS_INSTANTIATE(LaserScan)
+PITSENSE_BUS_INSTANTIATE(PointCloud2)
+PITSENSE_BUS_INSTANTIATE(NavSatFix)
+PITSENSE_BUS_INSTANTIATE(Imu)
+PITSENSE_BUS_INSTANTIATE(Odometry)
+PITSENSE_BUS_INSTANTIATE(PoseWithCovarianceStamped)
+PITSENSE_BUS_INSTANTIATE(TransformStamped)
+PITSENSE_BUS_INSTANTIATE(DiagnosticArray)
+#undef PITSENSE_BUS_INSTANTIATE
+
+}  // namespace pitsense::bus

@@ -1,0 +1,2 @@
+pitsense_gtest(NAME test_bus SOURCES test_serialization.cpp test_options.cpp test_inprocess.cpp
+  LIBS pitsense::bus LABELS unit bus TIMEOUT 60)
