@@ -2,3 +2,8 @@ pitsense_gtest(NAME assembly_unit_test
   SOURCES pose_test.cpp geometry_test.cpp sweep_test.cpp interpolation_study_test.cpp
   LIBS pitsense::assembly
   LABELS unit assembly)
+# The interpolation study also runs on common/sim's Trajectory when that library is built.
+if(TARGET pitsense::sim)
+  target_link_libraries(assembly_unit_test PRIVATE pitsense::sim)
+  target_compile_definitions(assembly_unit_test PRIVATE PITSENSE_HAVE_SIM=1)
+endif()

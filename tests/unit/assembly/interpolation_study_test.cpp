@@ -13,6 +13,10 @@
 
 #include "pitsense/assembly/pose.hpp"
 #include "synth.hpp"
+#ifdef PITSENSE_HAVE_SIM
+#include "pitsense/sim/scene.hpp"
+#include "pitsense/sim/trajectory.hpp"
+#endif
 
 namespace pitsense::assembly {
 namespace {
@@ -118,6 +122,40 @@ TEST(InterpolationStudy, LagrangeThreeBeatsNearestAndStaysWithinBoundsOnTheSimul
     }
   }
 }
+
+#ifdef PITSENSE_HAVE_SIM
+// The same study on common/sim's own Trajectory (default scene: -100..100 deg at 20 deg/s,
+// 40 deg/s^2, 0.5 s dwell, roll/pitch/z vibration), noise off.
+TEST(InterpolationStudy, LagrangeThreeOnTheSimulatorTrajectoryWithVibration) {
+  sim::Scene scene;
+  scene.start_utc = kT0;
+  const sim::Trajectory traj(scene);
+  const Motion m = with_lever([&traj](double t) {
+    const sim::TruePose tp = traj.pose_at(at(t));
+    PoseSample s;
+    s.stamp = at(t);
+    s.position = tp.position_m;
+    s.yaw_rad = tp.yaw_rad;
+    s.pitch_rad = tp.pitch_rad;
+    s.roll_rad = tp.roll_rad;
+    return s;
+  });
+  const double duration = traj.cycle_s() + 0.5;
+  std::printf("\nsim::Trajectory, %.1f s, noise off\n%-13s %12s %12s %12s %12s\n", duration,
+              "method", "yaw rms[deg]", "yaw max[deg]", "pos rms[mm]", "pos max[mm]");
+  Errors nearest, lagrange3;
+  for (const Row& row : methods()) {
+    const Errors e = study(m, row.cfg, 0, 0, duration);
+    std::printf("%-13s %12.6f %12.6f %12.5f %12.5f\n", row.name.c_str(), e.yaw_rms_deg,
+                e.yaw_max_deg, e.pos_rms_mm, e.pos_max_mm);
+    if (row.name == "nearest") nearest = e;
+    if (row.name == "lagrange-3") lagrange3 = e;
+  }
+  EXPECT_LT(lagrange3.yaw_max_deg, 5e-3);
+  EXPECT_LT(lagrange3.pos_max_mm, 0.5);
+  EXPECT_LT(lagrange3.yaw_rms_deg, nearest.yaw_rms_deg / 50);
+}
+#endif
 
 }  // namespace
 }  // namespace pitsense::assembly
