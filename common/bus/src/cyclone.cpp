@@ -410,7 +410,7 @@ std::string rc_text(dds_return_t rc) { return std::string(dds_strretcode(rc)); }
 // ---------------------------------------------------------------------------------------------
 
 // Default: loopback only, unicast discovery to 127.0.0.1 (participant indices 0..31, the same
-// RTPS port mapping Fast DDS uses), large-sample friendly. A user XML is appended and wins.
+// RTPS port mapping Fast DDS uses), large-sample friendly. A user XML replaces it.
 constexpr const char* kDefaultConfig = R"(<CycloneDDS><Domain id="any">
   <General>
     <Interfaces><NetworkInterface address="127.0.0.1" multicast="false"/></Interfaces>
@@ -445,8 +445,10 @@ class DomainRegistry {
       ++it->second.refs;
       return Ok{};
     }
+    // A user XML replaces the built-in default (Cyclone would merge lists such as
+    // Interfaces and Peers, and the same interface may not be selected twice).
     std::string cfg = kDefaultConfig;
-    if (!xml.empty()) cfg += (xml[0] == '<') ? "," + xml : ",file://" + xml;
+    if (!xml.empty()) cfg = (xml[0] == '<') ? xml : "file://" + xml;
     dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(id), cfg.c_str());
     if (d < 0) {
       return make_error("bad_dds_xml",

@@ -164,3 +164,28 @@ TEST_F(BusOptions, QosProfilesMatchTheDesignTable) {
 
 }  // namespace
 }  // namespace pitsense::bus
+
+namespace pitsense::bus {
+namespace {
+
+TEST_F(BusOptions, DeployedVendorXmlFilesLoad) {
+  const std::string dir = std::string(PITSENSE_SOURCE_DIR) + "/deploy/dds/";
+  int k = 0;
+  for (auto [file, vendor] : {std::pair{"cyclonedds-local.xml", Vendor::kCyclone},
+                              std::pair{"cyclonedds-site.xml", Vendor::kCyclone},
+                              std::pair{"fastdds-local.xml", Vendor::kFastDds}}) {
+    SCOPED_TRACE(file);
+    ParticipantOptions po;
+    po.vendor = vendor;
+    po.domain_id = testing::test_domain(101, 100) + k++;
+    po.xml_file = dir + file;
+    auto p = Participant::create(po);
+    ASSERT_TRUE(p.ok()) << p.error().to_string();
+    auto pub = p.value()->advertise<msg::Odometry>("/pitsense/test/xml", qos::stream(5));
+    EXPECT_TRUE(pub.ok());
+    p.value()->shutdown();
+  }
+}
+
+}  // namespace
+}  // namespace pitsense::bus
