@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "fastexp.hpp"
 #include "parallel.hpp"
 
 namespace pitsense::cloud {
@@ -25,7 +26,7 @@ inline bool fit_normal(const std::vector<Eigen::Vector3f>& xyz, uint32_t i, cons
   float wc[kMaxK];
   for (int r = 0; r < cnt; ++r) {
     dj[r] = xyz[idx[r]] - pi;
-    wc[r] = std::exp(-d2[r] * inv_2c2);
+    wc[r] = detail::exp_neg(d2[r] * inv_2c2);
   }
   const int passes = inv_2h2 > 0 ? 2 : 1;
   for (int pass = 0; pass < passes; ++pass) {
@@ -39,7 +40,7 @@ inline bool fit_normal(const std::vector<Eigen::Vector3f>& xyz, uint32_t i, cons
       float w = wc[r];
       if (pass > 0) {
         const float h = dj[r].dot(normal);
-        w *= std::exp(-h * h * inv_2h2);
+        w *= detail::exp_neg(h * h * inv_2h2);
       }
       s += w * dj[r];
       ss.noalias() += (w * dj[r]) * dj[r].transpose();
@@ -122,7 +123,7 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
             arg += y * y * inv_2s2;  // Ws (eq. 12) on the normal term of eq. 10
           }
           if (use_h) arg += h * h * inv_2h2;
-          const float w = std::exp(-arg);
+          const float w = detail::exp_neg(arg);
           num += w * h;
           den += w;
         }
@@ -164,7 +165,7 @@ Status gaussian_smooth(Cloud& cloud, int k, double sigma_c_m, int iterations,
         Eigen::Vector3f acc = Eigen::Vector3f::Zero();
         float den = 1;  // self, weight Wc(0) = 1
         for (int r = 0; r < got; ++r) {
-          const float w = std::exp(-d2[r] * inv_2c2);
+          const float w = detail::exp_neg(d2[r] * inv_2c2);
           acc += w * (xyz[idx[r]] - xyz[i]);
           den += w;
         }

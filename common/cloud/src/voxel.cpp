@@ -118,12 +118,11 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
     em.add(acc[last], static_cast<uint32_t>(i));
     if (adaptive) vox_of[i] = last;
   }
-  std::vector<std::pair<uint64_t, uint32_t>> order(keys.size());
-  for (uint32_t v = 0; v < keys.size(); ++v) order[v] = {keys[v], v};
-  std::sort(order.begin(), order.end());
+  // Output in order of first appearance (ids are assigned that way): no sort, and the output
+  // keeps the sweep's rough scan order.
   out.reserve(keys.size());
   if (!adaptive) {
-    for (const auto& kv : order) em.emit(acc[kv.second]);
+    for (const auto& a : acc) em.emit(a);
     return out;
   }
 
@@ -142,14 +141,13 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
   const double cells = std::ldexp(1.0, depth);
   const uint64_t m21 = (uint64_t{1} << 21) - 1;
   std::vector<std::pair<uint64_t, uint32_t>> local;
-  for (const auto& kv : order) {
-    const uint32_t v = kv.second;
+  for (uint32_t v = 0; v < keys.size(); ++v) {
     const uint32_t b = start[v], e = start[v + 1];
     if (e - b <= p.max_points || depth == 0) {
       em.emit(acc[v]);
       continue;
     }
-    const uint64_t k = kv.first;
+    const uint64_t k = keys[v];
     const double base[3] = {static_cast<double>(static_cast<int64_t>(k & m21) + o[0]) * p.leaf_m,
                             static_cast<double>(static_cast<int64_t>((k >> 21) & m21) + o[1]) * p.leaf_m,
                             static_cast<double>(static_cast<int64_t>(k >> 42) + o[2]) * p.leaf_m};

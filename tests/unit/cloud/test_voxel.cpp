@@ -1,6 +1,7 @@
 // Voxel-centroid compression (eq. 13–18) against a brute-force reference; 20 mm over 200 m.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -14,7 +15,7 @@ namespace pc = pitsense::cloud;
 namespace {
 
 /// The definition, written the slow way: std::map keyed by (iz, iy, ix) cell, double sums in
-/// input order, lidar/echo of the first point.
+/// input order, lidar/echo of the first point; output ordered by each cell's first point.
 pc::Cloud brute_force(const pc::Cloud& c, double leaf) {
   struct S { double x = 0, y = 0, z = 0, i = 0, t = 0; size_t m = 0, first = 0; };
   std::map<std::tuple<int64_t, int64_t, int64_t>, S> cells;
@@ -26,8 +27,12 @@ pc::Cloud brute_force(const pc::Cloud& c, double leaf) {
     s.x += q.x(); s.y += q.y(); s.z += q.z(); s.i += c.intensity[k]; s.t += c.time_offset[k];
     ++s.m;
   }
+  std::vector<const S*> order;
+  for (const auto& kv : cells) order.push_back(&kv.second);
+  std::sort(order.begin(), order.end(), [](const S* a, const S* b) { return a->first < b->first; });
   pc::Cloud out;
-  for (const auto& [key, s] : cells) {
+  for (const S* sp : order) {
+    const S& s = *sp;
     const double m = double(s.m);
     out.push_back(Eigen::Vector3f(float(s.x / m), float(s.y / m), float(s.z / m)), float(s.i / m),
                   c.lidar[s.first], c.echo[s.first], c.frame[s.first], c.beam[s.first],

@@ -9,9 +9,9 @@
 // works; PCL's VoxelGrid (int32 index) refuses such grids and returns the input unfiltered.
 // Output attributes: xyz = centroid (sums in double, in input order), intensity and
 // time_offset = means; lidar, echo, frame, beam = those of the block's first input point
-// (lowest index). The output is unorganized. Output order: ascending key (z, y, x) of the
-// leaf_m cube, then octree (Morton) order inside an adaptive block. Single-threaded and
-// deterministic.
+// (lowest index). The output is unorganized. Output order: by the first input point of each
+// leaf_m cube (so the output follows the sweep's scan order; no sort), then octree (Morton)
+// order inside an adaptive block. Single-threaded, linear time, deterministic.
 #pragma once
 
 #include <cstddef>

@@ -1,0 +1,309 @@
+// Cloud conditioning benchmark: every stage of pitsense::cloud and the whole chain on
+// synthetic organized sweeps (100k, 300k, 1M points), against PCL, Open3D and CGAL in the same
+// run. Prints ns/point, the ratio to the fastest peer of the same stage, and quality columns
+// (outlier recall / false removals, RMS to the true surface, k-NN recall vs exact).
+//   cloud_bench [N ...]        (default 100000 300000 1000000)
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "peers.hpp"
+#include "pitsense/cloud/chain.hpp"
+#include "pitsense/cloud/neighbours.hpp"
+#include "synthetic.hpp"
+
+namespace pc = pitsense::cloud;
+using bench::PeerOut;
+
+namespace {
+
+// Process CPU time: the benchmark machine is shared, CPU time is what an idle machine's
+// wall time would be for single-threaded work (see README).
+double now() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+template <class F>
+double best_of(int reps, F&& f) {
+  double best = 1e30;
+  for (int r = 0; r < reps; ++r) {
+    const double t0 = now();
+    f();
+    best = std::min(best, now() - t0);
+  }
+  return best;
+}
+
+struct Row {
+  std::string stage, impl;
+  int threads;
+  double seconds;
+  bool peer;
+  std::string quality;
+};
+std::vector<Row> g_rows;
+
+void row(const std::string& stage, const std::string& impl, int threads, double s, bool peer,
+         const std::string& quality = "") {
+  g_rows.push_back({stage, impl, threads, s, peer, quality});
+}
+
+void flush(size_t n) {
+  std::printf("\n### %zu points\n\n", n);
+  std::printf("| stage | implementation | thr | CPU ns/point | vs fastest peer | quality |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (const Row& r : g_rows) {
+    double fastest = 0;
+    for (const Row& q : g_rows)
+      if (q.peer && q.stage == r.stage && (fastest == 0 || q.seconds < fastest)) fastest = q.seconds;
+    char ratio[32] = "-";
+    if (fastest > 0) std::snprintf(ratio, sizeof ratio, "%.3gx", r.seconds / fastest);
+    std::printf("| %s | %s | %d | %.1f | %s | %s |\n", r.stage.c_str(), r.impl.c_str(), r.threads,
+                r.seconds * 1e9 / double(n), ratio, r.quality.c_str());
+  }
+  std::fflush(stdout);
+  g_rows.clear();
+}
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+struct Detect {
+  double recall, false_rate;
+};
+Detect detect(const std::vector<bool>& keep, const pc::testing::Truth& t) {
+  size_t planted = 0, caught = 0, clean = 0, fr = 0;
+  for (size_t i = 0; i < keep.size(); ++i) {
+    if (t.outlier[i]) {
+      ++planted;
+      caught += keep[i] ? 0 : 1;
+    } else {
+      ++clean;
+      fr += keep[i] ? 0 : 1;
+    }
+  }
+  return {planted ? double(caught) / planted : 1.0, clean ? double(fr) / clean : 0.0};
+}
+double agreement(const std::vector<bool>& a, const std::vector<bool>& b) {
+  size_t same = 0;
+  for (size_t i = 0; i < a.size(); ++i) same += a[i] == b[i];
+  return double(same) / a.size();
+}
+double rms_points(const bench::Points& p, const pc::testing::Truth& t) {
+  double s = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double e = (p[i] - t.point[i]).dot(t.normal[i]);
+    s += e * e;
+  }
+  return std::sqrt(s / p.size());
+}
+
+pc::ChainConfig load_default_chain() {
+  auto doc = pitsense::config::load_file(std::string(PITSENSE_SOURCE_DIR) +
+                                         "/deploy/config/conditioner.yaml");
+  if (!doc) {
+    std::fprintf(stderr, "%s\n", doc.error().to_string().c_str());
+    std::exit(2);
+  }
+  pitsense::config::Reader r(doc.value());
+  auto root = r.root();
+  auto cfg = pc::parse_chain_config(root.child("chain"));
+  if (!r.ok()) {
+    for (auto& e : r.errors()) std::fprintf(stderr, "%s\n", e.c_str());
+    std::exit(2);
+  }
+  return cfg;
+}
+
+void run(size_t n) {
+  const pc::ChainConfig chain = load_default_chain();
+  const pc::NeighbourOptions win = chain.neighbours;
+  pc::NeighbourOptions kd;
+  kd.mode = pc::NeighbourOptions::Mode::kKdTree;
+  constexpr int kK = 16;
+
+  pc::testing::SweepParams sp;
+  sp.target_points = n;
+  pc::testing::Truth clean_t;
+  const pc::Cloud clean = pc::testing::sweep(sp, &clean_t);
+  sp.outlier_fraction = 0.005;
+  sp.seed = 2;
+  pc::testing::Truth noisy_t;
+  const pc::Cloud noisy = pc::testing::sweep(sp, &noisy_t);
+  const size_t N = clean.size();
+  const bool small = N <= 150000, medium = N <= 400000;
+
+  // --- neighbour search: window vs exact (nanoflann) ---
+  {
+    const pc::NeighbourSearch w(clean, win), e(clean, kd);
+    std::vector<uint32_t> idx(kK);
+    std::vector<float> d2(kK);
+    volatile uint32_t sink = 0;
+    const double tw = best_of(3, [&] {
+      for (size_t i = 0; i < N; ++i) sink = sink + w.knn(uint32_t(i), kK, idx.data(), d2.data());
+    });
+    const double te = best_of(1, [&] {
+      for (size_t i = 0; i < N; ++i) sink = sink + e.knn(uint32_t(i), kK, idx.data(), d2.data());
+    });
+    // recall of the exact 16-NN on a sample
+    size_t hit = 0, tot = 0;
+    std::vector<uint32_t> a(kK), b(kK);
+    for (size_t i = 0; i < N; i += 37) {
+      const int na = w.knn(uint32_t(i), kK, a.data(), d2.data());
+      const int nb = e.knn(uint32_t(i), kK, b.data(), d2.data());
+      for (int r = 0; r < nb; ++r) hit += std::find(a.begin(), a.begin() + na, b[r]) != a.begin() + na;
+      tot += nb;
+    }
+    const double t_build_w = best_of(3, [&] { pc::NeighbourSearch s(clean, win); });
+    const double t_build_e = best_of(1, [&] { pc::NeighbourSearch s(clean, kd); });
+    row("knn k=16 (query)", "ours window " + std::to_string(2 * win.window_frames + 1) + "x" +
+                                std::to_string(2 * win.window_beams + 1), 1, tw, false,
+        fmt("recall of exact 16-NN %.4f; index build %.1f ns/pt", double(hit) / tot, t_build_w * 1e9 / N));
+    row("knn k=16 (query)", "nanoflann kd-tree", 1, te, true,
+        fmt("exact; index build %.1f ns/pt", t_build_e * 1e9 / N));
+  }
+
+  // --- grid connected regions ---
+  {
+    std::vector<bool> keep;
+    const double t = best_of(3, [&] { keep = pc::grid_outliers(noisy.xyz, chain.grid_outliers)->keep; });
+    const auto d = detect(keep, noisy_t);
+    row("grid_outliers", "ours (cell " + fmt("%.2f m)", chain.grid_outliers.cell_m), 1, t, false,
+        fmt("removed %.0f; planted recall %.3f (global only); false %.4f",
+            double(std::count(keep.begin(), keep.end(), false)), d.recall, d.false_rate));
+  }
+
+  // --- statistical outlier removal k = 16, alpha = 1 ---
+  {
+    pc::SorParams p{kK, 1.0};
+    std::vector<bool> exact;
+    for (int thr : {1, 2}) {
+      std::vector<bool> keep;
+      const double t = best_of(3, [&] { keep = pc::statistical_outliers(noisy, p, win, thr)->keep; });
+      const double te = best_of(1, [&] { exact = pc::statistical_outliers(noisy, p, kd, thr)->keep; });
+      const auto d = detect(keep, noisy_t), de = detect(exact, noisy_t);
+      row("sor k=16 a=1", "ours window", thr, t, false,
+          fmt("recall %.4f false %.4f; agrees with exact-kNN rule %.4f", d.recall, d.false_rate,
+              agreement(keep, exact)));
+      row("sor k=16 a=1", "ours kd-tree (exact)", thr, te, false,
+          fmt("recall %.4f false %.4f", de.recall, de.false_rate));
+    }
+    const PeerOut pcl = bench::pcl_peer::sor(noisy.xyz, kK, 1.0);
+    auto d = detect(pcl.keep, noisy_t);
+    row("sor k=16 a=1", "PCL StatisticalOutlierRemoval", 1, pcl.seconds, true,
+        fmt("recall %.4f false %.4f; agrees with ours exact %.4f", d.recall, d.false_rate,
+            agreement(pcl.keep, exact)));
+    for (int thr : {1, 2}) {
+      const PeerOut o = bench::o3d_peer::sor(noisy.xyz, kK, 1.0, thr);
+      d = detect(o.keep, noisy_t);
+      row("sor k=16 a=1", "Open3D RemoveStatisticalOutliers", thr, o.seconds, true,
+          fmt("recall %.4f false %.4f", d.recall, d.false_rate));
+    }
+  }
+
+  // --- bilateral (and the peers' normal estimation, a lower bound for any normal-based filter) ---
+  {
+    const double raw = pc::testing::rms_to_surface(clean, clean_t);
+    pc::BilateralParams p = chain.bilateral;
+    p.k = kK;
+    for (int thr : {1, 2}) {
+      pc::Cloud c;
+      const double t = best_of(3, [&] {
+        c = clean;
+        (void)pc::bilateral_filter(c, p, win, thr);
+      });
+      row("bilateral k=16", "ours window", thr, t, false,
+          fmt("rms to surface %.2f mm (raw %.2f mm)", pc::testing::rms_to_surface(c, clean_t) * 1e3, raw * 1e3));
+      pc::Cloud e;
+      const double te = best_of(1, [&] {
+        e = clean;
+        (void)pc::bilateral_filter(e, p, kd, thr);
+      });
+      row("bilateral k=16", "ours kd-tree", thr, te, false,
+          fmt("rms to surface %.2f mm", pc::testing::rms_to_surface(e, clean_t) * 1e3));
+    }
+    if (medium) {
+      for (int thr : {1, 2}) {
+        const PeerOut cg = bench::cgal_peer::bilateral(clean.xyz, kK, 25.0, 1, thr);
+        row("bilateral k=16", "CGAL bilateral_smooth_point_set (1 it)", thr, cg.seconds, true,
+            fmt("rms to surface %.2f mm", rms_points(cg.xyz, clean_t) * 1e3));
+      }
+    }
+    if (small) {
+      const PeerOut m = bench::pcl_peer::mls(clean.xyz, 0.15);
+      row("bilateral k=16", "PCL MovingLeastSquares r=0.15", 1, m.seconds, true,
+          fmt("%.0f points out", double(m.points)));
+    }
+    for (int thr : {1, 2}) {
+      const PeerOut pn = bench::pcl_peer::normals(clean.xyz, kK, thr);
+      row("normals k=16", thr == 1 ? "PCL NormalEstimation" : "PCL NormalEstimationOMP", thr,
+          pn.seconds, true);
+      const PeerOut on = bench::o3d_peer::normals(clean.xyz, kK, thr);
+      row("normals k=16", "Open3D EstimateNormals", thr, on.seconds, true);
+    }
+  }
+
+  // --- voxel compression ---
+  for (double leaf : {0.02, 0.06, 0.1}) {
+    const std::string st = fmt("voxel %.0f mm", leaf * 1e3);
+    pc::Cloud out;
+    const double t = best_of(3, [&] {
+      out = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0}).value();
+    });
+    row(st, "ours fixed", 1, t, false, fmt("%.0f points out", double(out.size())));
+    pc::Cloud ad;
+    const double ta = best_of(3, [&] {
+      ad = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kAdaptive, leaf, 8, leaf / 4}).value();
+    });
+    row(st, "ours adaptive M=8", 1, ta, false, fmt("%.0f points out", double(ad.size())));
+    const PeerOut v = bench::pcl_peer::voxel_grid(clean.xyz, float(leaf));
+    row(st, "PCL VoxelGrid", 1, v.seconds, true,
+        fmt("%.0f points out", double(v.points)) + (v.points == N ? " (refused: int32 overflow)" : ""));
+    const PeerOut a = bench::pcl_peer::approximate_voxel_grid(clean.xyz, float(leaf));
+    row(st, "PCL ApproximateVoxelGrid", 1, a.seconds, true, fmt("%.0f points out", double(a.points)));
+    for (int thr : {1, 2}) {
+      const PeerOut o = bench::o3d_peer::voxel(clean.xyz, leaf, thr);
+      row(st, "Open3D VoxelDownSample", thr, o.seconds, true, fmt("%.0f points out", double(o.points)));
+    }
+    const PeerOut g = bench::cgal_peer::grid_simplify(clean.xyz, leaf);
+    row(st, "CGAL grid_simplify_point_set", 1, g.seconds, true,
+        fmt("%.0f points out (one input point per cell)", double(g.points)));
+  }
+
+  // --- the whole chain (deploy/config/conditioner.yaml) ---
+  for (int thr : {1, 2}) {
+    pc::ChainConfig c = chain;
+    c.threads = thr;
+    pc::ChainOutput out;
+    const double t = best_of(3, [&] { out = pc::run_chain(noisy, c).value(); });
+    std::string q;
+    for (const auto& s : out.stages) {
+      q += pc::to_string(s.stage) + fmt(" %.0f ns/pt; ", s.elapsed.seconds() * 1e9 / N);
+    }
+    q += fmt("%.0f -> %.0f points", double(N), double(out.cloud.size()));
+    row("chain (default yaml)", "ours", thr, t, false, q);
+  }
+  flush(N);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<size_t> sizes;
+  for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
+  if (sizes.empty()) sizes = {100000, 300000, 1000000};
+  std::printf("# pitsense::cloud benchmark (synthetic organized sweep, 2 lidars, 571 beams)\n");
+  std::printf("# CGAL bilateral measured up to 300k points, PCL MLS at 100k only (slow).\n");
+  for (size_t n : sizes) run(n);
+  return 0;
+}

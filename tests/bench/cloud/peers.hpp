@@ -1,0 +1,39 @@
+// Peer implementations for the cloud benchmark, one translation unit per library (PCL, Open3D,
+// CGAL) so the heavy headers compile in parallel and never meet. Every function times itself
+// (index building included) and returns its output for the quality columns.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace bench {
+
+using Points = std::vector<Eigen::Vector3f>;
+
+struct PeerOut {
+  double seconds = 0;
+  size_t points = 0;
+  std::vector<bool> keep;   // outlier filters
+  Points xyz;               // smoothing / downsampling output
+};
+
+namespace pcl_peer {
+PeerOut voxel_grid(const Points& p, float leaf);
+PeerOut approximate_voxel_grid(const Points& p, float leaf);
+PeerOut sor(const Points& p, int k, double mul);
+PeerOut normals(const Points& p, int k, int threads);  // NormalEstimation(OMP)
+PeerOut mls(const Points& p, double radius);           // MovingLeastSquares, polynomial order 2
+}  // namespace pcl_peer
+
+namespace o3d_peer {
+PeerOut voxel(const Points& p, double leaf, int threads);
+PeerOut sor(const Points& p, int k, double mul, int threads);
+PeerOut normals(const Points& p, int k, int threads);
+}  // namespace o3d_peer
+
+namespace cgal_peer {
+PeerOut bilateral(const Points& p, int k, double sharpness_deg, int iterations, int threads);
+PeerOut grid_simplify(const Points& p, double leaf);
+}  // namespace cgal_peer
+
+}  // namespace bench

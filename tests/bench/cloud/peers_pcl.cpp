@@ -1,0 +1,121 @@
+#include <pcl/features/normal_3d.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/filters/approximate_voxel_grid.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/surface/mls.h>
+#include <pcl/console/print.h>
+
+#include <chrono>
+#include <ctime>
+
+#include "peers.hpp"
+
+namespace bench::pcl_peer {
+namespace {
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+Cloud::Ptr to_pcl(const Points& p) {
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  Cloud::Ptr c(new Cloud);
+  c->resize(p.size());
+  for (size_t i = 0; i < p.size(); ++i) (*c)[i] = pcl::PointXYZ(p[i].x(), p[i].y(), p[i].z());
+  return c;
+}
+// Process CPU time: the benchmark machine is shared, CPU time is what an idle machine's
+// wall time would be for single-threaded work (see README).
+double now() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+Points from_pcl(const Cloud& c) {
+  Points out(c.size());
+  for (size_t i = 0; i < c.size(); ++i) out[i] = {c[i].x, c[i].y, c[i].z};
+  return out;
+}
+}  // namespace
+
+PeerOut voxel_grid(const Points& p, float leaf) {
+  auto c = to_pcl(p);
+  Cloud out;
+  const double t0 = now();
+  pcl::VoxelGrid<pcl::PointXYZ> f;
+  f.setInputCloud(c);
+  f.setLeafSize(leaf, leaf, leaf);
+  f.filter(out);
+  PeerOut r;
+  r.seconds = now() - t0;
+  r.points = out.size();
+  return r;
+}
+
+PeerOut approximate_voxel_grid(const Points& p, float leaf) {
+  auto c = to_pcl(p);
+  Cloud out;
+  const double t0 = now();
+  pcl::ApproximateVoxelGrid<pcl::PointXYZ> f;
+  f.setInputCloud(c);
+  f.setLeafSize(leaf, leaf, leaf);
+  f.filter(out);
+  PeerOut r;
+  r.seconds = now() - t0;
+  r.points = out.size();
+  return r;
+}
+
+PeerOut sor(const Points& p, int k, double mul) {
+  auto c = to_pcl(p);
+  pcl::Indices kept;
+  const double t0 = now();
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> f;
+  f.setInputCloud(c);
+  f.setMeanK(k);
+  f.setStddevMulThresh(mul);
+  f.filter(kept);
+  PeerOut r;
+  r.seconds = now() - t0;
+  r.points = kept.size();
+  r.keep.assign(p.size(), false);
+  for (auto i : kept) r.keep[static_cast<size_t>(i)] = true;
+  return r;
+}
+
+PeerOut normals(const Points& p, int k, int threads) {
+  auto c = to_pcl(p);
+  pcl::PointCloud<pcl::Normal> n;
+  const double t0 = now();
+  if (threads <= 1) {
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(c);
+    ne.setKSearch(k);
+    ne.compute(n);
+  } else {
+    pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(static_cast<unsigned>(threads));
+    ne.setInputCloud(c);
+    ne.setKSearch(k);
+    ne.compute(n);
+  }
+  PeerOut r;
+  r.seconds = now() - t0;
+  r.points = n.size();
+  return r;
+}
+
+PeerOut mls(const Points& p, double radius) {
+  auto c = to_pcl(p);
+  Cloud out;
+  const double t0 = now();
+  pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> m;
+  m.setInputCloud(c);
+  m.setSearchRadius(radius);
+  m.setPolynomialOrder(2);
+  m.process(out);
+  PeerOut r;
+  r.seconds = now() - t0;
+  r.points = out.size();
+  r.xyz = from_pcl(out);
+  return r;
+}
+
+}  // namespace bench::pcl_peer
