@@ -153,8 +153,9 @@ EpochSentences to_sentences(const GnssSample& g, int leap_seconds, bool gpfpd) {
   auto& p = out.pashr;
   p.time = tod;
   p.heading_deg = g.heading_deg;
-  p.roll_deg = g.roll_deg;
-  p.pitch_deg = g.pitch_deg;
+  // "+ 0.0" turns a negative zero into +0 (no "-0.00" fields).
+  p.roll_deg = g.roll_deg + 0.0;
+  p.pitch_deg = g.pitch_deg + 0.0;
   p.heave_m = 0.0;
   p.roll_sigma_deg = g.roll_sigma_deg;
   p.pitch_sigma_deg = g.pitch_sigma_deg;

@@ -116,7 +116,7 @@ GnssSample GnssModel::next() {
   double heading = wrap360(90.0 - pose.yaw_rad / kDeg);
   out.true_heading_deg = heading;
   double roll = pose.roll_rad / kDeg;
-  double pitch = -pose.pitch_rad / kDeg;
+  double pitch = 0.0 - pose.pitch_rad / kDeg;  // 0 - x: never a negative zero
   if (scene_.noise) {
     meas += Eigen::Vector3d(sh * state_[0], sh * state_[1], sv * state_[2]);
     heading = wrap360(heading + shead * nh);
