@@ -2,6 +2,7 @@
 // Both readers expose the same interface so every telegram layout is written once (templates).
 #pragma once
 
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cstdint>
@@ -85,8 +86,19 @@ class BinReader {
 };
 
 /// CoLa-A token reader: space-separated tokens, numbers in hex (or +/- decimal).
+/// Hex digit value by character, -1 for a non-digit.
+inline constexpr auto kHexValue = [] {
+  std::array<int8_t, 256> t{};
+  for (auto& x : t) x = -1;
+  for (int c = '0'; c <= '9'; ++c) t[static_cast<std::size_t>(c)] = static_cast<int8_t>(c - '0');
+  for (int c = 'A'; c <= 'F'; ++c) t[static_cast<std::size_t>(c)] = static_cast<int8_t>(c - 'A' + 10);
+  for (int c = 'a'; c <= 'f'; ++c) t[static_cast<std::size_t>(c)] = static_cast<int8_t>(c - 'a' + 10);
+  return t;
+}();
+
 class AsciiReader {
  public:
+  /// `data` must be followed in memory by a byte that is neither ' ' nor a hex digit (the ETX).
   AsciiReader(std::span<const uint8_t> data, std::size_t base)
       : d_(reinterpret_cast<const char*>(data.data()), data.size()), base_(base) {}
 
@@ -128,12 +140,30 @@ class AsciiReader {
                                        " exceeds the tokens left in the telegram");
     }
     out.resize(count);
-    const uint64_t max = bits == 8 ? 0xFF : 0xFFFF;
+    const uint32_t max = bits == 8 ? 0xFF : 0xFFFF;
+    const char* const begin = d_.data();
+    const char* const end = begin + d_.size();
+    const char* p = begin + pos_;
+    // Invariant: the reader's data is followed by the telegram's ETX (open_envelope), so
+    // reading *end is in bounds and stops both loops below (ETX is neither ' ' nor hex).
     for (std::size_t i = 0; i < count; ++i) {
-      uint64_t u;
-      if (!unsigned_num(u, max)) return false;
-      out[i] = static_cast<uint16_t>(u);
+      // Fast path: 1-4 plain hex digits followed by ' ' or the end.
+      while (*p == ' ') ++p;
+      const char* const start = p;
+      uint32_t v = 0;
+      for (int h; (h = kHexValue[static_cast<uint8_t>(*p)]) >= 0; ++p) v = (v << 4) | static_cast<uint32_t>(h);
+      if (p - start > 4) p = start;  // too long for the fast path
+      if (p == start || (p < end && *p != ' ') || v > max) {
+        // Anything else (decimal, long hex, junk): the general parser, which reports errors.
+        pos_ = static_cast<std::size_t>(start - begin);
+        uint64_t u;
+        if (!unsigned_num(u, max)) return false;
+        v = static_cast<uint32_t>(u);
+        p = begin + pos_;
+      }
+      out[i] = static_cast<uint16_t>(v);
     }
+    pos_ = static_cast<std::size_t>(p - begin);
     return true;
   }
   [[nodiscard]] std::size_t max_elements(std::size_t min_tokens) const {
