@@ -25,6 +25,7 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <shared_mutex>
 #include <thread>
 
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
@@ -435,7 +436,8 @@ class FaWriter final : public WriterImpl {
   FaWriter(std::shared_ptr<FaParticipant> keep, TypeId type, dds::DataWriter* w)
       : keep_(std::move(keep)), type_(type), writer_(w) {}
   ~FaWriter() override;
-  Status write(const void* sample) override {
+  Status write(const void* sample) override;
+  Status write_now(const void* sample) {
     bool ok = with_type(type_, [&](auto tag) {
       using D = typename decltype(tag)::type;
       typename Fa<D>::F f;
@@ -445,7 +447,8 @@ class FaWriter final : public WriterImpl {
     if (!ok) return make_error("write_failed", "Fast DDS DataWriter::write failed");
     return Ok{};
   }
-  int matched_readers() const override {
+  int matched_readers() const override;
+  int matched_now() const {
     dds::PublicationMatchedStatus st;
     if (writer_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
     return st.current_count;
@@ -551,12 +554,21 @@ class FaParticipant final : public Participant {
       subs = subs_;
     }
     for (auto* s : subs) s->stop();
+    std::unique_lock life(life_mu_);
+    entities_gone_ = true;
     std::lock_guard lk(mu_);
     p_->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(p_);
     p_ = nullptr;
   }
 
+  /// Runs f() unless the participant is shut down (its entities are gone then).
+  /// Writers share life_mu_, so they run concurrently; shutdown() takes it exclusively.
+  template <class F, class R>
+  R unless_down(F&& f, R if_down) {
+    std::shared_lock lk(life_mu_);
+    return entities_gone_ ? if_down : f();
+  }
   void delete_writer(dds::DataWriter* w) {
     std::lock_guard lk(mu_);
     if (down_) return;
@@ -643,10 +655,19 @@ class FaParticipant final : public Participant {
   std::map<std::string, dds::TypeSupport> registered_;
   std::mutex mu_;
   bool down_ = false;
+  std::shared_mutex life_mu_;
+  bool entities_gone_ = false;
   std::vector<FaSubscription*> subs_;
 };
 
 FaWriter::~FaWriter() { keep_->delete_writer(writer_); }
+Status FaWriter::write(const void* sample) {
+  return keep_->unless_down([&] { return write_now(sample); },
+                            Status(make_error("shut_down", "participant is shut down")));
+}
+int FaWriter::matched_readers() const {
+  return keep_->unless_down([&] { return matched_now(); }, 0);
+}
 FaSubscription::~FaSubscription() { keep_->delete_reader(this); }
 
 std::mutex g_factory_mu;  // XML profile loading changes the factory's defaults
