@@ -77,7 +77,17 @@ TEST_F(SupervisorTest, PrefixesEveryLineOfStdoutAndStderrWithTheProcessName) {
 }
 
 TEST_F(SupervisorTest, RestartsACrashingProcessWithBackoffThenGivesUp) {
-  Supervisor sup(opts());
+  // The supervisor's own messages, timestamped as they are emitted: the wait between an exit
+  // and the next start is the backoff delay, whatever the child's start-up time.
+  std::mutex mu;
+  std::vector<std::pair<std::string, std::chrono::steady_clock::time_point>> events;
+  auto o = opts();
+  o.on_line = [&](const std::string& name, const std::string& line) {
+    if (name != "launch") return;
+    std::lock_guard lk(mu);
+    events.emplace_back(line.substr(0, line.find(':')), std::chrono::steady_clock::now());
+  };
+  Supervisor sup(o);
   auto p = child("crasher", {"--name", "crasher", "--record", rec, "--crash", "segv"});
   p.restart.policy = RestartPolicy::on_failure;
   p.restart.backoff = {.initial_s = 0.1, .max_s = 0.2, .factor = 2.0};
@@ -90,16 +100,26 @@ TEST_F(SupervisorTest, RestartsACrashingProcessWithBackoffThenGivesUp) {
   auto st = sup.status("crasher");
   EXPECT_EQ(st->state, ProcessState::failed);
   EXPECT_EQ(st->restarts, 3);
-  const auto starts = records_of(rec, "start");
-  ASSERT_EQ(starts.size(), 4u) << "first run + 3 restarts";
-  const double expected_s[] = {0.1, 0.2, 0.2};  // initial, doubled, capped
-  for (size_t i = 1; i < starts.size(); ++i) {
-    const double gap_s = static_cast<double>(starts[i].mono_ns - starts[i - 1].mono_ns) * 1e-9;
-    EXPECT_GE(gap_s, expected_s[i - 1] - 0.005) << "restart " << i;
-    EXPECT_LT(gap_s, expected_s[i - 1] + 0.25) << "restart " << i;
+  EXPECT_EQ(records_of(rec, "start").size(), 4u) << "first run + 3 restarts";
+
+  std::lock_guard lk(mu);
+  std::vector<double> gaps_s;  // "crasher exited" -> following "started crasher ..."
+  for (size_t i = 0; i + 1 < events.size(); ++i) {
+    if (events[i].first == "crasher exited" && events[i + 1].first.rfind("started crasher", 0) == 0) {
+      gaps_s.push_back(std::chrono::duration<double>(events[i + 1].second - events[i].second).count());
+    }
+  }
+  ASSERT_EQ(gaps_s.size(), 3u);
+  const double expected_s[] = {0.1, 0.2, 0.2};  // initial, doubled, capped at max
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_GE(gaps_s[i], expected_s[i] - 0.005) << "restart " << i + 1;
+    // Generous: CI machines are loaded; the lower bound and the logged delays are the check.
+    EXPECT_LT(gaps_s[i], expected_s[i] + 0.5) << "restart " << i + 1;
   }
   const std::string out = slurp(out_path);
   EXPECT_NE(out.find("[launch] crasher exited: signal 11 (SIGSEGV); restart 1/3 in 0.10 s"), std::string::npos) << out;
+  EXPECT_NE(out.find("[launch] crasher exited: signal 11 (SIGSEGV); restart 2/3 in 0.20 s"), std::string::npos) << out;
+  EXPECT_NE(out.find("[launch] crasher exited: signal 11 (SIGSEGV); restart 3/3 in 0.20 s"), std::string::npos) << out;
   EXPECT_NE(out.find("[launch] crasher failed permanently: signal 11 (SIGSEGV) after 3 restarts"), std::string::npos) << out;
 }
 

@@ -95,8 +95,16 @@ int main(int argc, char** argv) {
   }
   if (exit_code >= 0 || !crash.empty()) {
     sleep_ms(after_ms);
-    if (crash == "segv") ::raise(SIGSEGV);
-    if (crash == "abort") std::abort();
+    // Default dispositions first: sanitizers install handlers that would turn the crash
+    // into an ordinary exit.
+    if (crash == "segv") {
+      ::signal(SIGSEGV, SIG_DFL);
+      ::raise(SIGSEGV);
+    }
+    if (crash == "abort") {
+      ::signal(SIGABRT, SIG_DFL);
+      std::abort();
+    }
     return exit_code;
   }
   for (long t = 0; t < max_s * 10; ++t) sleep_ms(100);
