@@ -71,11 +71,24 @@ Result<Envelope> open_envelope(std::span<const uint8_t> t) {
   return Envelope{Dialect::A, payload, 1, 0};
 }
 
+/// Channel names and event types are printable ASCII without spaces (so both dialects can carry them).
+template <class R>
+bool read_name(R& r, std::size_t n, std::string& s) {
+  if (!r.fixed(n, s)) return false;
+  for (char ch : s) {
+    if (ch <= 0x20 || ch >= 0x7F) {
+      r.fail(Errc::bad_field, "name is not printable ASCII");
+      return false;
+    }
+  }
+  return true;
+}
+
 template <class R>
 bool read_channel(R& r, uint8_t bits, Channel& c) {
   c.bits = bits;
   uint16_t count = 0;
-  return r.fixed(5, c.name) && r.f32(c.scale_factor) && r.f32(c.scale_offset) &&
+  return read_name(r, 5, c.name) && r.f32(c.scale_factor) && r.f32(c.scale_offset) &&
          r.i32(c.start_angle_1e4deg) && r.u16(c.angular_step_1e4deg) && r.u16(count) &&
          r.values(count, bits, c.values);
 }
@@ -151,7 +164,7 @@ bool read_scandata(R& r, ScanData& s) {
   if (!read_flag(r, present)) return false;
   if (present) {
     EventBlock e;
-    if (!(r.fixed(4, e.type) && r.u32(e.encoder_position) && r.u32(e.time_us) &&
+    if (!(read_name(r, 4, e.type) && r.u32(e.encoder_position) && r.u32(e.time_us) &&
           r.i32(e.angle_1e4deg))) {
       return false;
     }

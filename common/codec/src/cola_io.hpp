@@ -126,6 +126,7 @@ class AsciiReader {
   bool flex(std::string& s) {
     uint16_t n;
     if (!u16(n)) return false;
+    if (n > 255) return fail(Errc::oversize, "string longer than 255 characters (CoLa-B limit)");
     if (n == 0) { s.clear(); return true; }
     if (pos_ < d_.size() && d_[pos_] == ' ') ++pos_;
     if (d_.size() - pos_ < n) return fail(Errc::truncated, "string runs past the telegram");

@@ -228,3 +228,12 @@ TEST(CodecCola, GenericTelegramViewSplitsTypeNameAndArgs) {
   const auto re = cola::encode_telegram(t->type, t->name, t->args, cola::Dialect::A);
   EXPECT_EQ(re, ascii("sRA LocationName B not defined"));
 }
+
+TEST(CodecCola, RejectsNamesAndStringsBothDialectsCannotCarry) {
+  auto s = codec_test::multi_echo_scan(3, false);
+  s.channels[0].name = "DI T1";  // a space cannot travel in CoLa-A
+  EXPECT_EQ(code_of(cola::encode_scandata(s, cola::Dialect::B)), "bad_field");
+  auto long_name = ascii("sSN LMDscandata 1 1 1 0 0 1 1 1 1 0 0 0 0 0 9C4 21C 0 0 0 0 1 100 " +
+                         std::string(256, 'x') + " 0 0 0");
+  EXPECT_EQ(code_of(long_name), "oversize");
+}
