@@ -73,8 +73,15 @@ int main(int argc, char** argv) {
   if (mode == "pub") {
     auto pub = p.advertise<msg::PointCloud2>(topic, q);
     if (!pub.ok()) return 2;
-    if (!wait_until([&] { return pub.value()->matched_readers() > 0; }, timeout_s)) return 1;
-    std::this_thread::sleep_for(500ms);
+    // Start only once the reader has matched us (it says so on <topic>/ready): until then a
+    // volatile reader may skip the first samples (one-sided discovery).
+    std::atomic<bool> ready{false};
+    auto rs = p.subscribe<msg::TimeSyncStatus>(topic + "/ready", bus::qos::state(),
+                                               [&](const msg::TimeSyncStatus&) { ready = true; });
+    if (!rs.ok()) return 2;
+    if (!wait_until([&] { return ready.load() && pub.value()->matched_readers() > 0; }, timeout_s)) {
+      return 1;
+    }
     msg::PointCloud2 c;
     c.fields = {{"x", 0, 7, 1}};
     c.point_step = 4;
@@ -111,6 +118,10 @@ int main(int argc, char** argv) {
       n = static_cast<int>(lat_ms.size());
     });
     if (!sub.ok()) return 2;
+    auto rp = p.advertise<msg::TimeSyncStatus>(topic + "/ready", bus::qos::state());
+    if (!rp.ok()) return 2;
+    if (!wait_until([&] { return sub.value()->matched_writers() > 0; }, timeout_s)) return 1;
+    if (!rp.value()->publish(msg::TimeSyncStatus{}).ok()) return 1;
     bool ok = wait_until([&] { return n.load() >= count; }, timeout_s);
     std::lock_guard lk(mu);
     if (!ok || lat_ms.empty()) {

@@ -19,11 +19,11 @@ run_pair() {  # writer reader bytes count rate -> "MBps p50 p99"
   local w=$1 r=$2 bytes=$3 count=$4 rate=$5 topic="/pitsense/bench/$1_$2_$3_$5"
   local out; out=$(mktemp)
   "$bench" sub --dds "$r" --domain "$domain" --topic "$topic" --bytes "$bytes" --count "$count" \
-      --timeout-s 60 >"$out" 2>/dev/null &
+      --timeout-s 90 >"$out" 2>/dev/null &
   local sp=$!
   sleep 0.5
   "$bench" pub --dds "$w" --domain "$domain" --topic "$topic" --bytes "$bytes" --count "$count" \
-      --rate "$rate" --timeout-s 60 >/dev/null 2>&1 &
+      --rate "$rate" --timeout-s 90 >/dev/null 2>&1 &
   local pp=$!
   wait $sp; wait $pp
   sed -n 's/.*MBps=\([0-9.]*\) p50_ms=\([0-9.]*\) p99_ms=\([0-9.]*\).*/\1 \2 \3/p' "$out"

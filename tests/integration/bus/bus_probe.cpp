@@ -8,8 +8,8 @@
 //        in frame_id. state: TimeSyncStatus on a transient-local depth-1 topic (pub writes
 //        frames_ok = 1..count; sub expects exactly one sample, the last).
 // bench: PointCloud2 of --bytes, publish time in the stamp; sub prints MB/s and latency.
-// pub waits for a reader, publishes, then stays until the reader leaves (or the timeout), so
-// reliable delivery finishes. sub exits 0 only when every sample arrived intact and in order.
+// pub waits until the reader has matched it (the sub says so on <topic>/ready), publishes, then
+// stays until the reader leaves (or the timeout), so reliable delivery finishes. sub exits 0 only when every sample arrived intact and in order.
 // Prints "READY" (sub subscribed / pub published) and a final "OK ..." or "FAIL ..." line.
 #include <algorithm>
 #include <atomic>
@@ -17,6 +17,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -104,12 +105,19 @@ int run_pub(bus::Participant& p, const Args& a, const bus::Qos& q) {
   auto pub = p.advertise<T>(a.topic, q);
   if (!pub.ok()) return fail(pub.error().to_string());
   auto& w = *pub.value();
-  if (a.kind != "state" && !wait_until([&] { return w.matched_readers() > 0; }, a.timeout_s)) {
-    return fail("no reader matched");
+  if (a.kind != "state") {
+    // The writer can see the reader matched while the reader has not yet matched the writer
+    // (discovery is one-sided for a while): a volatile reader would then skip the first
+    // samples. So the sub announces "I have matched a writer" on <topic>/ready (transient-
+    // local) and the stream starts only after that.
+    std::atomic<bool> ready{false};
+    auto rs = p.subscribe<msg::TimeSyncStatus>(a.topic + "/ready", bus::qos::state(),
+                                               [&](const msg::TimeSyncStatus&) { ready = true; });
+    if (!rs.ok()) return fail(rs.error().to_string());
+    if (!wait_until([&] { return ready.load() && w.matched_readers() > 0; }, a.timeout_s)) {
+      return fail("no reader became ready");
+    }
   }
-  // A reader can be matched here while its side of discovery is still incomplete: give the
-  // reverse direction a moment before a volatile stream starts.
-  if (a.kind != "state") std::this_thread::sleep_for(300ms);
   auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < a.count; ++i) {
     Status st = Ok{};
@@ -182,6 +190,18 @@ int run_sub(bus::Participant& p, const Args& a, const bus::Qos& q) {
   if (!sub.ok()) return fail(sub.error().to_string());
   std::printf("READY subscribed\n");
   std::fflush(stdout);
+  std::unique_ptr<bus::Publisher<msg::TimeSyncStatus>> ready;
+  if (a.kind != "state") {
+    auto rp = p.advertise<msg::TimeSyncStatus>(a.topic + "/ready", bus::qos::state());
+    if (!rp.ok()) return fail(rp.error().to_string());
+    ready = std::move(rp.value());
+    if (!wait_until([&] { return sub.value()->matched_writers() > 0; }, a.timeout_s)) {
+      return fail("no writer matched");
+    }
+    msg::TimeSyncStatus r;
+    r.reason = "ready";
+    if (auto st = ready->publish(r); !st.ok()) return fail(st.error().to_string());
+  }
   const int expected = a.kind == "state" ? 1 : a.count;
   bool done = wait_until([&] { return next.load() >= expected; }, a.timeout_s);
   if (a.kind == "state") std::this_thread::sleep_for(300ms);  // a second sample would be wrong
