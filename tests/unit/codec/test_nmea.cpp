@@ -356,3 +356,11 @@ TEST(CodecNmeaLines, ReportsAnOversizeLineOnceAndRecovers) {
   ASSERT_TRUE(l && l->ok());
   EXPECT_EQ((*l)->text, "$OK*00");
 }
+
+TEST(CodecNmea, AcceptsEveryConstellationTalker) {
+  for (std::string t : {"GP", "GN", "GL", "GA", "GB", "BD", "HE", "GQ"}) {
+    auto h = get<nmea::Hdt>(nmea::frame_sentence(t + "HDT,1.5,T"));
+    EXPECT_EQ(h.talker, t);
+    EXPECT_DOUBLE_EQ(*h.heading_deg, 1.5);
+  }
+}
