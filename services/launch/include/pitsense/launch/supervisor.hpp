@@ -4,8 +4,13 @@
 // in reverse start order (SIGTERM, then SIGKILL after stop_timeout_s). Used by
 // `pitsense launch` and, as a library, by `pitsense demo`.
 //
-//   pitsense::launch::Supervisor sup({.log_dir = "out/logs"});
-//   ProcessSpec p{.name = "sim", .command = "pitsense-sim", .args = {"--time", "real"}};
+//   pitsense::launch::SupervisorOptions opts;
+//   opts.log_dir = "out/logs";
+//   pitsense::launch::Supervisor sup(opts);
+//   ProcessSpec p;
+//   p.name = "sim";
+//   p.command = "pitsense-sim";
+//   p.args = {"--time", "real"};
 //   if (auto s = sup.start(p); !s) die(s.error());
 //   auto st = sup.wait_for_exit("sim", Duration::from_seconds(30));   // nullopt on timeout
 //   sup.stop_all();
