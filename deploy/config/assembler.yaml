@@ -1,0 +1,38 @@
+# pitsense-assembler: ScanFrames + poses -> one PointCloud2 per sweep in the site frame.
+# Every key is required (the defaults are stated here, once). Units in the key names.
+# Conventions (common/assembly/README.md): lidar_<id> scans in its x-y plane, beam at SICK angle
+# theta points along (cos(theta-90°), sin(theta-90°), 0); xyz_m/rpy_deg give the sensor's pose in
+# base_link, R = Rz(yaw) Ry(pitch) Rx(roll). roll 90 = vertical scan plane (as in common/sim).
+lidars:                                   # must match deploy/scenes/paper.yaml (left +45, right -45)
+  - {id: left,  xyz_m: [0.0, 0.0, 2.0], rpy_deg: [90.0, 0.0, 45.0],  min_range_m: 0.05, max_range_m: 80.0}
+  - {id: right, xyz_m: [0.0, 0.0, 2.0], rpy_deg: [90.0, 0.0, -45.0], min_range_m: 0.05, max_range_m: 80.0}
+interpolation:
+  method: lagrange                # nearest | linear (lerp + slerp) | lagrange (paper eq. 1-5)
+  lagrange_n: 3                   # samples nearest the beam time, 1..8
+  max_extrapolation_s: 0.02       # beyond the pose history: allowed up to this, then refused
+  history_samples: 2000           # pose samples kept (20 s at 100 Hz)
+deskew:
+  per_beam: true                  # false: one pose per frame (the paper), at the centre beam
+  knot_spacing_beams: 16          # exact pose every N beams, linear between; 1 = every beam
+echo: first                       # first | last | strongest | all (after range gating)
+sweep:
+  reversal_hysteresis_deg: 1.0    # yaw retreat from its extreme that marks a swing reversal
+  dwell_band_deg: 0.5             # yaw within +-this counts as standing still
+  dwell_min_s: 0.3                # standing still this long is a dwell; a sweep ends when it ends
+  max_duration_s: 30.0            # a sweep ends after this long at the latest
+  max_yaw_span_deg: 360.0         # ... or after this much yaw
+  idle_timeout_s: 1.0             # no frame for this long (wall time): the sweep ends (end of input)
+  flush_on_shutdown: true         # SIGINT/SIGTERM: publish the partial sweep
+queues:
+  max_pose_wait_s: 0.3            # a frame waits this long (wall time) for the poses after it
+  max_waiting_frames: 200         # frames waiting for poses (oldest dropped, counted)
+  max_pending_frames: 6000        # transformed frames not yet in a published sweep
+  max_output_sweeps: 4            # completed sweeps not yet published
+topics:
+  pose: /pitsense/pose
+  frame_prefix: /pitsense/lidar/  # + <id> + /frame
+  cloud: /pitsense/cloud/assembled
+  diagnostics: /pitsense/diagnostics
+output:
+  frame_id: site
+  diagnostics_period_s: 1.0

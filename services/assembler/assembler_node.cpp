@@ -1,0 +1,270 @@
+#include "assembler_node.hpp"
+
+#include <chrono>
+#include <iostream>
+#include <utility>
+#include <sstream>
+
+#include "pitsense/cloud/pointcloud2.hpp"
+#include "pitsense/io/signals.hpp"
+
+namespace pitsense::assembler {
+
+using assembly::EchoPolicy;
+using assembly::InterpolationMethod;
+
+Result<NodeConfig> parse_config(const config::Document& doc) {
+  config::Reader r(doc);
+  config::Node root = r.root();
+  NodeConfig c;
+  auto& core = c.core;
+  for (config::Node& l : root.children("lidars")) {
+    assembly::LidarMount m;
+    m.id = l.get<std::string>("id");
+    const auto xyz = l.get_vector("xyz_m", 3, {-100, 100});
+    const auto rpy = l.get_vector("rpy_deg", 3, {-360, 360});
+    m.min_range_m = static_cast<float>(l.get<double>("min_range_m", {0, 1000}));
+    m.max_range_m = static_cast<float>(l.get<double>("max_range_m", {0, 1000}));
+    if (xyz.size() == 3 && rpy.size() == 3) {
+      m.base_to_lidar = assembly::extrinsic_from_xyz_rpy({xyz[0], xyz[1], xyz[2]},
+                                                         {rpy[0], rpy[1], rpy[2]});
+    }
+    if (m.max_range_m <= m.min_range_m) l.error("max_range_m", "must be greater than min_range_m");
+    if (m.id.empty()) l.error("id", "must not be empty");
+    l.finish();
+    core.lidars.push_back(m);
+  }
+  {
+    config::Node n = root.child("interpolation");
+    const std::string method = n.get_enum("method", {"nearest", "linear", "lagrange"});
+    core.interpolation.method = method == "nearest"  ? InterpolationMethod::kNearest
+                                : method == "linear" ? InterpolationMethod::kLinear
+                                                     : InterpolationMethod::kLagrange;
+    core.interpolation.lagrange_n = n.get<int>("lagrange_n", {1, 8});
+    core.interpolation.max_extrapolation =
+        Duration::from_seconds(n.get<double>("max_extrapolation_s", {0, 1}));
+    core.interpolation.capacity = n.get<unsigned>("history_samples", {8, 1e6});
+    n.finish();
+  }
+  {
+    config::Node n = root.child("deskew");
+    core.deskew.per_beam = n.get<bool>("per_beam");
+    core.deskew.knot_spacing_beams = n.get<int>("knot_spacing_beams", {1, 65535});
+    n.finish();
+  }
+  {
+    const std::string e = root.get_enum("echo", {"first", "last", "strongest", "all"});
+    core.echo = e == "last"        ? EchoPolicy::kLast
+                : e == "strongest" ? EchoPolicy::kStrongest
+                : e == "all"       ? EchoPolicy::kAll
+                                   : EchoPolicy::kFirst;
+  }
+  {
+    config::Node n = root.child("sweep");
+    auto& s = core.sweep;
+    s.reversal_hysteresis_deg = n.get<double>("reversal_hysteresis_deg", {1e-3, 90});
+    s.dwell_band_deg = n.get<double>("dwell_band_deg", {1e-3, 90});
+    s.dwell_min = Duration::from_seconds(n.get<double>("dwell_min_s", {1e-3, 60}));
+    s.max_duration = Duration::from_seconds(n.get<double>("max_duration_s", {0.1, 600}));
+    s.max_yaw_span_deg = n.get<double>("max_yaw_span_deg", {1, 3600});
+    s.idle_timeout = Duration::from_seconds(n.get<double>("idle_timeout_s", {0.01, 600}));
+    c.flush_on_shutdown = n.get<bool>("flush_on_shutdown");
+    n.finish();
+  }
+  {
+    config::Node n = root.child("queues");
+    core.max_pose_wait = Duration::from_seconds(n.get<double>("max_pose_wait_s", {0, 60}));
+    core.max_waiting_frames = n.get<unsigned>("max_waiting_frames", {1, 1e6});
+    core.max_pending_frames = n.get<unsigned>("max_pending_frames", {1, 1e6});
+    core.max_output_sweeps = n.get<unsigned>("max_output_sweeps", {1, 1000});
+    n.finish();
+  }
+  {
+    config::Node n = root.child("topics");
+    c.pose_topic = n.get<std::string>("pose");
+    c.frame_prefix = n.get<std::string>("frame_prefix");
+    c.cloud_topic = n.get<std::string>("cloud");
+    c.diagnostics_topic = n.get<std::string>("diagnostics");
+    const std::pair<const char*, const std::string*> topics[] = {
+        {"pose", &c.pose_topic}, {"frame_prefix", &c.frame_prefix}, {"cloud", &c.cloud_topic},
+        {"diagnostics", &c.diagnostics_topic}};
+    for (const auto& [key, value] : topics) {
+      if (n.has(key) && (value->empty() || (*value)[0] != '/')) {
+        n.error(key, "must be an absolute ROS topic name ('/...')");
+      }
+    }
+    n.finish();
+  }
+  {
+    config::Node n = root.child("output");
+    c.frame_id = n.get<std::string>("frame_id");
+    c.diagnostics_period_s = n.get<double>("diagnostics_period_s", {0.05, 3600});
+    n.finish();
+  }
+  root.finish();
+  if (r.ok()) {
+    // Cross-field checks of the core (duplicate ids, ...), reported against the file.
+    auto probe = assembly::SweepAssembler::create(core);
+    if (!probe.ok()) {
+      std::istringstream lines(probe.error().message);
+      for (std::string line; std::getline(lines, line);) {
+        const auto colon = line.find(':');
+        r.add_error(line.substr(0, colon), colon == std::string::npos ? line : line.substr(colon + 2));
+      }
+    }
+  }
+  if (!r.ok()) return r.as_error();
+  return c;
+}
+
+Result<NodeConfig> load_config(const std::string& file) {
+  auto doc = config::load_file(file);
+  if (!doc.ok()) return doc.error();
+  return parse_config(doc.value());
+}
+
+AssemblerNode::AssemblerNode(NodeConfig cfg, std::shared_ptr<bus::Participant> bus)
+    : cfg_(std::move(cfg)),
+      bus_(std::move(bus)),
+      core_(assembly::SweepAssembler::create(cfg_.core).value()) {}
+
+Status AssemblerNode::start() {
+  auto cp = bus_->advertise<msg::PointCloud2>(cfg_.cloud_topic, bus::qos::cloud());
+  if (!cp.ok()) return cp.error();
+  cloud_pub_ = std::move(cp.value());
+  auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));
+  if (!dp.ok()) return dp.error();
+  diag_pub_ = std::move(dp.value());
+  auto ps = bus_->subscribe<msg::Odometry>(cfg_.pose_topic, bus::qos::stream(200),
+                                           [this](const msg::Odometry& o) { on_pose(o); });
+  if (!ps.ok()) return ps.error();
+  subs_.push_back(std::move(ps.value()));
+  for (const auto& l : cfg_.core.lidars) {
+    auto fs = bus_->subscribe<msg::ScanFrame>(cfg_.frame_prefix + l.id + "/frame",
+                                              bus::qos::stream(50),
+                                              [this](const msg::ScanFrame& f) { on_frame(f); });
+    if (!fs.ok()) return fs.error();
+    subs_.push_back(std::move(fs.value()));
+  }
+  return Ok{};
+}
+
+void AssemblerNode::on_pose(const msg::Odometry& o) {
+  std::lock_guard<std::mutex> lock(mu_);
+  core_.add_pose(assembly::pose_sample_from_odometry(o), SteadyTime::now());
+  for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+}
+
+void AssemblerNode::on_frame(const msg::ScanFrame& f) {
+  std::lock_guard<std::mutex> lock(mu_);
+  core_.add_frame(f, SteadyTime::now());
+  for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+}
+
+assembly::AssemblerCounters AssemblerNode::counters() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return core_.counters();
+}
+
+void AssemblerNode::publish_ready() {
+  std::vector<assembly::Sweep> ready;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ready.swap(outbox_);
+  }
+  for (const auto& s : ready) {
+    msg::Header h;
+    h.stamp = s.stamp;
+    h.frame_id = cfg_.frame_id;
+    const msg::PointCloud2 pc = cloud::to_pointcloud2(s.cloud, h);
+    const Status st = cloud_pub_->publish(pc);
+    if (!st.ok()) {
+      ++publish_errors_;
+      std::cerr << "pitsense-assembler: publish failed: " << st.error().to_string() << std::endl;
+      continue;
+    }
+    ++published_;
+    std::ostringstream line;
+    line << "pitsense-assembler: sweep " << s.index << " (" << assembly::to_string(s.reason)
+         << ") stamp " << s.stamp.iso8601() << " span " << (s.end - s.stamp).seconds() << " s, "
+         << s.cloud.size() << " points, frames";
+    for (size_t l = 0; l < s.frames_per_lidar.size(); ++l) {
+      line << " " << cfg_.core.lidars[l].id << "=" << s.frames_per_lidar[l];
+    }
+    std::cout << line.str() << std::endl;
+  }
+}
+
+void AssemblerNode::publish_diagnostics() {
+  const assembly::AssemblerCounters n = counters();
+  msg::DiagnosticArray a;
+  a.header.stamp = UtcTime{std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count()};
+  msg::DiagnosticStatus s;
+  s.name = "pitsense-assembler";
+  s.hardware_id = "assembler";
+  const bool trouble = n.frames_extrapolation_refused + n.frames_dropped_overflow +
+                           n.sweeps_dropped_overflow + publish_errors_ > 0;
+  s.level = trouble ? msg::DiagnosticStatus::kWarn : msg::DiagnosticStatus::kOk;
+  s.message = trouble ? "frames or sweeps dropped (see values)" : "ok";
+  auto kv = [&](const char* k, uint64_t v) { s.values.push_back({k, std::to_string(v)}); };
+  kv("poses_received", n.poses_received);
+  kv("poses_duplicate", n.poses_duplicate);
+  kv("poses_out_of_order", n.poses_out_of_order);
+  kv("frames_received", n.frames_received);
+  kv("frames_assembled", n.frames_assembled);
+  kv("frames_duplicate", n.frames_duplicate);
+  kv("frames_out_of_order", n.frames_out_of_order);
+  kv("frames_late", n.frames_late);
+  kv("frames_unknown_lidar", n.frames_unknown_lidar);
+  kv("frames_malformed", n.frames_malformed);
+  kv("frames_waited", n.frames_waited);
+  kv("frames_extrapolated", n.frames_extrapolated);
+  kv("frames_extrapolation_refused", n.frames_extrapolation_refused);
+  kv("frames_dropped_overflow", n.frames_dropped_overflow);
+  kv("beams", n.beams);
+  kv("points", n.points);
+  kv("values_invalid", n.values_invalid);
+  kv("values_gated", n.values_gated);
+  kv("sweeps_emitted", n.sweeps_emitted);
+  kv("sweeps_published", published_);
+  kv("sweeps_dropped_overflow", n.sweeps_dropped_overflow);
+  kv("publish_errors", publish_errors_);
+  kv("cuts_reversal", n.cuts_reversal);
+  kv("cuts_dwell", n.cuts_dwell);
+  kv("cuts_max_duration", n.cuts_max_duration);
+  kv("cuts_max_span", n.cuts_max_span);
+  kv("cuts_idle", n.cuts_idle);
+  kv("cuts_flush", n.cuts_flush);
+  a.status.push_back(std::move(s));
+  if (diag_pub_) (void)diag_pub_->publish(a);
+}
+
+void AssemblerNode::run() {
+  const Duration period = Duration::from_seconds(cfg_.diagnostics_period_s);
+  SteadyTime next_diag = SteadyTime::now() + period;
+  while (!io::wait_for_shutdown(20)) {
+    const SteadyTime now = SteadyTime::now();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      core_.poll(now);
+      for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+    }
+    publish_ready();
+    if (now >= next_diag) {
+      publish_diagnostics();
+      next_diag = now + period;
+    }
+  }
+  subs_.clear();  // no more callbacks
+  if (cfg_.flush_on_shutdown) {
+    std::lock_guard<std::mutex> lock(mu_);
+    core_.flush(SteadyTime::now());
+    for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+  }
+  publish_ready();
+  publish_diagnostics();
+}
+
+}  // namespace pitsense::assembler
