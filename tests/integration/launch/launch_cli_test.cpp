@@ -136,6 +136,18 @@ TEST(LaunchCli, AllProcessesExitingCleanlyEndsTheLaunchWithZero) {
   EXPECT_NE(slurp(dir + "/stdout.txt").find("[quick] line 0"), std::string::npos);
 }
 
+TEST(LaunchCli, TheShippedLaunchFilesPassTheirPreflightCheckFromTheRepositoryRoot) {
+  for (const char* svc : {"pitsense-sim", "pitsense-timesync", "pitsense-pose", "pitsense-assembler",
+                          "pitsense-conditioner"}) {
+    if (::access((kBin + "/" + svc).c_str(), X_OK) != 0) GTEST_SKIP() << svc << " is not built";
+  }
+  for (const char* f : {"deploy/launch/pipeline.yaml", "deploy/launch/sim-pipeline.yaml"}) {
+    const std::string dir = temp_dir("shipped");
+    EXPECT_EQ(run({kBin + "/pitsense-launch", "--check", f}, dir, 10, PITSENSE_SOURCE_DIR), 0)
+        << f << ": " << slurp(dir + "/stderr.txt");
+  }
+}
+
 TEST(Dispatcher, ListsTheSubcommandsFoundBesideItWithDescriptions) {
   const std::string dir = temp_dir("help");
   EXPECT_EQ(run({kPitsense, "--help"}, dir), 0);

@@ -84,7 +84,8 @@ struct Proc {
   std::string out, err;  // file paths
 };
 
-inline Proc spawn(const std::vector<std::string>& argv, const std::string& dir) {
+inline Proc spawn(const std::vector<std::string>& argv, const std::string& dir,
+                  const std::string& cwd = "") {
   Proc p;
   p.out = dir + "/stdout.txt";
   p.err = dir + "/stderr.txt";
@@ -98,6 +99,7 @@ inline Proc spawn(const std::vector<std::string>& argv, const std::string& dir) 
     const int e = ::open(p.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(o, 1);
     ::dup2(e, 2);
+    if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
@@ -122,8 +124,9 @@ inline int wait_proc(const Proc& p, double timeout_s) {
 }
 
 /// Runs argv to completion (bounded); returns the exit code, -1 on timeout or signal.
-inline int run(const std::vector<std::string>& argv, const std::string& dir, double timeout_s = 10) {
-  const int st = wait_proc(spawn(argv, dir), timeout_s);
+inline int run(const std::vector<std::string>& argv, const std::string& dir, double timeout_s = 10,
+               const std::string& cwd = "") {
+  const int st = wait_proc(spawn(argv, dir, cwd), timeout_s);
   return st >= 0 && WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
