@@ -7,3 +7,8 @@ if(TARGET pitsense::sim)
   target_link_libraries(assembly_unit_test PRIVATE pitsense::sim)
   target_compile_definitions(assembly_unit_test PRIVATE PITSENSE_HAVE_SIM=1)
 endif()
+# The shipped service config (services/assembler) against the default scene.
+if(TARGET pitsense::assembler_node AND TARGET pitsense::sim)
+  pitsense_gtest(NAME assembler_config_test SOURCES config_test.cpp
+    LIBS pitsense::assembler_node pitsense::sim LABELS unit assembly)
+endif()
