@@ -1,0 +1,64 @@
+// pitsense-timesync [--config FILE] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]
+// LiDAR frames in GPS-derived UTC: /pitsense/lidar/<id>/frame (ScanFrame), /scan (LaserScan),
+// /pitsense/time/status, /pitsense/diagnostics. See services/timesync/README.md.
+// Ends cleanly on SIGINT/SIGTERM.
+#include <iostream>
+#include <string>
+
+#include "pitsense/io/signals.hpp"
+#include "timesync_node.hpp"
+
+using namespace pitsense;
+
+int main(int argc, char** argv) {
+  io::install_shutdown_handlers();
+  auto bus_opts = bus::parse_options(argc, argv);
+  if (!bus_opts.ok()) {
+    std::cerr << "pitsense-timesync: " << bus_opts.error().to_string() << "\n";
+    return 2;
+  }
+  std::string config_file = "deploy/config/timesync.yaml";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) {
+      config_file = argv[++i];
+    } else if (a == "-h" || a == "--help") {
+      std::cout << "usage: pitsense-timesync [--config FILE] [--dds cyclone|fastdds] [--domain N] "
+                   "[--dds-xml FILE]\n";
+      return 0;
+    } else {
+      std::cerr << "pitsense-timesync: unknown argument '" << a
+                << "' (allowed: --config FILE, --dds, --domain, --dds-xml)\n";
+      return 2;
+    }
+  }
+  auto cfg = timesync_service::load_config(config_file);
+  if (!cfg.ok()) {
+    std::cerr << "pitsense-timesync: invalid configuration:\n" << cfg.error().message << "\n";
+    return 2;
+  }
+  const double period = cfg->status_period_s;
+  bus_opts->name = "pitsense-timesync";
+  auto participant = bus::Participant::create(bus_opts.value());
+  if (!participant.ok()) {
+    std::cerr << "pitsense-timesync: " << participant.error().to_string() << "\n";
+    return 1;
+  }
+  timesync_service::TimesyncNode node(std::move(cfg.value()), participant.value());
+  if (auto s = node.start(); !s.ok()) {
+    std::cerr << "pitsense-timesync: " << s.error().to_string() << "\n";
+    node.stop();
+    return 1;
+  }
+  node.publish_status();
+  int ticks = 0;
+  while (!io::wait_for_shutdown(static_cast<int>(period * 1000))) {
+    node.publish_status();
+    if (++ticks % 10 == 0) std::cout << "timesync: " << node.summary() << std::endl;
+  }
+  node.stop();
+  node.publish_status();
+  std::cout << "timesync: stopped; " << node.summary() << std::endl;
+  participant.value()->shutdown();
+  return 0;
+}

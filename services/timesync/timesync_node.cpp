@@ -1,0 +1,492 @@
+#include "timesync_node.hpp"
+
+#include <algorithm>
+#include <iostream>
+#include <sstream>
+
+#include "pitsense/codec/errors.hpp"
+#include "pitsense/codec/nmea.hpp"
+#include "pitsense/codec/sync.hpp"
+#include "pitsense/config/config.hpp"
+#include "pitsense/io/signals.hpp"
+#include "pitsense/timesync/scan_frame.hpp"
+#include "pitsense/timesync/scanframe_from_cola.hpp"
+
+namespace pitsense::timesync_service {
+
+namespace cola = codec::cola;
+namespace nmea = codec::nmea;
+
+// ---------------------------------------------------------------------------------------------
+// Configuration
+
+namespace {
+io::Endpoint endpoint(config::Node& n, const std::string& key) {
+  const std::string text = n.get<std::string>(key);
+  auto ep = io::parse_endpoint(text);
+  if (!ep.ok()) {
+    if (!text.empty()) n.error(key, ep.error().message);
+    return {};
+  }
+  return ep.value();
+}
+}  // namespace
+
+Result<TimesyncConfig> load_config(const std::string& file) {
+  auto doc = config::load_file(file);
+  if (!doc.ok()) return doc.error();
+  config::Reader reader(doc.value());
+  auto root = reader.root();
+  TimesyncConfig c;
+  c.direct = root.get_enum("mode", {"hardware_sync", "direct"}) == "direct";
+  {
+    auto h = root.child("hardware_sync");
+    c.sync_udp = endpoint(h, "udp_bind");
+    c.time_valid_from_nmea = h.get_enum("time_valid_from", {"sync_flags", "nmea"}) == "nmea";
+    h.finish();
+  }
+  {
+    auto g = root.child("gnss_time");
+    c.nmea_udp = endpoint(g, "nmea_udp_bind");
+    c.nmea_output_latency_s = g.get<double>("nmea_output_latency_s", {0, 5});
+    c.leap_seconds = g.get<int>("leap_seconds", {0, 100});
+    c.reference_year = g.get<int>("reference_year", {1980, 2200});
+    c.gate.max_age_s = g.get<double>("max_age_s", {0.01, 3600});
+    c.gate.min_valid_messages = g.get<int>("min_valid_messages", {1, 1000});
+    g.finish();
+  }
+  {
+    auto d = root.child("direct");
+    c.connect_timeout_s = d.get<double>("connect_timeout_s", {0.01, 60});
+    c.reconnect_initial_s = d.get<double>("reconnect_initial_s", {0.01, 60});
+    c.reconnect_max_s = d.get<double>("reconnect_max_s", {0.01, 600});
+    c.login = d.get<bool>("login");
+    c.dialect = d.get_enum("dialect", {"cola_a", "cola_b"}) == "cola_a" ? cola::Dialect::A
+                                                                         : cola::Dialect::B;
+    c.wire_latency_s = d.get<double>("wire_latency_s", {0, 1});
+    c.estimator.window = static_cast<size_t>(d.get<int>("estimator_window", {8, 100000}));
+    c.estimator.min_samples = static_cast<size_t>(d.get<int>("estimator_min_samples", {3, 100000}));
+    c.estimator.max_lock_residual_us = d.get<double>("max_lock_residual_us", {1, 1e7});
+    d.finish();
+  }
+  for (auto& l : root.children("lidars")) {
+    LidarConfig lc;
+    lc.id = l.get<std::string>("id");
+    if (lc.id.empty()) l.error("id", "must not be empty");
+    lc.index = l.get<int>("index", {0, 255});
+    lc.cola_tcp = endpoint(l, "cola_tcp");
+    lc.transmission_latency_s = l.get<double>("transmission_latency_s", {0, 10});
+    lc.subtract_device_tx_delay = l.get<bool>("subtract_device_tx_delay");
+    lc.range_min_m = static_cast<float>(l.get<double>("range_min_m", {0, 1000}));
+    lc.range_max_m = static_cast<float>(l.get<double>("range_max_m", {0, 1000}));
+    lc.time_jump_tolerance_s = l.get<double>("time_jump_tolerance_s", {1e-6, 100});
+    lc.max_gap = static_cast<uint32_t>(l.get<int>("max_gap", {1, 32767}));
+    l.finish();
+    for (const auto& other : c.lidars) {
+      if (other.id == lc.id) l.error("id", "duplicate LiDAR id '" + lc.id + "'");
+      if (other.index == lc.index) l.error("index", "duplicate LiDAR index " + std::to_string(lc.index));
+    }
+    c.lidars.push_back(lc);
+  }
+  if (c.lidars.empty()) root.error("lidars", "at least one LiDAR is required");
+  {
+    auto o = root.child("output");
+    c.status_period_s = o.get<double>("status_period_s", {0.05, 60});
+    o.finish();
+  }
+  root.finish();
+  if (!reader.ok()) return reader.as_error();
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Node
+
+TimesyncNode::TimesyncNode(TimesyncConfig cfg, std::shared_ptr<bus::Participant> bus)
+    : cfg_(std::move(cfg)), bus_(std::move(bus)), gate_(cfg_.gate) {
+  for (const auto& lc : cfg_.lidars) {
+    timesync::FrameSequenceConfig s;
+    s.max_gap = lc.max_gap;
+    s.time_jump_tolerance_s = lc.time_jump_tolerance_s;
+    lidars_.push_back(std::make_unique<Lidar>(lc, s, cfg_.estimator));
+  }
+}
+
+TimesyncNode::~TimesyncNode() { stop(); }
+
+bool TimesyncNode::running() const { return !stop_ && !io::shutdown_requested(); }
+
+TimesyncNode::Lidar* TimesyncNode::by_index(int index) {
+  for (auto& l : lidars_) {
+    if (l->cfg.index == index) return l.get();
+  }
+  return nullptr;
+}
+
+Status TimesyncNode::start() {
+  auto s = bus_->advertise<msg::TimeSyncStatus>("/pitsense/time/status", bus::qos::state());
+  if (!s.ok()) return s.error();
+  status_pub_ = std::move(s.value());
+  auto d = bus_->advertise<msg::DiagnosticArray>("/pitsense/diagnostics", bus::qos::stream(50));
+  if (!d.ok()) return d.error();
+  diag_pub_ = std::move(d.value());
+  for (auto& l : lidars_) {
+    auto f = bus_->advertise<msg::ScanFrame>("/pitsense/lidar/" + l->cfg.id + "/frame",
+                                             bus::qos::stream(50));
+    if (!f.ok()) return f.error();
+    l->frame_pub = std::move(f.value());
+    auto sc = bus_->advertise<msg::LaserScan>("/pitsense/lidar/" + l->cfg.id + "/scan",
+                                              bus::qos::sensor());
+    if (!sc.ok()) return sc.error();
+    l->scan_pub = std::move(sc.value());
+    // Per-LiDAR status on its own latched topic: /pitsense/time/status is keep-last 1, so
+    // several statuses written there back to back would overwrite each other.
+    auto st = bus_->advertise<msg::TimeSyncStatus>("/pitsense/lidar/" + l->cfg.id + "/time/status",
+                                                   bus::qos::state());
+    if (!st.ok()) return st.error();
+    l->status_pub = std::move(st.value());
+  }
+  const bool need_nmea = cfg_.direct || cfg_.time_valid_from_nmea;
+  if (need_nmea) {
+    auto n = io::UdpSocket::bind(cfg_.nmea_udp, 1 << 20);
+    if (!n.ok()) return n.error();
+    std::cout << "timesync: NMEA time on udp " << cfg_.nmea_udp.to_string() << std::endl;
+    workers_.emplace_back(&TimesyncNode::nmea_worker, this, std::move(n.value()));
+  }
+  if (!cfg_.direct) {
+    auto u = io::UdpSocket::bind(cfg_.sync_udp, 8 << 20);
+    if (!u.ok()) return u.error();
+    std::cout << "timesync: hardware-sync frames on udp " << cfg_.sync_udp.to_string() << std::endl;
+    workers_.emplace_back(&TimesyncNode::sync_worker, this, std::move(u.value()));
+  } else {
+    for (size_t i = 0; i < lidars_.size(); ++i) workers_.emplace_back(&TimesyncNode::cola_worker, this, i);
+  }
+  return Ok{};
+}
+
+void TimesyncNode::stop() {
+  stop_ = true;
+  for (auto& t : workers_) {
+    if (t.joinable()) t.join();
+  }
+  workers_.clear();
+}
+
+void TimesyncNode::sync_worker(io::UdpSocket sock) {
+  std::vector<uint8_t> buf(codec::sync::kMaxDatagramBytes + 1);
+  while (running()) {
+    auto n = sock.recv(buf, 100);
+    const SteadyTime now = SteadyTime::now();
+    if (!n.ok()) {
+      std::lock_guard lk(mu_);
+      ++sync_decode_errors_;  // e.g. truncated_datagram (larger than one sync frame may be)
+      continue;
+    }
+    if (n.value() == 0) continue;
+    on_sync_datagram(std::span<const uint8_t>(buf.data(), n.value()), now);
+  }
+}
+
+void TimesyncNode::on_sync_datagram(std::span<const uint8_t> d, SteadyTime arrival) {
+  auto fr = codec::sync::decode(d);
+  std::lock_guard lk(mu_);
+  if (!fr.ok()) {
+    if (codec::is(fr.error(), codec::Errc::bad_crc)) {
+      ++sync_crc_errors_;
+      if (d.size() > 5) {
+        if (Lidar* l = by_index(d[5])) ++l->crc_errors;
+      }
+    } else {
+      ++sync_decode_errors_;
+    }
+    return;
+  }
+  const codec::sync::Frame& f = fr.value();
+  if (!cfg_.time_valid_from_nmea) {
+    gate_.on_time(UtcTime{f.utc_ns}, arrival, (f.flags & codec::sync::flags::kTimeValid) != 0);
+  }
+  Lidar* l = by_index(f.lidar_index);
+  if (!l) {
+    ++unknown_lidar_;
+    return;
+  }
+  l->connection = "receiving sync frames";
+  auto scan = cola::decode_scandata(f.payload);
+  if (!scan.ok()) {
+    ++l->decode_errors;
+    l->last_error = scan.error().to_string();
+    return;
+  }
+  const UtcTime first = timesync::first_beam_from_arrival(
+      UtcTime{f.utc_ns}, Duration::from_seconds(l->cfg.transmission_latency_s),
+      l->cfg.subtract_device_tx_delay, scan.value());
+  // The estimator here only measures the achieved sync error (synchronizer stamp vs the
+  // device's own clock); stamps come from the synchronizer.
+  (void)l->est.add(SensorTicks{scan.value().time_since_startup_us}, first);
+  uint32_t flags = msg::ScanFrame::kFlagHardwareSync;
+  if (f.flags & codec::sync::flags::kPpsHoldover) flags |= msg::ScanFrame::kFlagDegradedTime;
+  on_scan(*l, scan.value(), f.payload, first, flags);
+}
+
+void TimesyncNode::on_scan(Lidar& l, const cola::ScanData& scan, std::span<const uint8_t> telegram,
+                           UtcTime first_beam, uint32_t flags) {
+  ++l.received;
+  timesync::FrameInfo info;
+  info.scan_counter = scan.scan_counter;
+  info.stamp = first_beam;
+  info.ticks = SensorTicks{scan.time_since_startup_us};
+  info.content_hash = timesync::content_hash(telegram);
+  const timesync::FrameCheck chk = l.seq.check(info);
+  if (!chk.publish()) return;
+  if (!gate_.open(SteadyTime::now())) {
+    ++l.gated;  // time service first: nothing before GNSS time is valid
+    return;
+  }
+  if (chk.lost > 0) flags |= msg::ScanFrame::kFlagGapBefore;
+  if (chk.time_jump) flags |= msg::ScanFrame::kFlagTimeJump;
+  timesync::ScanFrameContext ctx{l.cfg.id, first_beam, flags, l.cfg.range_min_m, l.cfg.range_max_m};
+  auto frame = timesync::scan_frame_from_cola(scan, ctx);
+  if (!frame.ok()) {
+    ++l.decode_errors;
+    l.last_error = frame.error().to_string();
+    return;
+  }
+  last_utc_ = first_beam;
+  if (l.frame_pub) (void)l.frame_pub->publish(frame.value());
+  if (l.scan_pub) (void)l.scan_pub->publish(timesync::laser_scan_from_frame(frame.value()));
+  ++l.published;
+}
+
+void TimesyncNode::nmea_worker(io::UdpSocket sock) {
+  std::vector<uint8_t> buf(65536);
+  nmea::LineSplitter split;
+  nmea::TimeAssembler time(cfg_.reference_year, cfg_.leap_seconds);
+  while (running()) {
+    auto n = sock.recv(buf, 100);
+    if (!n.ok() || n.value() == 0) continue;
+    const SteadyTime arrival = SteadyTime::now();
+    split.push(std::span<const uint8_t>(buf.data(), n.value()));
+    while (auto line = split.pop()) {
+      if (!line->ok()) continue;
+      auto s = nmea::decode(line->value().text);
+      if (!s.ok()) {
+        if (!codec::is(s.error(), codec::Errc::unknown_sentence)) {
+          std::lock_guard lk(mu_);
+          ++nmea_errors_;
+        }
+        continue;
+      }
+      const auto utc = time.update(s.value());
+      std::optional<bool> valid;
+      if (const auto* z = std::get_if<nmea::Zda>(&s.value())) valid = z->time && z->date;
+      if (const auto* r = std::get_if<nmea::Rmc>(&s.value())) valid = r->valid.value_or(false);
+      if (!valid) continue;  // time indications: ZDA and RMC only
+      std::lock_guard lk(mu_);
+      ++nmea_messages_;
+      // The receiver sends the epoch nmea_output_latency_s after its time of validity.
+      const SteadyTime at = arrival + Duration::from_seconds(-cfg_.nmea_output_latency_s);
+      gate_.on_time(utc.value_or(UtcTime{}), at, *valid && utc.has_value());
+    }
+  }
+}
+
+void TimesyncNode::cola_worker(size_t index) {
+  Lidar& l = *lidars_[index];
+  double backoff = cfg_.reconnect_initial_s;
+  std::vector<uint8_t> buf(65536);
+  while (running()) {
+    auto conn = io::TcpStream::connect(l.cfg.cola_tcp, static_cast<int>(cfg_.connect_timeout_s * 1000));
+    if (!conn.ok()) {
+      {
+        std::lock_guard lk(mu_);
+        l.connection = "connect " + l.cfg.cola_tcp.to_string() + " failed: " + conn.error().message;
+      }
+      const SteadyTime until = SteadyTime::now() + Duration::from_seconds(backoff);
+      while (running() && SteadyTime::now() < until) (void)io::wait_for_shutdown(50);
+      backoff = std::min(backoff * 2, cfg_.reconnect_max_s);
+      continue;
+    }
+    io::TcpStream& tcp = conn.value();
+    std::vector<cola::Command> hello;
+    if (cfg_.login) hello.push_back(cola::SetAccessModeRequest{});
+    hello.push_back(cola::ScanDataSubscribe{true});
+    bool ok = true;
+    for (const auto& c : hello) {
+      if (!tcp.write_all(cola::encode_command(c, cfg_.dialect)).ok()) ok = false;
+    }
+    {
+      std::lock_guard lk(mu_);
+      l.connection = ok ? "connected to " + l.cfg.cola_tcp.to_string() : "handshake failed";
+    }
+    if (ok) backoff = cfg_.reconnect_initial_s;
+    cola::Framer framer(cola::FramerOptions{cfg_.dialect, cola::kDefaultMaxTelegramBytes});
+    while (ok && running()) {
+      auto n = tcp.read(buf, 100);
+      if (!n.ok()) {
+        std::lock_guard lk(mu_);
+        l.connection = "connection lost: " + n.error().message;
+        break;
+      }
+      if (n.value() == 0) continue;
+      const SteadyTime arrival = SteadyTime::now();
+      framer.push(std::span<const uint8_t>(buf.data(), n.value()));
+      while (auto t = framer.pop()) {
+        std::lock_guard lk(mu_);
+        if (!t->ok()) {
+          if (codec::is(t->error(), codec::Errc::bad_checksum)) ++l.crc_errors;
+          else ++l.decode_errors;
+          l.last_error = t->error().to_string();
+          continue;
+        }
+        auto cmd = cola::decode_command(t->value().bytes);
+        if (!cmd.ok()) {
+          ++l.decode_errors;
+          l.last_error = cmd.error().to_string();
+          continue;
+        }
+        if (const auto* e = std::get_if<cola::ErrorAnswer>(&cmd.value())) {
+          l.last_error = "device answered sFA " + std::to_string(e->code);
+          continue;
+        }
+        const auto* scan = std::get_if<cola::ScanData>(&cmd.value());
+        if (!scan) continue;
+        const auto arr_utc = gate_.utc_at(arrival);
+        if (!arr_utc) {
+          ++l.received;
+          ++l.gated;
+          continue;
+        }
+        (void)l.est.add(SensorTicks{scan->time_of_transmission_us},
+                        *arr_utc - Duration::from_seconds(cfg_.wire_latency_s));
+        const auto first = l.est.to_utc(SensorTicks{scan->time_since_startup_us});
+        if (!first || !l.est.locked()) {
+          ++l.received;
+          ++l.not_locked;
+          continue;
+        }
+        on_scan(l, *scan, t->value().bytes, *first, msg::ScanFrame::kFlagDirectSync);
+      }
+    }
+    if (running()) {
+      const SteadyTime until = SteadyTime::now() + Duration::from_seconds(backoff);
+      while (running() && SteadyTime::now() < until) (void)io::wait_for_shutdown(50);
+      backoff = std::min(backoff * 2, cfg_.reconnect_max_s);
+    }
+  }
+}
+
+void TimesyncNode::publish_status() {
+  std::lock_guard lk(mu_);
+  const SteadyTime now = SteadyTime::now();
+  const timesync::GateState gs = gate_.state(now);
+  const UtcTime stamp = gate_.utc_at(now).value_or(last_utc_.value_or(UtcTime{}));
+  const uint8_t source = (cfg_.direct || cfg_.time_valid_from_nmea) ? msg::TimeSyncStatus::kSourceNmea
+                                                                      : msg::TimeSyncStatus::kSourceHardwareSync;
+  msg::TimeSyncStatus global;
+  global.header.stamp = stamp;
+  global.locked = gs.open;
+  global.source = source;
+  global.reason = gs.reason;
+  msg::DiagnosticArray diag;
+  diag.header.stamp = stamp;
+  msg::DiagnosticStatus gd;
+  gd.name = "pitsense-timesync: gnss time";
+  gd.level = gs.open ? msg::DiagnosticStatus::kOk : msg::DiagnosticStatus::kError;
+  gd.message = gs.reason;
+  gd.values = {{"mode", cfg_.direct ? "direct" : "hardware_sync"},
+               {"time_messages", std::to_string(gate_.messages())},
+               {"time_invalid", std::to_string(gate_.invalid_messages())},
+               {"sync_crc_errors", std::to_string(sync_crc_errors_)},
+               {"sync_decode_errors", std::to_string(sync_decode_errors_)},
+               {"unknown_lidar", std::to_string(unknown_lidar_)},
+               {"nmea_messages", std::to_string(nmea_messages_)},
+               {"nmea_errors", std::to_string(nmea_errors_)}};
+  diag.status.push_back(gd);
+  for (auto& lp : lidars_) {
+    Lidar& l = *lp;
+    const auto& c = l.seq.counters();
+    const auto& es = l.est.stats();
+    msg::TimeSyncStatus s = global;
+    s.lidar_id = l.cfg.id;
+    const bool est_ok = !cfg_.direct || l.est.locked();
+    s.locked = gs.open && est_ok;
+    if (!gs.open) {
+      s.reason = gs.reason;
+    } else if (!est_ok) {
+      std::ostringstream r;
+      r << "tick->UTC estimator not locked (" << es.samples << " samples, residual "
+        << es.residual_rms_us << " us)";
+      s.reason = r.str();
+    } else {
+      s.reason = "ok";
+    }
+    s.offset_s = es.offset_s;
+    s.drift_ppm = es.drift_ppm;
+    s.residual_rms_us = es.residual_rms_us;
+    s.frames_ok = l.published;
+    s.frames_lost = c.lost;
+    s.frames_duplicate = c.duplicates;
+    s.frames_out_of_order = c.out_of_order;
+    s.time_jumps = c.time_jumps;
+    s.crc_errors = l.crc_errors;
+    s.decode_errors = l.decode_errors;
+    global.frames_ok += s.frames_ok;
+    global.frames_lost += s.frames_lost;
+    global.frames_duplicate += s.frames_duplicate;
+    global.frames_out_of_order += s.frames_out_of_order;
+    global.time_jumps += s.time_jumps;
+    global.crc_errors += s.crc_errors;
+    global.decode_errors += s.decode_errors;
+    if (l.status_pub) (void)l.status_pub->publish(s);
+
+    msg::DiagnosticStatus d;
+    d.name = "pitsense-timesync: lidar " + l.cfg.id;
+    d.hardware_id = "lidar_" + l.cfg.id;
+    const bool trouble = c.lost || c.time_jumps || l.crc_errors || l.decode_errors || c.out_of_order;
+    d.level = !s.locked ? msg::DiagnosticStatus::kError
+              : trouble ? msg::DiagnosticStatus::kWarn
+                        : msg::DiagnosticStatus::kOk;
+    d.message = s.reason;
+    auto kv = [&](const std::string& k, auto v) {
+      std::ostringstream o;
+      o << v;
+      d.values.push_back({k, o.str()});
+    };
+    kv("connection", l.connection);
+    kv("received", l.received);
+    kv("published", l.published);
+    kv("gated_before_time_valid", l.gated);
+    kv("not_locked", l.not_locked);
+    kv("lost", c.lost);
+    kv("gaps", c.gaps);
+    kv("duplicates", c.duplicates);
+    kv("retransmissions", c.retransmissions);
+    kv("out_of_order", c.out_of_order);
+    kv("resyncs", c.resyncs);
+    kv("time_jumps", c.time_jumps);
+    kv("crc_errors", l.crc_errors);
+    kv("decode_errors", l.decode_errors);
+    kv("drift_ppm", es.drift_ppm);
+    kv("residual_rms_us", es.residual_rms_us);
+    kv("prediction_sigma_us", es.prediction_sigma_us);
+    if (!l.last_error.empty()) kv("last_error", l.last_error);
+    diag.status.push_back(d);
+  }
+  if (status_pub_) (void)status_pub_->publish(global);
+  if (diag_pub_) (void)diag_pub_->publish(diag);
+}
+
+std::string TimesyncNode::summary() const {
+  std::lock_guard lk(mu_);
+  std::ostringstream o;
+  o << "gate " << gate_.state(SteadyTime::now()).reason;
+  for (const auto& l : lidars_) {
+    o << "; " << l->cfg.id << ": published " << l->published << ", gated " << l->gated << ", lost "
+      << l->seq.counters().lost << ", dup " << l->seq.counters().duplicates << ", crc "
+      << l->crc_errors << ", decode " << l->decode_errors << ", residual "
+      << l->est.stats().residual_rms_us << " us";
+  }
+  return o.str();
+}
+
+}  // namespace pitsense::timesync_service

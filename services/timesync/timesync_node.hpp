@@ -1,0 +1,109 @@
+// pitsense-timesync node. Hardware-sync mode: synchronizer UDP frames -> codec::sync ->
+// codec::cola -> timesync (sequence check, first-beam UTC, gate) -> ScanFrame + LaserScan.
+// Direct mode: one CoLa TCP client per LiDAR + NMEA time (ZDA/RMC) over UDP; device ticks are
+// mapped to UTC by TickToUtcEstimator. Thin: every algorithm lives in common/timesync.
+// Threading: one worker thread per input (sync UDP | each CoLa client | NMEA UDP), the main
+// thread publishes status/diagnostics. All node state is guarded by mu_; publishers are
+// thread-safe. Bounded: fixed receive buffers, the CoLa framer's bound, fixed-size windows.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pitsense/bus/bus.hpp"
+#include "pitsense/codec/cola.hpp"
+#include "pitsense/core/result.hpp"
+#include "pitsense/io/socket.hpp"
+#include "pitsense/timesync/frame_sequence.hpp"
+#include "pitsense/timesync/tick_to_utc.hpp"
+#include "pitsense/timesync/time_gate.hpp"
+
+namespace pitsense::timesync_service {
+
+struct LidarConfig {
+  std::string id;
+  int index = 0;
+  io::Endpoint cola_tcp;
+  double transmission_latency_s = 0.04;
+  bool subtract_device_tx_delay = false;
+  float range_min_m = 0.7f, range_max_m = 80.0f;
+  double time_jump_tolerance_s = 0.005;
+  uint32_t max_gap = 1000;
+};
+
+struct TimesyncConfig {
+  bool direct = false;
+  io::Endpoint sync_udp;
+  bool time_valid_from_nmea = false;
+  io::Endpoint nmea_udp;
+  double nmea_output_latency_s = 0.02;
+  int leap_seconds = kDefaultLeapSeconds;
+  int reference_year = 2026;
+  timesync::GnssTimeGateConfig gate;
+  double connect_timeout_s = 2, reconnect_initial_s = 0.5, reconnect_max_s = 5;
+  bool login = true;
+  codec::cola::Dialect dialect = codec::cola::Dialect::B;
+  double wire_latency_s = 0.0005;
+  timesync::TickToUtcConfig estimator;
+  std::vector<LidarConfig> lidars;
+  double status_period_s = 1.0;
+};
+
+/// Reads and validates deploy/config/timesync.yaml ("file:key: reason" lines).
+Result<TimesyncConfig> load_config(const std::string& file);
+
+class TimesyncNode {
+ public:
+  TimesyncNode(TimesyncConfig cfg, std::shared_ptr<bus::Participant> bus);
+  ~TimesyncNode();
+  Status start();   // advertise, bind, spawn workers
+  void stop();      // joins workers (they poll io::shutdown_requested() and stop_)
+  void publish_status();
+  [[nodiscard]] std::string summary() const;
+
+ private:
+  struct Lidar {
+    LidarConfig cfg;
+    timesync::FrameSequenceChecker seq;
+    timesync::TickToUtcEstimator est;
+    std::unique_ptr<bus::Publisher<msg::ScanFrame>> frame_pub;
+    std::unique_ptr<bus::Publisher<msg::LaserScan>> scan_pub;
+    std::unique_ptr<bus::Publisher<msg::TimeSyncStatus>> status_pub;  // per-LiDAR status
+    uint64_t received = 0, published = 0, gated = 0, crc_errors = 0, decode_errors = 0;
+    uint64_t not_locked = 0;
+    std::string connection = "not connected";
+    std::string last_error;
+    Lidar(LidarConfig c, timesync::FrameSequenceConfig s, timesync::TickToUtcConfig e)
+        : cfg(std::move(c)), seq(s), est(e) {}
+  };
+
+  void sync_worker(io::UdpSocket sock);
+  void nmea_worker(io::UdpSocket sock);
+  void cola_worker(size_t lidar);
+  void on_sync_datagram(std::span<const uint8_t> d, SteadyTime arrival);
+  void on_scan(Lidar& l, const codec::cola::ScanData& scan, std::span<const uint8_t> telegram,
+               UtcTime first_beam, uint32_t flags);  // mu_ held
+  Lidar* by_index(int index);
+  [[nodiscard]] bool running() const;
+
+  TimesyncConfig cfg_;
+  std::shared_ptr<bus::Participant> bus_;
+  std::unique_ptr<bus::Publisher<msg::TimeSyncStatus>> status_pub_;
+  std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
+  mutable std::mutex mu_;
+  std::vector<std::unique_ptr<Lidar>> lidars_;
+  timesync::GnssTimeGate gate_;
+  uint64_t sync_crc_errors_ = 0, sync_decode_errors_ = 0, unknown_lidar_ = 0;
+  uint64_t nmea_messages_ = 0, nmea_errors_ = 0;
+  std::optional<UtcTime> last_utc_;
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace pitsense::timesync_service
