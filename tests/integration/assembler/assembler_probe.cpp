@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   std::vector<std::vector<FrameRec>> frames(lidars.size());
   std::vector<cloud::Cloud> clouds;
   std::vector<UtcTime> cloud_stamps;
-  std::atomic<int64_t> last_cloud_ns{0};
+  std::atomic<int64_t> last_cloud_ns{0}, last_frame_ns{0};
   std::vector<std::unique_ptr<bus::Subscription>> subs;
   for (size_t l = 0; l < lidars.size(); ++l) {
     auto s = p.value()->subscribe<msg::ScanFrame>(
@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
           }
           std::lock_guard<std::mutex> lock(mu);
           frames[l].push_back(r);
+          last_frame_ns = SteadyTime::now().ns;
         });
     if (!s.ok()) {
       std::cerr << s.error().to_string() << "\n";
@@ -120,12 +121,12 @@ int main(int argc, char** argv) {
   while (!io::wait_for_shutdown(100)) {
     const SteadyTime now = SteadyTime::now();
     if ((now - t0).seconds() > duration) break;
-    const int64_t lc = last_cloud_ns.load();
-    std::lock_guard<std::mutex> lock(mu);
-    const bool all_in = !clouds.empty() && lc != 0 && (now.ns - lc) * 1e-9 > idle_s;
-    size_t nframes = 0;
-    for (const auto& v : frames) nframes += v.size();
-    if (all_in && nframes > 0) break;  // the last sweep arrived and nothing follows
+    const int64_t lc = last_cloud_ns.load(), lf = last_frame_ns.load();
+    // Frames stopped and the last sweep (the assembler's idle rule) arrived after them.
+    if (lc != 0 && lf != 0 && lc > lf && (now.ns - lc) * 1e-9 > idle_s &&
+        (now.ns - lf) * 1e-9 > idle_s) {
+      break;
+    }
   }
   subs.clear();
 

@@ -26,7 +26,7 @@ sed -e "s/127.0.0.1:5601/127.0.0.1:$nmea_port/" "$src/deploy/config/pose.yaml" >
 "$bin/pitsense-timesync" --config "$work/timesync.yaml" > "$work/timesync.log" 2>&1 & pids+=($!)
 "$bin/pitsense-pose" --config "$work/pose.yaml" > "$work/pose.log" 2>&1 & pids+=($!)
 "$bin/pitsense-assembler" --config "$src/deploy/config/assembler.yaml" > "$work/assembler.log" 2>&1 & pids+=($!)
-timeout 90 "$bin/assembler-probe" --duration 80 --min-sweeps 2 --idle-s 4 > "$work/probe.log" 2>&1 & probe=$!
+timeout 90 "$bin/assembler-probe" --duration 80 --min-sweeps 3 --idle-s 4 > "$work/probe.log" 2>&1 & probe=$!
 sleep 2   # discovery
 timeout 60 "$bin/pitsense-sim" --scene "$src/deploy/scenes/paper.yaml" --quiet \
   --time sim --speed 2 --sync-udp "127.0.0.1:$sync_port" --nmea-udp "127.0.0.1:$nmea_port" \
