@@ -1,7 +1,7 @@
 pitsense_gtest(NAME assembly_unit_test
   SOURCES pose_test.cpp geometry_test.cpp sweep_test.cpp interpolation_study_test.cpp
   LIBS pitsense::assembly
-  LABELS unit assembly)
+  LABELS unit)
 # The interpolation study also runs on common/sim's Trajectory when that library is built.
 if(TARGET pitsense::sim)
   target_link_libraries(assembly_unit_test PRIVATE pitsense::sim)
@@ -10,5 +10,5 @@ endif()
 # The shipped service config (services/assembler) against the default scene.
 if(TARGET pitsense::assembler_node AND TARGET pitsense::sim)
   pitsense_gtest(NAME assembler_config_test SOURCES config_test.cpp
-    LIBS pitsense::assembler_node pitsense::sim LABELS unit assembly)
+    LIBS pitsense::assembler_node pitsense::sim LABELS unit)
 endif()
