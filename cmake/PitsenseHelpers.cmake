@@ -49,6 +49,8 @@ function(pitsense_gtest)
     PITSENSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     PITSENSE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
   set_target_properties(${A_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # A list of labels must reach set_tests_properties as one escaped argument.
+  string(REPLACE ";" "\\;" labels "${A_LABELS}")
   gtest_discover_tests(${A_NAME} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}")
+    PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${labels}")
 endfunction()

@@ -1,0 +1,2 @@
+add_executable(pitsense-demo main.cpp demo.cpp)
+target_link_libraries(pitsense-demo PRIVATE pitsense::supervisor pitsense::sim pitsense::config)

@@ -1,0 +1,571 @@
+// pitsense-report --scene FILE --dir DIR [--night DIR] [--no-plots]
+// Reads what a demo run left in DIR (recorder output, simulator truth) and writes
+// DIR/report.json, DIR/report.md and the PNG plots (services/report/plots.py). Each figure is
+// computed here with the project's libraries, from files only: this tool holds no algorithm.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pitsense/assembly/pose.hpp"
+#include "pitsense/cloud/chain.hpp"
+#include "pitsense/cloud/pointcloud2.hpp"
+#include "pitsense/cloud/voxel.hpp"
+#include "pitsense/config/config.hpp"
+#include "pitsense/eval/heights.hpp"
+#include "pitsense/io/pcd.hpp"
+#include "pitsense/sim/scene.hpp"
+
+using namespace pitsense;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kRad2Deg = 180.0 / M_PI;
+
+/// A CSV file as rows of named string fields.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  [[nodiscard]] int col(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+};
+
+Csv read_csv(const std::string& path) {
+  Csv c;
+  std::ifstream in(path);
+  std::string line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::stringstream ss(l);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    return f;
+  };
+  if (std::getline(in, line)) c.header = split(line);
+  while (std::getline(in, line)) {
+    if (!line.empty()) c.rows.push_back(split(line));
+  }
+  return c;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double idx = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<size_t>(std::floor(idx));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
+}
+
+double rms(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return v.empty() ? NAN : m;
+}
+
+double r3(double x, double scale = 1000.0) { return std::round(x * scale) / scale; }
+
+/// True trajectory (1 ms rows): linear interpolation in time.
+struct Truth {
+  std::vector<int64_t> t;
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<double> yaw, pitch, roll, yaw_rate;
+  bool load(const std::string& path) {
+    const Csv c = read_csv(path);
+    const int it = c.col("t_utc_ns"), ix = c.col("x_m"), iy = c.col("y_m"), iz = c.col("z_m"),
+              iyaw = c.col("yaw_rad"), ip = c.col("pitch_rad"), ir = c.col("roll_rad"),
+              iw = c.col("yaw_rate_rad_s");
+    if (it < 0 || ix < 0 || iyaw < 0) return false;
+    double prev = 0;
+    for (const auto& r : c.rows) {
+      t.push_back(std::stoll(r[it]));
+      pos.emplace_back(std::stod(r[ix]), std::stod(r[iy]), std::stod(r[iz]));
+      double y = std::stod(r[iyaw]);
+      if (!yaw.empty()) y = prev + assembly::wrap_pi(y - prev);  // unwrap
+      prev = y;
+      yaw.push_back(y);
+      pitch.push_back(ip >= 0 ? std::stod(r[ip]) : 0);
+      roll.push_back(ir >= 0 ? std::stod(r[ir]) : 0);
+      yaw_rate.push_back(iw >= 0 ? std::stod(r[iw]) : 0);
+    }
+    return !t.empty();
+  }
+  [[nodiscard]] bool covers(int64_t ns) const { return !t.empty() && ns >= t.front() && ns <= t.back(); }
+  template <class F>
+  [[nodiscard]] auto at(int64_t ns, F get) const {
+    auto it = std::lower_bound(t.begin(), t.end(), ns);
+    size_t i = static_cast<size_t>(std::clamp<long>(it - t.begin(), 1, static_cast<long>(t.size()) - 1));
+    const double a = static_cast<double>(ns - t[i - 1]) / static_cast<double>(t[i] - t[i - 1]);
+    return get(i - 1) * (1 - a) + get(i) * a;
+  }
+  [[nodiscard]] double yaw_at(int64_t ns) const { return at(ns, [&](size_t i) { return yaw[i]; }); }
+  [[nodiscard]] Eigen::Vector3d pos_at(int64_t ns) const {
+    return at(ns, [&](size_t i) { return pos[i]; });
+  }
+};
+
+struct CloudEntry {
+  std::string kind;
+  int index = 0;
+  int64_t stamp_ns = 0;
+  size_t points = 0;
+  int64_t recv_steady_ns = 0;
+};
+
+std::vector<CloudEntry> read_clouds(const std::string& dir) {
+  std::vector<CloudEntry> out;
+  const Csv c = read_csv(dir + "/clouds.csv");
+  for (const auto& r : c.rows) {
+    if (r.size() < 6) continue;
+    out.push_back({r[0], std::stoi(r[1]), std::stoll(r[2]), std::stoul(r[3]), std::stoll(r[5])});
+  }
+  return out;
+}
+
+std::string pcd_name(const std::string& dir, const std::string& kind, int index) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "/%s-%04d.pcd", kind.c_str(), index);
+  return dir + buf;
+}
+
+Result<cloud::Cloud> load_cloud(const std::string& path) {
+  auto pc = io::read_pcd(path);
+  if (!pc.ok()) return pc.error();
+  return cloud::from_pointcloud2(pc.value());
+}
+
+json heights_json(const std::vector<eval::ObjectHeight>& hs) {
+  json a = json::array();
+  for (const auto& h : hs) {
+    json o = {{"name", h.name}, {"shape", h.shape}, {"true_m", h.true_m}, {"points", h.points},
+              {"range_m", r3(h.range_m, 100)}};
+    o["measured_m"] = h.measured_m ? json(r3(*h.measured_m, 1e4)) : json(nullptr);
+    o["error_mm"] = h.measured_m ? json(r3(h.error_mm, 10)) : json(nullptr);
+    a.push_back(o);
+  }
+  return a;
+}
+
+json summary_json(const std::vector<eval::ObjectHeight>& hs) {
+  const auto s = eval::summarize(hs);
+  return {{"objects", s.objects}, {"measured", s.measured},
+          {"mean_abs_error_mm", r3(s.mean_abs_error_mm, 10)},
+          {"max_abs_error_mm", r3(s.max_abs_error_mm, 10)}, {"rms_error_mm", r3(s.rms_error_mm, 10)}};
+}
+
+/// The sweep to report: the last conditioned one in which every object was measured (a final
+/// partial sweep may miss some), else the last one.
+struct Chosen {
+  int index = -1;
+  std::vector<eval::ObjectHeight> conditioned, raw;
+  cloud::Cloud raw_cloud;
+  size_t conditioned_points = 0;
+};
+
+Chosen choose_sweep(const std::string& dir, const sim::Scene& scene, const std::vector<CloudEntry>& clouds,
+                    std::string* err) {
+  Chosen best;
+  std::vector<int> indices;
+  for (const auto& c : clouds) {
+    if (c.kind == "conditioned") indices.push_back(c.index);
+  }
+  std::sort(indices.rbegin(), indices.rend());
+  for (int idx : indices) {
+    auto cond = load_cloud(pcd_name(dir, "conditioned", idx));
+    auto raw = load_cloud(pcd_name(dir, "assembled", idx));
+    if (!cond.ok() || !raw.ok()) {
+      *err += "sweep " + std::to_string(idx) + ": " +
+              (!cond.ok() ? cond.error().to_string() : raw.error().to_string()) + "\n";
+      continue;
+    }
+    Chosen c;
+    c.index = idx;
+    c.conditioned = eval::measure_heights(scene, cond->xyz);
+    c.raw = eval::measure_heights(scene, raw->xyz);
+    c.conditioned_points = cond->size();
+    c.raw_cloud = std::move(raw.value());
+    const bool complete = eval::summarize(c.conditioned).measured == scene.objects.size();
+    if (best.index < 0 || complete) best = std::move(c);
+    if (complete) break;
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene_path, dir, night_dir;
+  bool plots = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+    if (a == "--scene") scene_path = next();
+    else if (a == "--dir") dir = next();
+    else if (a == "--night") night_dir = next();
+    else if (a == "--no-plots") plots = false;
+    else {
+      std::cerr << "pitsense-report: unknown argument '" << a
+                << "' (usage: --scene FILE --dir DIR [--night DIR] [--no-plots])\n";
+      return 2;
+    }
+  }
+  if (scene_path.empty() || dir.empty()) {
+    std::cerr << "pitsense-report: --scene FILE and --dir DIR are required\n";
+    return 2;
+  }
+  auto doc = config::load_file(dir + "/scene.yaml");
+  if (!doc.ok()) doc = config::load_file(scene_path);
+  if (!doc.ok()) {
+    std::cerr << doc.error().message << "\n";
+    return 2;
+  }
+  auto scene_r = sim::parse_scene(doc.value());
+  if (!scene_r.ok()) {
+    std::cerr << scene_r.error().message << "\n";
+    return 2;
+  }
+  const sim::Scene& scene = scene_r.value();
+  json rep;
+  rep["scene"] = scene_path;
+  rep["conditions"] = sim::to_string(scene.conditions);
+  std::string errors;
+
+  // --- Objects (Table 1 / Fig. 10): raw vs conditioned, last complete sweep.
+  const auto clouds = read_clouds(dir);
+  size_t n_conditioned = 0, n_assembled = 0;
+  for (const auto& c : clouds) (c.kind == "conditioned" ? n_conditioned : n_assembled)++;
+  rep["sweeps"] = n_conditioned;
+  rep["sweeps_assembled"] = n_assembled;
+  Chosen ch = choose_sweep(dir, scene, clouds, &errors);
+  rep["objects"] = json::array();
+  if (ch.index >= 0) {
+    rep["reported_sweep"] = ch.index;
+    rep["objects"] = heights_json(ch.conditioned);
+    for (size_t i = 0; i < ch.raw.size(); ++i) {
+      auto& o = rep["objects"][i];
+      o["raw_measured_m"] = ch.raw[i].measured_m ? json(r3(*ch.raw[i].measured_m, 1e4)) : json(nullptr);
+      o["raw_error_mm"] = ch.raw[i].measured_m ? json(r3(ch.raw[i].error_mm, 10)) : json(nullptr);
+      o["raw_points"] = ch.raw[i].points;
+    }
+    rep["objects_summary"] = {{"conditioned", summary_json(ch.conditioned)}, {"raw", summary_json(ch.raw)}};
+    rep["estimator"] = eval::EstimatorParams{}.describe();
+    rep["points"] = {{"assembled", ch.raw_cloud.size()}, {"conditioned", ch.conditioned_points}};
+  }
+
+  // --- Night (Fig. 10-11).
+  if (!night_dir.empty()) {
+    auto ndoc = config::load_file(night_dir + "/scene.yaml");
+    auto nscene = ndoc.ok() ? sim::parse_scene(ndoc.value()) : Result<sim::Scene>(ndoc.error());
+    if (nscene.ok()) {
+      Chosen nch = choose_sweep(night_dir, nscene.value(), read_clouds(night_dir), &errors);
+      if (nch.index >= 0) {
+        rep["night"] = {{"objects", heights_json(nch.conditioned)},
+                        {"summary", summary_json(nch.conditioned)},
+                        {"raw_summary", summary_json(nch.raw)}};
+      }
+    }
+  }
+
+  // --- Compression (Fig. 9): fixed voxel sides on the raw sweep, height error after each.
+  rep["compression"] = json::array();
+  if (ch.index >= 0 && ch.raw_cloud.size() > 0) {
+    for (double leaf : {0.02, 0.06, 0.10}) {
+      cloud::VoxelParams vp;
+      vp.mode = cloud::VoxelParams::Mode::kFixed;
+      vp.leaf_m = leaf;
+      auto out = cloud::voxel_compress(ch.raw_cloud, vp);
+      if (!out.ok()) {
+        errors += "voxel " + std::to_string(leaf) + ": " + out.error().to_string() + "\n";
+        continue;
+      }
+      const auto hs = eval::measure_heights(scene, out->xyz);
+      const auto s = eval::summarize(hs);
+      rep["compression"].push_back(
+          {{"voxel_m", leaf},
+           {"ratio", r3(static_cast<double>(out->size()) / static_cast<double>(ch.raw_cloud.size()), 1e4)},
+           {"points_in", ch.raw_cloud.size()},
+           {"points_out", out->size()},
+           {"mean_abs_error_mm", r3(s.mean_abs_error_mm, 10)},
+           {"max_abs_error_mm", r3(s.max_abs_error_mm, 10)}});
+    }
+  }
+
+  // --- Truth-based figures.
+  Truth truth;
+  const bool have_truth = truth.load(dir + "/truth/trajectory.csv");
+  const Csv pose = read_csv(dir + "/pose.csv");
+  const Csv frames = read_csv(dir + "/frames.csv");
+
+  // Pose service output vs truth.
+  if (have_truth && !pose.rows.empty()) {
+    const int it = pose.col("stamp_ns"), ix = pose.col("x"), iy = pose.col("y"), iz = pose.col("z"),
+              iyaw = pose.col("yaw_rad");
+    std::vector<double> pos_err, hpos_err, yaw_err;
+    for (const auto& r : pose.rows) {
+      const int64_t t = std::stoll(r[it]);
+      if (!truth.covers(t)) continue;
+      const Eigen::Vector3d p(std::stod(r[ix]), std::stod(r[iy]), std::stod(r[iz]));
+      const Eigen::Vector3d d = p - truth.pos_at(t);
+      pos_err.push_back(d.norm());
+      hpos_err.push_back(d.head<2>().norm());
+      yaw_err.push_back(assembly::wrap_pi(std::stod(r[iyaw]) - truth.yaw_at(t)) * kRad2Deg);
+    }
+    rep["pose"] = {{"samples", pos_err.size()},
+                   {"position_rms_m", r3(rms(pos_err), 1e4)},
+                   {"position_max_m", r3(max_abs(pos_err), 1e4)},
+                   {"horizontal_rms_m", r3(rms(hpos_err), 1e4)},
+                   {"yaw_rms_deg", r3(rms(yaw_err), 1e4)},
+                   {"yaw_max_deg", r3(max_abs(yaw_err), 1e4)}};
+  }
+
+  // Interpolation (Fig. 4): yaw at frame times from the pose stream vs truth, per method;
+  // and the method error alone on noise-free 100 Hz samples of the true trajectory.
+  if (have_truth && !pose.rows.empty() && !frames.rows.empty()) {
+    struct Method {
+      std::string name;
+      assembly::InterpolationConfig cfg;
+    };
+    std::vector<Method> methods = {{"nearest", {.method = assembly::InterpolationMethod::kNearest}},
+                                   {"linear", {.method = assembly::InterpolationMethod::kLinear}}};
+    for (int n = 2; n <= 5; ++n) {
+      methods.push_back({"lagrange" + std::to_string(n),
+                         {.method = assembly::InterpolationMethod::kLagrange, .lagrange_n = n}});
+    }
+    for (auto& m : methods) m.cfg.capacity = 1 << 20;
+    std::vector<int64_t> frame_t;
+    const int ft = frames.col("stamp_ns");
+    for (const auto& r : frames.rows) frame_t.push_back(std::stoll(r[ft]));
+    std::sort(frame_t.begin(), frame_t.end());
+    const int it = pose.col("stamp_ns"), ix = pose.col("x"), iy = pose.col("y"), iz = pose.col("z"),
+              iyaw = pose.col("yaw_rad");
+    json table = json::array();
+    std::map<std::string, std::vector<double>> series;
+    std::vector<double> series_t, series_true;
+    for (const auto& m : methods) {
+      assembly::PoseHistory measured(m.cfg), ideal(m.cfg);
+      for (const auto& r : pose.rows) {
+        assembly::PoseSample s;
+        s.stamp = UtcTime{std::stoll(r[it])};
+        s.position = {std::stod(r[ix]), std::stod(r[iy]), std::stod(r[iz])};
+        s.yaw_rad = std::stod(r[iyaw]);
+        (void)measured.push(s);
+        if (truth.covers(s.stamp.ns)) {
+          assembly::PoseSample t = s;
+          t.position = truth.pos_at(s.stamp.ns);
+          t.yaw_rad = truth.yaw_at(s.stamp.ns);
+          (void)ideal.push(t);
+        }
+      }
+      std::vector<double> err, err_static, err_swing, err_ideal, pos_err;
+      for (int64_t ft_ns : frame_t) {
+        if (!truth.covers(ft_ns)) continue;
+        assembly::InterpolatedPose p, q;
+        if (measured.evaluate(UtcTime{ft_ns}, false, &p) != assembly::EvalStatus::kOk) continue;
+        const double e = assembly::wrap_pi(p.yaw_rad - truth.yaw_at(ft_ns)) * kRad2Deg;
+        err.push_back(e);
+        const double rate = std::abs(truth.at(ft_ns, [&](size_t i) { return truth.yaw_rate[i]; }));
+        (rate < 1e-3 ? err_static : err_swing).push_back(e);
+        pos_err.push_back((p.position - truth.pos_at(ft_ns)).norm());
+        if (ideal.evaluate(UtcTime{ft_ns}, false, &q) == assembly::EvalStatus::kOk) {
+          err_ideal.push_back(assembly::wrap_pi(q.yaw_rad - truth.yaw_at(ft_ns)) * kRad2Deg);
+        }
+        if (m.name == "lagrange3" || m.name == "nearest" || m.name == "linear") {
+          series[m.name].push_back(e);
+          if (m.name == "nearest") {
+            series_t.push_back(static_cast<double>(ft_ns - frame_t.front()) * 1e-9);
+            series_true.push_back(truth.yaw_at(ft_ns) * kRad2Deg);
+          }
+        }
+      }
+      table.push_back({{"method", m.name},
+                       {"frames", err.size()},
+                       {"yaw_rms_deg", r3(rms(err), 1e4)},
+                       {"yaw_max_deg", r3(max_abs(err), 1e4)},
+                       {"yaw_rms_static_deg", r3(rms(err_static), 1e4)},
+                       {"yaw_rms_swing_deg", r3(rms(err_swing), 1e4)},
+                       {"position_rms_m", r3(rms(pos_err), 1e4)},
+                       {"method_only_yaw_rms_deg", r3(rms(err_ideal), 1e6)},
+                       {"method_only_yaw_max_deg", r3(max_abs(err_ideal), 1e6)}});
+      if (m.name == "lagrange3") {
+        rep["interpolation"] = {{"method", "lagrange3"},
+                                {"yaw_rms_deg", r3(rms(err), 1e4)},
+                                {"yaw_max_deg", r3(max_abs(err), 1e4)},
+                                {"yaw_rms_static_deg", r3(rms(err_static), 1e4)},
+                                {"yaw_rms_swing_deg", r3(rms(err_swing), 1e4)},
+                                {"method_only_yaw_rms_deg", r3(rms(err_ideal), 1e6)}};
+      }
+    }
+    rep["interpolation"]["methods"] = table;
+    std::ofstream csv(dir + "/interpolation.csv");
+    csv << "t_s,true_yaw_deg,err_nearest,err_linear,err_lagrange3\n";
+    for (size_t i = 0; i < series_t.size() && i < series["lagrange3"].size() && i < series["linear"].size(); ++i) {
+      csv << series_t[i] << "," << series_true[i] << "," << series["nearest"][i] << ","
+          << series["linear"][i] << "," << series["lagrange3"][i] << "\n";
+    }
+  }
+
+  // Timesync: first-beam stamps vs truth, matched by (lidar, scan counter).
+  {
+    const Csv tf = read_csv(dir + "/truth/frames.csv");
+    std::map<std::pair<std::string, long>, int64_t> true_first;
+    const int il = tf.col("lidar_id"), ic = tf.col("scan_counter"), ib = tf.col("first_beam_utc_ns");
+    if (il >= 0 && ic >= 0 && ib >= 0) {
+      for (const auto& r : tf.rows) true_first[{r[il], std::stol(r[ic])}] = std::stoll(r[ib]);
+    }
+    std::vector<double> err_us;
+    const int fl = frames.col("lidar"), fc = frames.col("scan_counter"), fs_ = frames.col("stamp_ns");
+    if (fl >= 0 && fc >= 0 && fs_ >= 0) {
+      for (const auto& r : frames.rows) {
+        auto itf = true_first.find({r[fl], std::stol(r[fc]) & 0xFFFF});
+        if (itf != true_first.end()) err_us.push_back(static_cast<double>(std::stoll(r[fs_]) - itf->second) * 1e-3);
+      }
+    }
+    if (!err_us.empty()) {
+      std::vector<double> abs_us;
+      for (double e : err_us) abs_us.push_back(std::abs(e));
+      rep["timesync"] = {{"frames", err_us.size()},
+                         {"stamp_error_us_p50", r3(percentile(abs_us, 50), 10)},
+                         {"stamp_error_us_p99", r3(percentile(abs_us, 99), 10)},
+                         {"stamp_error_us_max", r3(max_abs(err_us), 10)},
+                         {"stamp_error_us_mean", r3(std::accumulate(err_us.begin(), err_us.end(), 0.0) /
+                                                        static_cast<double>(err_us.size()), 10)}};
+    }
+  }
+
+  // Latency: arrival of the sweep's last frame -> assembled -> conditioned (recorder clocks).
+  {
+    std::vector<std::pair<int64_t, int64_t>> frame_recv;  // stamp, recv steady
+    const int fs_ = frames.col("stamp_ns"), fr = frames.col("recv_steady_ns");
+    if (fs_ >= 0 && fr >= 0) {
+      for (const auto& r : frames.rows) frame_recv.emplace_back(std::stoll(r[fs_]), std::stoll(r[fr]));
+    }
+    std::map<int, int64_t> asm_recv, cond_recv, asm_stamp;
+    for (const auto& c : clouds) (c.kind == "assembled" ? asm_recv : cond_recv)[c.index] = c.recv_steady_ns;
+    for (const auto& c : clouds) if (c.kind == "assembled") asm_stamp[c.index] = c.stamp_ns;
+    std::vector<double> total, assemble, condition;
+    std::ofstream csv(dir + "/latency.csv");
+    csv << "sweep,assembly_ms,conditioning_ms\n";
+    for (const auto& [idx, t_cond] : cond_recv) {
+      if (!asm_recv.count(idx)) continue;
+      auto raw = load_cloud(pcd_name(dir, "assembled", idx));
+      if (!raw.ok() || raw->size() == 0) continue;
+      const float max_off = *std::max_element(raw->time_offset.begin(), raw->time_offset.end());
+      const int64_t last_beam = asm_stamp[idx] + static_cast<int64_t>(max_off * 1e9);
+      int64_t last_arrival = -1;
+      for (const auto& [st, rv] : frame_recv) {
+        if (st <= last_beam) last_arrival = std::max(last_arrival, rv);
+      }
+      if (last_arrival < 0) continue;
+      const double a = static_cast<double>(asm_recv[idx] - last_arrival) * 1e-6;
+      const double c = static_cast<double>(t_cond - asm_recv[idx]) * 1e-6;
+      assemble.push_back(a);
+      condition.push_back(c);
+      total.push_back(a + c);
+      csv << idx << "," << a << "," << c << "\n";
+    }
+    if (!total.empty()) {
+      rep["latency_ms"] = {{"p50", r3(percentile(total, 50), 10)},
+                           {"p99", r3(percentile(total, 99), 10)},
+                           {"max", r3(max_abs(total), 10)},
+                           {"assembly_p50", r3(percentile(assemble, 50), 10)},
+                           {"conditioning_p50", r3(percentile(condition, 50), 10)},
+                           {"sweeps", total.size()},
+                           {"definition", "arrival of the sweep's last frame at the recorder -> "
+                                          "conditioned cloud at the recorder (same host clock)"}};
+    }
+  }
+  if (!errors.empty()) rep["errors"] = errors;
+
+  // --- Files.
+  {
+    std::ofstream out(dir + "/report.json");
+    out << rep.dump(2) << "\n";
+  }
+  std::ostringstream md;
+  md << "# pitsense demo report\n\nScene `" << scene_path << "` (" << rep["conditions"].get<std::string>()
+     << "), " << n_conditioned << " conditioned sweep(s).\n\n";
+  if (ch.index >= 0) {
+    md << "## Object heights (paper Table 1, Fig. 10)\n\nSweep " << ch.index << "; estimator: "
+       << rep["estimator"].get<std::string>() << ".\n\n"
+       << "| object | range [m] | true [m] | raw [m] | raw error [mm] | conditioned [m] | error [mm] | points |\n"
+       << "|---|---|---|---|---|---|---|---|\n";
+    for (const auto& o : rep["objects"]) {
+      auto s = [](const json& v) { return v.is_null() ? std::string("—") : v.dump(); };
+      md << "| " << o["name"].get<std::string>() << " | " << o["range_m"] << " | " << o["true_m"] << " | "
+         << s(o["raw_measured_m"]) << " | " << s(o["raw_error_mm"]) << " | " << s(o["measured_m"]) << " | "
+         << s(o["error_mm"]) << " | " << o["points"] << " |\n";
+    }
+    const auto& sc = rep["objects_summary"]["conditioned"];
+    const auto& sr = rep["objects_summary"]["raw"];
+    md << "\nMean |error|: raw " << sr["mean_abs_error_mm"] << " mm, conditioned " << sc["mean_abs_error_mm"]
+       << " mm; max |error|: raw " << sr["max_abs_error_mm"] << " mm, conditioned " << sc["max_abs_error_mm"]
+       << " mm (paper: within 50 mm).\n";
+    if (rep.contains("night")) {
+      md << "Night: mean |error| " << rep["night"]["summary"]["mean_abs_error_mm"] << " mm, max "
+         << rep["night"]["summary"]["max_abs_error_mm"] << " mm (conditioned).\n";
+    }
+    md << "\n![heights](heights.png)\n\n![clouds](cloud.png)\n\n";
+  }
+  if (!rep["compression"].empty()) {
+    md << "## Compression (paper Fig. 9)\n\n| voxel [mm] | kept [%] | mean abs height error [mm] | max [mm] |\n|---|---|---|---|\n";
+    for (const auto& c : rep["compression"]) {
+      md << "| " << c["voxel_m"].get<double>() * 1000 << " | " << r3(c["ratio"].get<double>() * 100, 10) << " | "
+         << c["mean_abs_error_mm"] << " | " << c["max_abs_error_mm"] << " |\n";
+    }
+    md << "\n![compression](compression.png)\n\n";
+  }
+  if (rep.contains("interpolation")) {
+    md << "## Pose interpolation at frame times (paper Fig. 4)\n\n| method | yaw RMS [deg] | yaw max [deg] | static RMS | swinging RMS | method-only RMS [deg] |\n|---|---|---|---|---|---|\n";
+    for (const auto& m : rep["interpolation"]["methods"]) {
+      md << "| " << m["method"].get<std::string>() << " | " << m["yaw_rms_deg"] << " | " << m["yaw_max_deg"] << " | "
+         << m["yaw_rms_static_deg"] << " | " << m["yaw_rms_swing_deg"] << " | " << m["method_only_yaw_rms_deg"] << " |\n";
+    }
+    md << "\n\"method-only\": the same interpolation on noise-free 100 Hz samples of the true trajectory.\n\n![interpolation](interpolation.png)\n\n";
+  }
+  if (rep.contains("pose")) {
+    md << "## Pose service vs truth\n\nposition RMS " << rep["pose"]["position_rms_m"] << " m (max "
+       << rep["pose"]["position_max_m"] << "), yaw RMS " << rep["pose"]["yaw_rms_deg"] << " deg over "
+       << rep["pose"]["samples"] << " samples.\n\n";
+  }
+  if (rep.contains("timesync")) {
+    md << "## Time synchronisation\n\nfirst-beam stamp error |p50| " << rep["timesync"]["stamp_error_us_p50"]
+       << " µs, |p99| " << rep["timesync"]["stamp_error_us_p99"] << " µs over " << rep["timesync"]["frames"]
+       << " frames.\n\n";
+  }
+  if (rep.contains("latency_ms")) {
+    md << "## Latency\n\nlast frame in → conditioned cloud out: p50 " << rep["latency_ms"]["p50"] << " ms, p99 "
+       << rep["latency_ms"]["p99"] << " ms (assembly p50 " << rep["latency_ms"]["assembly_p50"]
+       << " ms, conditioning p50 " << rep["latency_ms"]["conditioning_p50"] << " ms).\n\n![latency](latency.png)\n";
+  }
+  if (!errors.empty()) md << "\n## Problems\n\n```\n" << errors << "```\n";
+  {
+    std::ofstream out(dir + "/report.md");
+    out << md.str();
+  }
+  if (plots) {
+    const std::string cmd = std::string("python3 ") + PITSENSE_PLOTS_SCRIPT + " '" + dir + "'";
+    if (std::system(cmd.c_str()) != 0) std::cerr << "pitsense-report: plotting failed (" << cmd << ")\n";
+  }
+  std::cout << "pitsense-report: wrote " << dir << "/report.json and report.md\n";
+  return 0;
+}
