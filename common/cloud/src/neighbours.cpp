@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 
 namespace pitsense::cloud {
 namespace {
@@ -103,7 +104,13 @@ struct NeighbourSearch::Impl {
     const int64_t f0 = std::max<int64_t>(0, f - wf), f1 = std::min<int64_t>(nf - 1, f + wf);
     const int64_t b0 = std::max<int64_t>(0, b - wb), b1 = std::min<int64_t>(nb - 1, b + wb);
     const Eigen::Vector3f q = c.xyz[i];
+    // Gather the window's candidates as (d2 bits << 32 | index) keys: for d2 >= 0 the float bit
+    // pattern orders like the value, so key order is (d2, index) order.
+    constexpr int kMaxCand = 48;
+    uint64_t key[kMaxCand];
+    int m = 0;
     TopK top{k, 0, idx, d2};
+    bool overflow = false;
     for (int64_t ff = f0; ff <= f1; ++ff) {
       const size_t row = L.base + static_cast<size_t>(ff * nb);
       const uint32_t s = cell_start[row + static_cast<size_t>(b0)];
@@ -111,10 +118,33 @@ struct NeighbourSearch::Impl {
       for (uint32_t p = s; p < e; ++p) {
         const uint32_t j = cell_points[p];
         if (j == i) continue;
-        top.offer(j, (c.xyz[j] - q).squaredNorm());
+        const float d = (c.xyz[j] - q).squaredNorm();
+        if (!overflow && m < kMaxCand) {
+          key[m++] = (static_cast<uint64_t>(std::bit_cast<uint32_t>(d)) << 32) | j;
+          continue;
+        }
+        if (!overflow) {  // big window (many echoes): fall back to the bounded insertion list
+          overflow = true;
+          for (int r = 0; r < m; ++r) {
+            top.offer(static_cast<uint32_t>(key[r]), std::bit_cast<float>(static_cast<uint32_t>(key[r] >> 32)));
+          }
+        }
+        top.offer(j, d);
       }
     }
-    return top.n;
+    if (overflow) return top.n;
+    // Rank selection: rank = number of smaller keys (keys are distinct); branch-free O(m^2)
+    // compares beat an insertion list's mispredicted branches for the usual m <= 48.
+    const int out = std::min(m, k);
+    for (int a = 0; a < m; ++a) {
+      int rank = 0;
+      for (int b = 0; b < m; ++b) rank += key[b] < key[a] ? 1 : 0;
+      if (rank < out) {
+        idx[rank] = static_cast<uint32_t>(key[a]);
+        d2[rank] = std::bit_cast<float>(static_cast<uint32_t>(key[a] >> 32));
+      }
+    }
+    return out;
   }
 
   int knn_tree(uint32_t i, int k, uint32_t* idx, float* d2) const {

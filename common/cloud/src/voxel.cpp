@@ -31,22 +31,25 @@ inline uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
 
 class Emitter {
  public:
-  Emitter(const Cloud& in, Cloud& out) : in_(in), out_(out) {}
+  Emitter(const Cloud& in, Cloud& out)
+      : in_(in), out_(out),
+        intensity_(in.intensity.size() == in.size() ? in.intensity.data() : nullptr),
+        time_(in.time_offset.size() == in.size() ? in.time_offset.data() : nullptr) {}
   void add(Accum& a, uint32_t i) const {
     if (a.count == 0) a.first = i;
     const auto& q = in_.xyz[i];
     a.x += q.x();
     a.y += q.y();
     a.z += q.z();
-    if (!in_.intensity.empty()) a.i += in_.intensity[i];
-    if (!in_.time_offset.empty()) a.t += in_.time_offset[i];
+    if (intensity_) a.i += intensity_[i];
+    if (time_) a.t += time_[i];
     ++a.count;
   }
   void emit(const Accum& a) const {
     const double m = a.count;
     const auto pick = [&](const auto& v) {
       using T = std::decay_t<decltype(v[0])>;
-      return v.empty() ? T{} : v[a.first];
+      return v.size() <= a.first ? T{} : v[a.first];
     };
     out_.push_back(Eigen::Vector3f(static_cast<float>(a.x / m), static_cast<float>(a.y / m),
                                    static_cast<float>(a.z / m)),
@@ -57,6 +60,8 @@ class Emitter {
  private:
   const Cloud& in_;
   Cloud& out_;
+  const float* intensity_;
+  const float* time_;
 };
 
 }  // namespace

@@ -132,8 +132,13 @@ void run(size_t n) {
   kd.mode = pc::NeighbourOptions::Mode::kKdTree;
   constexpr int kK = 16;
 
+  // Real geometry: an LMS5xx at 50 Hz / 0.3333° swept at 20°/s gives 0.4° per frame (300k
+  // points is one ~200° swing of both LiDARs); the 1M sweep uses the 25 Hz / 0.1667° mode at
+  // 0.2° per frame. Frames and beams are then about equally spaced, like the real range image.
   pc::testing::SweepParams sp;
   sp.target_points = n;
+  sp.beams = n > 500000 ? 1141 : 571;
+  sp.frame_step_deg = n > 500000 ? 0.2 : 0.4;
   pc::testing::Truth clean_t;
   const pc::Cloud clean = pc::testing::sweep(sp, &clean_t);
   sp.outlier_fraction = 0.005;
@@ -302,7 +307,7 @@ int main(int argc, char** argv) {
   std::vector<size_t> sizes;
   for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
   if (sizes.empty()) sizes = {100000, 300000, 1000000};
-  std::printf("# pitsense::cloud benchmark (synthetic organized sweep, 2 lidars, 571 beams)\n");
+  std::printf("# pitsense::cloud benchmark (synthetic organized sweep, 2 lidars; CPU time per point)\n");
   std::printf("# CGAL bilateral measured up to 300k points, PCL MLS at 100k only (slow).\n");
   for (size_t n : sizes) run(n);
   return 0;

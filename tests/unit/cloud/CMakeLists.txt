@@ -18,3 +18,12 @@ if(CGAL_FOUND)
 else()
   message(STATUS "CGAL not found: cloud_cgal_reference_tests skipped")
 endif()
+
+# The conditioner node's core (needs the bus target, i.e. a DDS vendor, to exist).
+if(TARGET pitsense::conditioner_node)
+  pitsense_gtest(NAME cloud_conditioner_tests
+    SOURCES test_conditioner.cpp
+    LIBS pitsense::conditioner_node
+    LABELS unit cloud)
+  target_include_directories(cloud_conditioner_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endif()

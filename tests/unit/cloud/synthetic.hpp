@@ -54,6 +54,7 @@ struct SweepParams {
   double range_max_m = 100;        // 200 m x 200 m footprint
   double range_sigma_m = 0.01;
   double outlier_fraction = 0.0;   // spurious returns (uniform range along the ray)
+  double frame_step_deg = 0.0;     // swing per frame; 0: frames spread over a full turn
   uint32_t seed = 1;
 };
 
@@ -84,7 +85,9 @@ inline Cloud sweep(const SweepParams& p, Truth* truth = nullptr) {
   for (int l = 0; l < p.lidars; ++l) {
     for (int f = 0; f < frames_per_lidar; ++f) {
       if (c.size() >= p.target_points) break;
-      const double az = (l * 90.0) * kPi / 180.0 + 2 * kPi * f / frames_per_lidar;
+      const double az = (l * 90.0) * kPi / 180.0 +
+                        (p.frame_step_deg > 0 ? p.frame_step_deg * kPi / 180.0 * f
+                                              : 2 * kPi * f / frames_per_lidar);
       const double ca = std::cos(az), sa = std::sin(az);
       for (int b = 0; b < p.beams; ++b) {
         const double el = -95.0 * kPi / 180.0 + b * step;
