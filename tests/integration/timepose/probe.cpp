@@ -38,7 +38,14 @@ namespace {
 
 std::map<std::string, std::string> parse_flags(int argc, char** argv, int from) {
   std::map<std::string, std::string> m;
-  for (int i = from; i + 1 < argc; i += 2) m[argv[i]] = argv[i + 1];
+  for (int i = from; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (i + 1 < argc && std::string(argv[i + 1]).rfind("--", 0) != 0) {
+      m[k] = argv[++i];
+    } else {
+      m[k] = "1";  // a switch, e.g. --expect-frames
+    }
+  }
   return m;
 }
 std::vector<std::string> split(const std::string& s, char c) {
@@ -331,7 +338,8 @@ int gate(int argc, char** argv, const bus::ParticipantOptions& bo) {
   send(static_cast<uint16_t>(c - 1), true, false);        // byte-identical retransmission
   send(c++, true, true);                                  // CRC broken
   for (int i = 0; i < 5; ++i) send(c++, true, false);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  // Status comes every 1 s; the gate's max age is 2 s, so read it before the time goes stale.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   {
     std::lock_guard lk(mu);
     std::printf("gate, time valid: %d frames published; status locked=%d lost=%llu dup=%llu crc=%llu "
