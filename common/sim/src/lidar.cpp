@@ -136,7 +136,7 @@ LidarFrame LidarModel::scan(uint64_t n) const {
   f.ticks_transmit = ticks_at(f.arrival_utc - Duration::from_us(100));
 
   // Sub-ray pattern in the sensor frame: (in-plane angle offset, out-of-plane offset, weight).
-  const double h = 0.7 * 0.5 * kBeamDivergenceRad;
+  const double h = 0.7 * 0.5 * cfg_.beam_divergence_mrad * 1e-3;
   static constexpr int kSub = 5;
   const double sub[kSub][3] = {{0, 0, 0.4}, {h, 0, 0.15}, {-h, 0, 0.15}, {0, h, 0.15}, {0, -h, 0.15}};
 

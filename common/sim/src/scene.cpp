@@ -259,6 +259,7 @@ Result<Scene> parse_scene(const config::Document& doc) {
       if (auto v = n.get_optional<double>("pitch_deg", {-90, 90})) l.pitch_deg = *v;
       if (auto v = n.get_vector_optional("mount_m", 3, {-50, 50})) l.mount_m = to_array<3>(*v);
       if (auto v = n.get_optional<int>("echoes", {1, 5})) l.echoes = *v;
+      if (auto v = n.get_optional<double>("beam_divergence_mrad", {0, 50})) l.beam_divergence_mrad = *v;
       l.systematic_error_m = n.get_optional<double>("systematic_error_m", {-0.5, 0.5});
       l.range_sigma_m = n.get_optional<double>("range_sigma_m", {0, 1});
       if (auto v = n.get_optional<double>("clock_drift_ppm", {-500, 500})) {

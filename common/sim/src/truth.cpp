@@ -141,6 +141,7 @@ std::string effective_config_json(const Simulator& sim) {
     lj["n_beams"] = m.n_beams();
     lj["start_angle_deg"] = -5.0;
     lj["echoes"] = l.echoes;
+    lj["beam_divergence_mrad"] = l.beam_divergence_mrad;
     lj["true_period_s"] = m.period_s();
     lj["true_beam_dt_s"] = m.beam_dt_s();
     lj["systematic_error"] = {{"a_m", m.bias_a_m()}, {"b_m_per_m", m.bias_b()}};

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
+
+#include "pitsense/config/config.hpp"
 
 #include "pitsense/sim/lidar.hpp"
 #include "pitsense/sim/simulator.hpp"
@@ -216,7 +219,7 @@ TEST(SimLidar, EdgeBeamSplitsIntoTwoEchoes) {
   // A 1 m high, 0.2 m deep block at 10 m in front of a wall at 14 m: beams at its top edge see both.
   Rig r(test::scene_yaml("  - {name: block, shape: box, center_m: [10.1, 0.0], size_m: [0.2, 10.0, 1.0]}\n"
                          "  - {name: wall, shape: box, center_m: [15.0, 0.0], size_m: [2.0, 40.0, 10.0]}\n",
-                         lidar_line("0.1667", "25"), "", kStatic));
+                         lidar_line("0.1667", "25", ", beam_divergence_mrad: 11.9"), "", kStatic));
   const LidarFrame f = r.lidar().scan(0);
   int split = 0;
   for (int k = 0; k < f.n_beams; ++k) {
@@ -265,6 +268,66 @@ TEST(SimLidar, SameSeedSameFrameDifferentSeedDifferentNoise) {
   EXPECT_EQ(fa.rssi, fb.rssi);
   EXPECT_EQ(fa.arrival_utc, fb.arrival_utc);
   EXPECT_NE(fa.range_m[0], fc.range_m[0]);
+}
+
+}  // namespace
+}  // namespace pitsense::sim
+
+namespace pitsense::sim {
+namespace {
+
+// End to end on the paper's site: one forward sweep of both LiDARs, points placed with the true
+// per-beam pose; every Table 1 object is seen and its highest point is near its true height.
+TEST(SimPaperScene, ForwardSweepSeesEveryObjectNearItsTrueHeight) {
+  auto doc = config::load_file(std::string(SIM_REPO_DIR) + "/deploy/scenes/paper.yaml");
+  ASSERT_TRUE(doc.ok());
+  auto sc = parse_scene(doc.value());
+  ASSERT_TRUE(sc.ok()) << sc.error().message;
+  Simulator sim(sc.value());
+  const Scene& s = sim.scene();
+  std::vector<double> top(s.objects.size(), -1.0);
+  std::vector<int> count(s.objects.size(), 0);
+  const double sweep_end_s = s.platform.swing.start_delay_s + sim.trajectory().move_s();
+  for (size_t li = 0; li < sim.lidar_count(); ++li) {
+    const auto& l = sim.lidar(li);
+    const uint64_t frames = static_cast<uint64_t>(sweep_end_s / l.period_s());
+    for (uint64_t n = 0; n < frames; ++n) {
+      const LidarFrame f = l.scan(n);
+      for (int k = 0; k < f.n_beams; ++k) {
+        const double r = f.range_m[0][static_cast<size_t>(k)];
+        if (r <= 0) continue;
+        const UtcTime tk = f.first_beam_utc + Duration::from_seconds(k * f.beam_dt_s);
+        const double a = (f.angle_deg(k) - 90.0) * kDeg;
+        const Eigen::Vector3d p = sim.trajectory().pose_at(tk).transform() * l.extrinsic() *
+                                  Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
+        if (p.z() < 0.1) continue;
+        for (size_t i = 0; i < s.objects.size(); ++i) {
+          const auto& o = s.objects[i];
+          const double dx = p.x() - o.center_m[0], dy = p.y() - o.center_m[1];
+          const double c = std::cos(-o.yaw_deg * kDeg), sn = std::sin(-o.yaw_deg * kDeg);
+          const double lx = c * dx - sn * dy, ly = sn * dx + c * dy;
+          bool in = false;
+          switch (o.shape) {
+            case Shape::kBox: in = std::abs(lx) < o.size_m[0] / 2 + 0.1 && std::abs(ly) < o.size_m[1] / 2 + 0.1; break;
+            case Shape::kFence: in = std::abs(lx) < o.length_m / 2 + 0.1 && std::abs(ly) < 0.15; break;
+            case Shape::kTree: in = std::hypot(dx, dy) < o.crown_radius_m + 0.1; break;
+            default: in = std::hypot(dx, dy) < o.radius_m + 0.1; break;
+          }
+          if (in) {
+            ++count[i];
+            top[i] = std::max(top[i], p.z());
+          }
+        }
+      }
+    }
+  }
+  for (size_t i = 0; i < s.objects.size(); ++i) {
+    const auto& o = s.objects[i];
+    EXPECT_GT(count[i], 50) << o.name;
+    EXPECT_GT(top[i], o.height_m - 0.12) << o.name << " top " << top[i];
+    EXPECT_LT(top[i], o.height_m + 0.05) << o.name << " top " << top[i];
+    std::printf("  %-15s points %6d  top %.3f m  truth %.3f m\n", o.name.c_str(), count[i], top[i], o.height_m);
+  }
 }
 
 }  // namespace

@@ -14,7 +14,8 @@
 // own clock (tick counter) has an offset and a drift; its scan period is exact in device
 // time, so the true period is (1/rate) / (1 + drift).
 //
-// Returns: each beam is traced as 5 sub-rays across the beam divergence (centre weight 0.4,
+// Returns: each beam is traced as 5 sub-rays across the beam divergence (beam_divergence_mrad,
+// default 4.7 = LMS511 PRO HR; SR 11.9) (centre weight 0.4,
 // four at 0.7 x the half divergence, 0.15 each). Returns closer than kEchoSeparationM merge
 // into one echo at the power-weighted mean range (a mixed pixel); farther apart they split
 // into separate echoes (first ... last). Power P = weight * remission * cos(incidence) / r^2
@@ -38,7 +39,6 @@ namespace pitsense::sim {
 
 inline constexpr double kMaxRangeM = 80.0;         // LMS5xx operating range
 inline constexpr double kMinRangeM = 0.7;          // closer returns are not reported
-inline constexpr double kBeamDivergenceRad = 0.0119;  // LMS511 SR: 11.9 mrad (HR: 4.7)
 inline constexpr double kEchoSeparationM = 0.6;    // model value: closer returns merge
 inline constexpr int kMaxEchoes = 5;
 

@@ -80,6 +80,7 @@ struct LidarConfig {
   double step_deg = 0.3333;                    // angular step (one of the device's)
   double rate_hz = 50;                         // scan frequency
   int echoes = 5;                              // echo channels in the telegram (1..5)
+  double beam_divergence_mrad = 4.7;           // LMS511 PRO HR (SR: 11.9)
   std::optional<double> systematic_error_m;    // override of the drawn per-device bias
   std::optional<double> range_sigma_m;         // override of the datasheet 1-sigma noise
   double clock_drift_ppm = 0;                  // device tick clock drift (0 = drawn +-30)
