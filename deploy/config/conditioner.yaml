@@ -1,5 +1,11 @@
 # pitsense-conditioner: the conditioning chain (common/cloud, paper §4.1–4.2).
 # Every key is required; unknown keys are errors. Units in the key names.
+topics:
+  input: /pitsense/cloud/assembled      # PointCloud2, one sweep (DESIGN §3)
+  output: /pitsense/cloud/conditioned   # PointCloud2, same fields and header
+  diagnostics: /pitsense/diagnostics
+diagnostics_period_s: 1.0         # [s] diagnostics also follow every conditioned cloud
+queue_depth: 2                    # clouds waiting; beyond it the oldest is dropped (counted)
 chain:
   threads: 1                      # worker threads per stage; output bytes do not depend on it
   neighbours:

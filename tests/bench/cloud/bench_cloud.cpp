@@ -272,7 +272,8 @@ void run(size_t n) {
     });
     row(st, "ours adaptive M=8", 1, ta, false, fmt("%.0f points out", double(ad.size())));
     const PeerOut v = bench::pcl_peer::voxel_grid(clean.xyz, float(leaf));
-    row(st, "PCL VoxelGrid", 1, v.seconds, true,
+    // A refusal (output = input) is not a result: it does not count as the fastest peer.
+    row(st, "PCL VoxelGrid", 1, v.seconds, v.points != N,
         fmt("%.0f points out", double(v.points)) + (v.points == N ? " (refused: int32 overflow)" : ""));
     const PeerOut a = bench::pcl_peer::approximate_voxel_grid(clean.xyz, float(leaf));
     row(st, "PCL ApproximateVoxelGrid", 1, a.seconds, true, fmt("%.0f points out", double(a.points)));

@@ -1,0 +1,94 @@
+// pitsense-conditioner node: /pitsense/cloud/assembled (PointCloud2, one sweep) -> the
+// cloud::run_chain stages of deploy/config/conditioner.yaml -> /pitsense/cloud/conditioned
+// (PointCloud2, same fields and header) + stage statistics on /pitsense/diagnostics.
+// Thin: every algorithm lives in common/cloud.
+// Threading: the bus callback only queues the message (bounded, oldest dropped and counted);
+// run() converts, conditions and publishes on the caller's thread. A malformed cloud is
+// rejected, counted and reported in diagnostics; it never stops the node.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pitsense/bus/bus.hpp"
+#include "pitsense/cloud/chain.hpp"
+#include "pitsense/config/config.hpp"
+#include "pitsense/core/result.hpp"
+
+namespace pitsense::conditioner {
+
+struct NodeConfig {
+  cloud::ChainConfig chain;
+  std::string input_topic, output_topic, diagnostics_topic;
+  double diagnostics_period_s = 1.0;
+  size_t queue_depth = 2;  // clouds waiting to be conditioned; the oldest is dropped beyond
+};
+
+/// Reads and validates deploy/config/conditioner.yaml; errors are "file:key: reason" lines.
+Result<NodeConfig> load_config(const std::string& file);
+Result<NodeConfig> parse_config(const config::Document& doc);
+
+struct Counters {
+  uint64_t received = 0, conditioned = 0, published = 0;
+  uint64_t rejected = 0;          // malformed PointCloud2 or a stage error
+  uint64_t dropped_overflow = 0;  // queue full
+  uint64_t publish_errors = 0;
+  uint64_t points_in = 0, points_out = 0;
+};
+
+/// The middleware-free core of the node: one PointCloud2 in, one out (or a typed error).
+class Conditioner {
+ public:
+  explicit Conditioner(cloud::ChainConfig chain, cloud::Clock clock = &SteadyTime::now);
+  /// Converts, runs the chain, converts back with the input's header and field set (frame and
+  /// beam stay present when the input had them: for a voxel they are its first point's).
+  Result<msg::PointCloud2> process(const msg::PointCloud2& in);
+  [[nodiscard]] const std::vector<cloud::StageStats>& last_stages() const { return last_; }
+  [[nodiscard]] const Counters& counters() const { return n_; }
+  [[nodiscard]] const std::string& last_error() const { return last_error_; }
+  void count_received() { ++n_.received; }
+  void count_dropped() { ++n_.dropped_overflow; }
+  void count_published(bool ok) { ok ? ++n_.published : ++n_.publish_errors; }
+  /// DiagnosticStatus "pitsense-conditioner": counters, last error, per-stage points and ms.
+  [[nodiscard]] msg::DiagnosticArray diagnostics(UtcTime stamp) const;
+
+ private:
+  cloud::ChainConfig chain_;
+  cloud::Clock clock_;
+  Counters n_;
+  std::vector<cloud::StageStats> last_;
+  std::string last_error_;
+};
+
+class ConditionerNode {
+ public:
+  ConditionerNode(NodeConfig cfg, std::shared_ptr<bus::Participant> bus);
+  /// Creates the publishers and the subscription.
+  Status start();
+  /// Until io::shutdown_requested(): condition queued clouds, publish, diagnostics.
+  void run();
+  void on_cloud(const msg::PointCloud2& pc);
+  [[nodiscard]] Counters counters();
+
+ private:
+  void publish_diagnostics();
+
+  NodeConfig cfg_;
+  std::shared_ptr<bus::Participant> bus_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<msg::PointCloud2> queue_;
+  uint64_t received_ = 0, dropped_ = 0;
+  Conditioner core_;
+  std::unique_ptr<bus::Publisher<msg::PointCloud2>> cloud_pub_;
+  std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
+  std::unique_ptr<bus::Subscription> sub_;
+};
+
+}  // namespace pitsense::conditioner
