@@ -1,0 +1,24 @@
+# Multi-host tests: three hosts (sensors, compute, control) made of network namespaces on this
+# machine (netns.sh). Need root and `ip netns`; otherwise each test exits 77 = SKIP.
+# Bash drivers; the services come from build/bin. RUN_SERIAL: they time deliveries.
+set(_mh_dir ${CMAKE_CURRENT_SOURCE_DIR})
+set(_mh_needs pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler pitsense-recorder)
+set(_mh_ok TRUE)
+foreach(t IN LISTS _mh_needs)
+  if(NOT TARGET ${t})
+    set(_mh_ok FALSE)
+  endif()
+endforeach()
+
+# pitsense_multihost_test(NAME script TIMEOUT s)
+function(pitsense_multihost_test name script timeout)
+  add_test(NAME integration.multihost.${name}
+    COMMAND bash ${_mh_dir}/${script} ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set_tests_properties(integration.multihost.${name} PROPERTIES
+    LABELS "integration;multihost" TIMEOUT ${timeout} SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endfunction()
+
+if(_mh_ok)
+  pitsense_multihost_test(EveryCloudCrossesThreeHostsByteIdenticalToOneHost test_identity.sh 150)
+endif()
