@@ -111,9 +111,11 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
   std::vector<Status> writes = {
       write_patched_yaml(o.scene, scene_file, scene_patch),
       write_patched_yaml(o.config_dir + "/timesync.yaml", cfg + "/timesync.yaml",
-                         {{"sync.listen", "127.0.0.1:" + sync_port}}),
+                         {{"hardware_sync.udp_bind", "\"127.0.0.1:" + sync_port + "\""},
+                          {"gnss_time.nmea_udp_bind", "\"127.0.0.1:" + std::to_string(port_base + 2) + "\""}}),
       write_patched_yaml(o.config_dir + "/pose.yaml", cfg + "/pose.yaml",
-                         {{"input.endpoint", "127.0.0.1:" + nmea_port}}),
+                         {{"input.udp_bind", "\"127.0.0.1:" + nmea_port + "\""},
+                          {"input.tcp_connect", "\"127.0.0.1:" + std::to_string(port_base + 3) + "\""}}),
       write_patched_yaml(o.config_dir + "/assembler.yaml", cfg + "/assembler.yaml", {}),
       write_patched_yaml(o.config_dir + "/conditioner.yaml", cfg + "/conditioner.yaml", {})};
   for (const auto& w : writes) {
