@@ -2,7 +2,8 @@
 # machine (netns.sh). Need root and `ip netns`; otherwise each test exits 77 = SKIP.
 # Bash drivers; the services come from build/bin. RUN_SERIAL: they time deliveries.
 set(_mh_dir ${CMAKE_CURRENT_SOURCE_DIR})
-set(_mh_needs pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler pitsense-recorder)
+set(_mh_needs pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler pitsense-recorder
+    pitsense-bus-probe)
 set(_mh_ok TRUE)
 foreach(t IN LISTS _mh_needs)
   if(NOT TARGET ${t})
@@ -19,6 +20,16 @@ function(pitsense_multihost_test name script timeout)
     LABELS "integration;multihost" TIMEOUT ${timeout} SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endfunction()
 
+if(TARGET pitsense::bus AND TARGET pitsense::io)
+  add_executable(mh-beat mh_beat.cpp)
+  target_link_libraries(mh-beat PRIVATE pitsense::bus pitsense::io)
+else()
+  set(_mh_ok FALSE)
+endif()
+
 if(_mh_ok)
   pitsense_multihost_test(EveryCloudCrossesThreeHostsByteIdenticalToOneHost test_identity.sh 150)
+  pitsense_multihost_test(FastDdsDefaultSurvivesTheAbortDatagramAndCycloneSurvivesASpray test_hostile.sh 180)
+  pitsense_multihost_test(DiscoveryRecoversAfterPartitionWithoutRestarts test_partition.sh 90)
+  pitsense_multihost_test(EveryCloudArrivesIntactThroughTenPercentFrameLoss test_loss.sh 180)
 endif()

@@ -153,6 +153,7 @@ mh_kill9() { local pid="${MH_PID[$1]:-}"; [[ -n "$pid" ]] && kill -KILL "$pid" 2
 
 mh_cleanup() {
   local rc=$?
+  local n ns p
   for n in "${!MH_PID[@]}"; do kill -TERM "${MH_PID[$n]}" 2>/dev/null; done
   for n in "${!MH_PID[@]}"; do
     timeout 10 tail --pid="${MH_PID[$n]}" -f /dev/null 2>/dev/null
@@ -219,7 +220,7 @@ mh_pipeline_start() {
 mh_pipeline_sim() {   # TAG SENSORS [extra sim args]: the scene on simulated time, bounded
   local tag="$1" s="$2"; shift 2
   mh_exec "$s" timeout 60 "$MH_BIN/pitsense-sim" --scene "$MH_HERE/multihost.yaml" --quiet \
-    --time sim --speed 4 "$@" > "$MH_WORK/$tag-sim.log" 2>&1
+    --time sim --speed "${MH_SPEED:-4}" "$@" > "$MH_WORK/$tag-sim.log" 2>&1
 }
 
 # mh_wait_clouds TAG KIND QUIET_S MAX_S: until no new KIND cloud arrived for QUIET_S (bounded)
@@ -236,9 +237,35 @@ mh_wait_clouds() {
 }
 
 mh_pipeline_stop() {   # TAG: sensors first, then compute, then the consumer
-  for n in timesync pose conditioner assembler; do mh_stop "$1-$n"; done
+  local svc
+  for svc in timesync pose conditioner assembler; do mh_stop "$1-$svc"; done
   mh_stop "$1-recorder"
 }
 
 # mh_sums TAG KIND: "stamp points sha256(data)" per KIND cloud the recorder wrote
 mh_sums() { python3 "$MH_HERE/pcdsum.py" "$MH_WORK/$1-rec" "$2"; }
+
+# mh_compare REFTAG TAG KIND LABEL: every KIND cloud of REFTAG must be in TAG with the same
+# stamp, point count and bit-identical point records (0 = yes). Prints the figures; clouds
+# whose bytes differ only in point order are counted and named (assembler tie order, see
+# docs/deployment.md "Determinism").
+mh_compare() {
+  local r="$MH_WORK/$1-$3.sums" m="$MH_WORK/$2-$3.sums"
+  mh_sums "$1" "$3" > "$r"; mh_sums "$2" "$3" > "$m"
+  local nr nm exact pts
+  nr=$(wc -l < "$r"); nm=$(wc -l < "$m")
+  exact=$(awk 'NR == FNR {h[$1] = $3; next} ($1 in h) && h[$1] == $3' "$r" "$m" | wc -l)
+  pts=$(awk '{s += $2} END {print s + 0}' "$m")
+  echo "FIGURE $4.$3: reference $nr clouds, this run $nm clouds, $pts points, $exact byte-identical, $(( nm - exact )) identical only as point sets"
+  if [[ $nr -lt 2 ]]; then echo "FAIL: the reference run gave only $nr $3 clouds"; return 1; fi
+  if ! diff <(cut -d' ' -f1,2,4 "$r") <(cut -d' ' -f1,2,4 "$m") > "$MH_WORK/$2-$3.diff"; then
+    echo "FAIL: $3 clouds differ from the reference (stamp points sorted-records-sha):"
+    head -10 "$MH_WORK/$2-$3.diff"
+    return 1
+  fi
+  if [[ $exact -ne $nm ]]; then
+    echo "NOTE: $(( nm - exact )) $3 cloud(s) hold the same point records in another order:" \
+         "SweepAssembler keeps frames with equal centre-beam time (left/right) in arrival order"
+  fi
+  return 0
+}

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """pcdsum.py REC_DIR KIND: one line per KIND cloud written by pitsense-recorder, in stamp order:
-"stamp_ns points sha256-of-the-PCD-data-bytes". Used to compare runs byte for byte."""
+"stamp_ns points sha256(PCD data bytes) sha256(point records sorted)". Used to compare runs
+byte for byte: the last column is blind to the order of the points only (every point record
+must still be bit-identical), the third is not."""
 import csv, hashlib, os, sys
 
 rec, kind = sys.argv[1], sys.argv[2]
@@ -24,7 +26,12 @@ for name in sorted(os.listdir(rec)):
         sys.exit(1)
     header = data[:end].decode("ascii", "replace")
     pts = next((int(l.split()[1]) for l in header.splitlines() if l.startswith("POINTS ")), -1)
+    step = sum(int(x) * int(c) for x, c in zip(
+        next(l for l in header.splitlines() if l.startswith("SIZE ")).split()[1:],
+        next(l for l in header.splitlines() if l.startswith("COUNT ")).split()[1:]))
+    body = data[end + 1:]
+    recs = sorted(body[i:i + step] for i in range(0, len(body), step))
     stamp, npts = rows.get(idx, (-1, pts))
-    out.append((stamp, npts, hashlib.sha256(data[end + 1:]).hexdigest()))
-for stamp, npts, h in sorted(out):
-    print(stamp, npts, h)
+    out.append((stamp, npts, hashlib.sha256(body).hexdigest(), hashlib.sha256(b"".join(recs)).hexdigest()))
+for row in sorted(out):
+    print(*row)

@@ -2,7 +2,7 @@
 """Hostile RTPS input for the multi-host tests (test_hostile.sh). Only ever run inside the
 test's own network namespaces, aimed at the test's own 10.77.0.x hosts or 127.0.0.1 there.
 
-  rtps_spray.py capture IFACE SECONDS OUT [MAX]      RTPS datagrams seen on IFACE (AF_PACKET),
+  rtps_spray.py capture IFACE|any SECONDS OUT [MAX] RTPS datagrams seen on IFACE (AF_PACKET),
                                                      saved with their destination (for replay)
   rtps_spray.py killer HOST PORT[,PORT...]           the 84-byte datagram that aborts Fast DDS 2.9.1
   rtps_spray.py spray CAPTURE TARGETS COUNT SEED MAXSECONDS
@@ -56,7 +56,9 @@ def mutate(rng, d):
 
 def capture(iface, seconds, out, maxn):
     s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0003))
-    s.bind((iface, 0))
+    if iface != "any":
+        s.bind((iface, 0))
+    seen = set()
     s.settimeout(0.2)
     end = time.monotonic() + seconds
     n = 0
@@ -78,6 +80,10 @@ def capture(iface, seconds, out, maxn):
                 continue
             dst = socket.inet_ntoa(ip[16:20])
             port = struct.unpack("!H", udp[2:4])[0]
+            key = (dst, port, hash(payload))
+            if key in seen:                            # a bridged frame is seen on two ports
+                continue
+            seen.add(key)
             f.write(struct.pack("<4sHI", socket.inet_aton(dst), port, len(payload)) + payload)
             n += 1
     print(f"captured={n}")

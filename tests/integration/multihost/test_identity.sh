@@ -30,21 +30,9 @@ run ref ref ref ref
 run mh sensors compute control
 
 fail=0
-for kind in assembled conditioned; do
-  [[ $kind == conditioned && $MH_HAVE_CONDITIONER -eq 0 ]] && { echo "NOTE: pitsense-conditioner not built: assembled clouds compared"; continue; }
-  mh_sums ref "$kind" > "$MH_WORK/ref-$kind.sums"
-  mh_sums mh "$kind" > "$MH_WORK/mh-$kind.sums"
-  nref=$(wc -l < "$MH_WORK/ref-$kind.sums"); nmh=$(wc -l < "$MH_WORK/mh-$kind.sums")
-  pts=$(awk '{s += $2} END {print s + 0}' "$MH_WORK/mh-$kind.sums")
-  echo "FIGURE identity.$kind: single-host $nref clouds, multi-host $nmh clouds, $pts points"
-  sed 's/^/  ref /' "$MH_WORK/ref-$kind.sums"; sed 's/^/  mh  /' "$MH_WORK/mh-$kind.sums"
-  if [[ $nref -lt 2 ]]; then echo "FAIL: single-host run gave only $nref $kind clouds"; fail=1; fi
-  if ! cmp -s "$MH_WORK/ref-$kind.sums" "$MH_WORK/mh-$kind.sums"; then
-    echo "FAIL: $kind clouds differ between single-host and multi-host runs"
-    diff "$MH_WORK/ref-$kind.sums" "$MH_WORK/mh-$kind.sums" | head -10
-    fail=1
-  fi
-done
+mh_compare ref mh assembled identity || fail=1
+if [[ $MH_HAVE_CONDITIONER -eq 1 ]]; then mh_compare ref mh conditioned identity || fail=1
+else echo "NOTE: pitsense-conditioner not built: assembled clouds compared"; fi
 for s in ref-assembler mh-assembler; do echo "--- $s"; tail -6 "$MH_WORK/$s.log"; done
 echo "--- multicast datagrams dropped at the switch: $(mh_counters | head -1)"
 [[ $fail -eq 0 ]] || exit 1
