@@ -1,7 +1,7 @@
 # pitsense-assembler: ScanFrames + poses -> one PointCloud2 per sweep in the site frame.
 # Every key is required (the defaults are stated here, once). Units in the key names.
-# Conventions (common/assembly/README.md): lidar_<id> scans in its x-y plane, beam at SICK angle
-# theta points along (cos(theta-90°), sin(theta-90°), 0); xyz_m/rpy_deg give the sensor's pose in
+# Conventions (common/assembly/README.md): lidar_<id> scans in its x-y plane, beam at sensor angle
+# theta (ScanFrame, 0 = centre beam) points along (cos theta, sin theta, 0); xyz_m/rpy_deg: pose in
 # base_link, R = Rz(yaw) Ry(pitch) Rx(roll). roll 90 = vertical scan plane (as in common/sim).
 lidars:                                   # must match deploy/scenes/paper.yaml (left +45, right -45)
   - {id: left,  xyz_m: [0.0, 0.0, 2.0], rpy_deg: [90.0, 0.0, 45.0],  min_range_m: 0.05, max_range_m: 80.0}

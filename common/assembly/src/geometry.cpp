@@ -7,7 +7,6 @@ namespace pitsense::assembly {
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr double kHalfPi = 3.14159265358979323846 / 2.0;
 
 UtcTime beam_time(const msg::ScanFrame& f, double k) {
   return UtcTime{f.header.stamp.ns + std::llround(k * f.beam_dt_s * 1e9)};
@@ -24,8 +23,7 @@ Eigen::Isometry3d extrinsic_from_xyz_rpy(const Eigen::Vector3d& xyz_m,
 }
 
 Eigen::Vector3d beam_direction_lidar(double scan_angle_rad) {
-  const double a = scan_angle_rad - kHalfPi;
-  return {std::cos(a), std::sin(a), 0.0};
+  return {std::cos(scan_angle_rad), std::sin(scan_angle_rad), 0.0};
 }
 
 bool frame_well_formed(const msg::ScanFrame& f) {
@@ -68,7 +66,7 @@ const FrameTransformer::DirCache& FrameTransformer::directions(uint8_t lidar,
     c.c.resize(n);
     c.s.resize(n);
     for (size_t k = 0; k < n; ++k) {
-      const double a = f.start_angle_rad + static_cast<double>(k) * f.angle_increment_rad - kHalfPi;
+      const double a = f.start_angle_rad + static_cast<double>(k) * f.angle_increment_rad;
       c.c[k] = std::cos(a);
       c.s[k] = std::sin(a);
     }

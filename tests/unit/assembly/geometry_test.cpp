@@ -38,8 +38,8 @@ msg::ScanFrame frame_with(std::vector<std::vector<float>> ranges,
 
 TEST(Geometry, CentreBeamPointsAlongTheMountYawAndTheFanIsVertical) {
   const LidarMount m = mount("left", 45);
-  // SICK angles: 90° = centre, 0° = straight down, 180° = straight up.
-  auto f = frame_with({{1, 1, 1}}, {}, 0, 90);
+  // Sensor-frame angles (ScanFrame): 0° = centre, -90° = straight down, +90° = straight up.
+  auto f = frame_with({{1, 1, 1}}, {}, -90, 90);
   PoseHistory h = still_history();
   FrameTransformer t({.per_beam = true, .knot_spacing_beams = 1}, EchoPolicy::kFirst);
   FrameCloud c;
@@ -64,7 +64,7 @@ TEST(Geometry, EchoPoliciesPickTheDocumentedEchoAfterRangeGating) {
   auto run = [&](EchoPolicy p) {
     FrameTransformer t({.per_beam = true, .knot_spacing_beams = 4}, p);
     FrameCloud c;
-    EXPECT_EQ(t.transform(frame_with(r, in, 90, 0.1), 0, m, h, false, &c), FrameStatus::kOk);
+    EXPECT_EQ(t.transform(frame_with(r, in, 0, 0.1), 0, m, h, false, &c), FrameStatus::kOk);
     return c;
   };
   auto ranges = [&](const FrameCloud& c) {

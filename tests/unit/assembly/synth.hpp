@@ -147,7 +147,7 @@ inline Scene box_on_ground(Eigen::Vector3d lo, Eigen::Vector3d hi) {
 
 struct FrameSpec {
   std::string lidar_id = "left";
-  double start_angle_deg = -5.0;
+  double start_angle_deg = -95.0;  // sensor frame (SICK -5° - 90°)
   double step_deg = 0.3333;
   int beams = 571;
   double rate_hz = 50;

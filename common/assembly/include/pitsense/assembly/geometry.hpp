@@ -4,8 +4,9 @@
 //
 // Conventions (the same as common/sim, DESIGN §4/§6):
 // - lidar_<id> frame: a 2D scanner's own frame, x = centre beam, y = left, z = up; the beams lie
-//   in its x-y plane. Scan angle theta is the SICK telegram angle (LMS5xx: -5° .. 185°,
-//   90° = centre), so beam k points along  d_k = (cos(theta_k - 90°), sin(theta_k - 90°), 0),
+//   in its x-y plane. Scan angle theta is the sensor-frame angle of msg::ScanFrame (as in
+//   sensor_msgs/LaserScan: 0 = centre beam; LMS5xx: -95° .. +95°, i.e. the SICK telegram angle
+//   minus 90°, converted by timesync), so beam k points along d_k = (cos theta_k, sin theta_k, 0),
 //   theta_k = start_angle + k * angle_increment.
 // - Extrinsic base_link -> lidar_<id>: the pose of the sensor in base_link (p_base = E * p_lidar),
 //   xyz [m] and rpy [deg], R = Rz(yaw) * Ry(pitch) * Rx(roll). The default mounting
@@ -48,7 +49,7 @@ struct LidarMount {
 /// E from xyz [m] and rpy [deg] (R = Rz(yaw) Ry(pitch) Rx(roll)).
 Eigen::Isometry3d extrinsic_from_xyz_rpy(const Eigen::Vector3d& xyz_m,
                                          const Eigen::Vector3d& rpy_deg);
-/// Unit direction of the beam at SICK scan angle theta in the lidar frame.
+/// Unit direction of the beam at sensor-frame scan angle theta (0 = centre) in the lidar frame.
 Eigen::Vector3d beam_direction_lidar(double scan_angle_rad);
 
 struct DeskewConfig {

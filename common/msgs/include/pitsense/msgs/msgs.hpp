@@ -179,7 +179,8 @@ struct ScanFrame {
   std::string lidar_id;
   uint32_t scan_counter = 0;
   uint32_t telegram_counter = 0;
-  double start_angle_rad = 0;     // angle of beam 0 in the sensor frame
+  double start_angle_rad = 0;     // angle of beam 0 in the sensor frame (0 = centre beam, as in
+                                  // LaserScan; SICK telegram angle - 90°)
   double angle_increment_rad = 0;
   double beam_dt_s = 0;           // time between successive beams
   double scan_period_s = 0;       // 1 / scan frequency
