@@ -269,3 +269,29 @@ mh_compare() {
   fi
   return 0
 }
+
+# mh_compare_pipeline REFTAG TAG LABEL: assembled clouds as mh_compare; conditioned clouds (when
+# the conditioner runs) bit-identical as point sets for every sweep whose assembled cloud was
+# byte-identical, and with the same stamp and point count where the assembled cloud differed
+# only in point order (voxel outputs keep each voxel's first point's frame/beam and sum floats
+# in input order, so an input permutation changes their bits, not their number).
+mh_compare_pipeline() {
+  mh_compare "$1" "$2" assembled "$3" || return 1
+  [[ $MH_HAVE_CONDITIONER -eq 1 ]] || { echo "NOTE: pitsense-conditioner not built: assembled clouds compared"; return 0; }
+  local r="$MH_WORK/$1-conditioned.sums" m="$MH_WORK/$2-conditioned.sums"
+  mh_sums "$1" conditioned > "$r"; mh_sums "$2" conditioned > "$m"
+  awk -v label="$3" '
+    FILENAME == ARGV[1] { ra[$1] = $3; next }                 # reference assembled
+    FILENAME == ARGV[2] { if (ra[$1] != $3) reord[$1] = 1; next }   # this run assembled
+    FILENAME == ARGV[3] { rc[$1] = $2 " " $4; nr++; next }    # reference conditioned
+    { seen[$1] = 1; nm++
+      split(rc[$1], x, " ")
+      if (!($1 in rc)) { extra++; next }
+      if ($1 in reord) { if (x[1] == $2) order++; else bad++ }
+      else if (x[1] == $2 && x[2] == $4) same++; else bad++ }
+    END {
+      for (s in rc) if (!(s in seen)) missing++
+      printf "FIGURE %s.conditioned: reference %d clouds, this run %d, %d bit-identical point sets, %d same count after a reordered input, %d missing, %d extra, %d differing\n", label, nr, nm, same, order, missing, extra, bad
+      if (nr < 2 || missing || extra || bad) exit 1
+    }' "$MH_WORK/$1-assembled.sums" "$MH_WORK/$2-assembled.sums" "$r" "$m"
+}

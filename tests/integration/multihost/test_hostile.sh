@@ -96,6 +96,6 @@ echo "FIGURE hostile.cyclone_crashes: $crashes of $(( 4 + MH_HAVE_CONDITIONER ))
 echo "FIGURE hostile.cyclone_clouds: $n $MH_KIND clouds at control"
 grep -h "stopped" "$MH_WORK/mh-assembler.log" "$MH_WORK/ref-assembler.log" | sed 's/^/  /'
 [[ $crashes -eq 0 ]] || fail=1
-mh_compare ref mh "$MH_KIND" hostile || fail=1
+mh_compare_pipeline ref mh hostile || fail=1
 [[ $fail -eq 0 ]] || exit 1
 echo "PASS"

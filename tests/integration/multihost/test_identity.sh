@@ -30,9 +30,7 @@ run ref ref ref ref
 run mh sensors compute control
 
 fail=0
-mh_compare ref mh assembled identity || fail=1
-if [[ $MH_HAVE_CONDITIONER -eq 1 ]]; then mh_compare ref mh conditioned identity || fail=1
-else echo "NOTE: pitsense-conditioner not built: assembled clouds compared"; fi
+mh_compare_pipeline ref mh identity || fail=1
 for s in ref-assembler mh-assembler; do echo "--- $s"; tail -6 "$MH_WORK/$s.log"; done
 echo "--- multicast datagrams dropped at the switch: $(mh_counters | head -1)"
 [[ $fail -eq 0 ]] || exit 1
