@@ -1,9 +1,13 @@
 # The paper's test site (Li et al., §5, Table 1): six landmark objects 5-20 m from the LiDARs,
 # with the ruler-measured heights of Table 1. Two LMS5xx at +-45 deg (paper Fig. 2b), swept by
-# the platform's swing; RTK/INS at 100 Hz, LiDARs at 50 Hz (paper §3). One forward and one
-# backward sweep in 19 s (demo length). Keys and defaults: common/sim/README.md.
+# the platform's swing; RTK/INS at 100 Hz (paper §3). The LiDARs run at their finest angular
+# step (0.1667 deg, which the LMS5xx offers at 25 Hz; the paper's 50 Hz mode allows 0.3333 deg)
+# and the swing is slowed to a mapping pass of 12 deg/s: the height error is dominated by the
+# vertical beam spacing at the top edges (58 mm at 10 m with 0.3333 deg), see the accuracy
+# section of the README. One forward and one backward sweep in 38 s (demo length).
+# Keys and defaults: common/sim/README.md.
 seed: 7
-duration_s: 19
+duration_s: 38
 start_utc: "2026-06-01T00:00:00Z"
 conditions: day
 site:
@@ -18,8 +22,8 @@ objects:                           # height_m = top above ground (ground truth, 
   - {name: human, shape: cylinder, center_m: [6.0, -5.0], radius_m: 0.25, height_m: 1.82, reflectivity: 0.4}
 platform:
   position_m: [0.0, 0.0]           # swing axis, site frame
-  swing: {from_deg: -100, to_deg: 100, rate_deg_s: 25, accel_deg_s2: 40, dwell_s: 0.5}
+  swing: {from_deg: -100, to_deg: 100, rate_deg_s: 12, accel_deg_s2: 40, dwell_s: 0.5}
 lidars:
-  - {id: left,  yaw_deg: 45,  step_deg: 0.3333, rate_hz: 50}
-  - {id: right, yaw_deg: -45, step_deg: 0.3333, rate_hz: 50}
+  - {id: left,  yaw_deg: 45,  step_deg: 0.1667, rate_hz: 25}
+  - {id: right, yaw_deg: -45, step_deg: 0.1667, rate_hz: 25}
 gnss: {rate_hz: 100, horizontal_sigma_m: 0.008, vertical_sigma_m: 0.015, heading_sigma_deg: 0.1}

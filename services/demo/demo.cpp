@@ -33,7 +33,7 @@ Status write_patched_yaml(const std::string& src, const std::string& dst, const 
   try {
     root = YAML::LoadFile(src);
   } catch (const YAML::Exception& e) {
-    return make_error("config", src + ": " + e.what(), src);
+    return make_error("config", src + ": " + e.what());
   }
   for (const auto& [path, value] : patch) {
     std::vector<std::string> keys;
@@ -318,7 +318,18 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
   return o;
 }
 
-int run(const Options& o) {
+/// A relative path that does not exist from the working directory is looked up in the
+/// source tree this binary was built from (so `pitsense demo` works from any folder).
+std::string resolve_repo_path(const std::string& path) {
+  if (path.empty() || path[0] == '/' || fs::exists(path)) return path;
+  const fs::path in_repo = fs::path(PITSENSE_SOURCE_DIR) / path;
+  return fs::exists(in_repo) ? in_repo.string() : path;
+}
+
+int run(const Options& options) {
+  Options o = options;
+  o.scene = resolve_repo_path(o.scene);
+  o.config_dir = resolve_repo_path(o.config_dir);
   auto doc = config::load_file(o.scene);
   if (!doc.ok()) {
     std::cerr << doc.error().message << "\n";

@@ -563,7 +563,9 @@ int main(int argc, char** argv) {
     out << md.str();
   }
   if (plots) {
-    const std::string cmd = std::string("python3 ") + PITSENSE_PLOTS_SCRIPT + " '" + dir + "'";
+    // Debian's python3 (with python3-matplotlib from install-deps.sh), not a user's pyenv.
+    const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string cmd = py + " " + PITSENSE_PLOTS_SCRIPT + " '" + dir + "'";
     if (std::system(cmd.c_str()) != 0) std::cerr << "pitsense-report: plotting failed (" << cmd << ")\n";
   }
   std::cout << "pitsense-report: wrote " << dir << "/report.json and report.md\n";
