@@ -65,6 +65,9 @@ function(pitsense_idl_generate)
   target_include_directories(pitsense_idl_fastdds PUBLIC ${fa_out})
   target_link_libraries(pitsense_idl_fastdds PUBLIC fastcdr fastrtps)
   target_compile_options(pitsense_idl_fastdds PRIVATE -w)
-  set_target_properties(pitsense_idl_fastdds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # Unity batches: the generated Fast DDS sources all parse the same heavy fastrtps headers;
+  # compiling them in batches of 8 cuts the clean build of this target several times over.
+  set_target_properties(pitsense_idl_fastdds PROPERTIES POSITION_INDEPENDENT_CODE ON
+    UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   add_library(pitsense::idl_fastdds ALIAS pitsense_idl_fastdds)
 endfunction()

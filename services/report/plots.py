@@ -145,8 +145,13 @@ def latency_plot(d):
     plt.close(fig)
 
 
-def cloud_plot(d):
-    raw, cond = last("assembled-", d), last("conditioned-", d)
+def cloud_plot(rep, d):
+    idx = rep.get("reported_sweep")
+    if idx is not None:
+        raw = os.path.join(d, f"assembled-{idx:04d}.pcd")
+        cond = os.path.join(d, f"conditioned-{idx:04d}.pcd")
+    else:
+        raw, cond = last("assembled-", d), last("conditioned-", d)
     if not raw or not cond:
         return
     fig, axes = plt.subplots(2, 2, figsize=(12, 8))
@@ -184,7 +189,7 @@ def main():
     compression_plot(rep, d)
     interpolation_plot(d)
     latency_plot(d)
-    cloud_plot(d)
+    cloud_plot(rep, d)
     return 0
 
 
