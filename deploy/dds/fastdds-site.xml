@@ -26,7 +26,7 @@
         </interfaceWhiteList>
       </transport_descriptor>
     </transport_descriptors>
-    <participant profile_name="pitsense_site" is_default_profile="true">
+    <participant profile_name="pitsense" is_default_profile="true">
       <rtps>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports><transport_id>pitsense_udp_site</transport_id></userTransports>

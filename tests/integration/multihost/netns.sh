@@ -295,3 +295,9 @@ mh_compare_pipeline() {
       if (nr < 2 || missing || extra || bad) exit 1
     }' "$MH_WORK/$1-assembled.sums" "$MH_WORK/$2-assembled.sums" "$r" "$m"
 }
+
+mh_fastdds_ds_xml() {   # OUT HOST server|client: discovery-server variant, server on compute
+  local out="$1" host="$2" role="$3"
+  sed -e "s|10\.10\.0\.11|${MH_IP[compute]}|g" -e "s|10\.10\.0\.10|${MH_IP[$host]}|g" \
+      "$MH_SRC/deploy/dds/fastdds-discovery-$role.xml" > "$out"
+}

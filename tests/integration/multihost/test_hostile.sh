@@ -53,6 +53,28 @@ else
   echo "FIGURE hostile.fastdds_default_on_loopback: aborted (exit $rc) - the datagram is still lethal, only the configuration keeps it out"
 fi
 
+# the shipped loopback profile given explicitly (--dds-xml deploy/dds/fastdds-local.xml) must be
+# as closed as the built-in default. KNOWN BUG (common/bus, reported): with --dds-xml or
+# FASTRTPS_DEFAULT_PROFILES_FILE the bus takes get_default_participant_qos(), which in Fast DDS
+# 2.9.1 does not reflect the loaded file's default profile, so the participant binds 0.0.0.0 with
+# multicast (create_participant_with_profile(domain, "pitsense") applies it). Set
+# xml_profile_bug_known=0 once common/bus is fixed: then an abort fails this test.
+xml_profile_bug_known=1
+mh_spawn fd-localxml compute "$MH_BIN/pitsense-bus-probe" sub --kind small --count 1000000 --timeout-s 30 --dds fastdds --dds-xml "$MH_SRC/deploy/dds/fastdds-local.xml"
+sleep 1.5
+echo "fastdds --dds-xml fastdds-local.xml: UDP sockets in compute: $(mh_exec compute ss -Huln | awk '{print $4}' | paste -sd' ' -)"
+mh_exec attacker python3 "$spray" killer 10.77.0.2 "$rtps_ports"
+mh_wait fd-localxml 3; rc=$?
+if [[ $rc -eq 124 ]]; then
+  echo "FIGURE hostile.fastdds_local_xml_from_network: survived"
+  [[ $xml_profile_bug_known -eq 1 ]] && echo "NOTE: the XML profile is applied now: set xml_profile_bug_known=0 in this test"
+  mh_stop fd-localxml
+elif [[ $xml_profile_bug_known -eq 1 ]]; then
+  echo "FIGURE hostile.fastdds_local_xml_from_network: aborted (exit $rc) - KNOWN BUG: common/bus ignores the Fast DDS XML participant profile"
+else
+  echo "FAIL: Fast DDS with --dds-xml fastdds-local.xml died from network input (exit $rc)"; fail=1
+fi
+
 # the site profile of deploy/dds: reachable, hence exposed
 mh_fastdds_site_xml "$MH_WORK/fastdds-site-control.xml" control
 mh_spawn fd-site control "$MH_BIN/pitsense-bus-probe" sub --kind small --count 1000000 --timeout-s 30 --dds fastdds --dds-xml "$MH_WORK/fastdds-site-control.xml"

@@ -20,6 +20,9 @@ export MH_SPEED=1
 mh_topology_up
 mh_rate control 100mbit
 mh_cyclone_site_xml "$MH_WORK/cyclone-site.xml"
+# MH_MAX_MESSAGE=14720B: the same test with Cyclone's default message size (for comparison)
+[[ -n "${MH_MAX_MESSAGE:-}" ]] && sed -i "s|<MaxMessageSize>[^<]*<|<MaxMessageSize>$MH_MAX_MESSAGE<|" "$MH_WORK/cyclone-site.xml"
+echo "Cyclone site profile: $(grep -o '<MaxMessageSize>[^<]*' "$MH_WORK/cyclone-site.xml" | cut -c17-) messages, $(grep -o '<FragmentSize>[^<]*' "$MH_WORK/cyclone-site.xml" | cut -c15-) fragments"
 for h in sensors compute control; do declare "MH_DDS_$h=--dds cyclone --dds-xml $MH_WORK/cyclone-site.xml"; done
 
 fail=0

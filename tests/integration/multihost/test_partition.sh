@@ -12,7 +12,7 @@ part_s="${4:-12}"
 mh_topology_up
 mh_cyclone_site_xml "$MH_WORK/cyclone-site.xml"
 dds=(--dds cyclone --dds-xml "$MH_WORK/cyclone-site.xml")
-pre=4 post=8
+pre=3 post=6
 total=$(( pre + part_s + post + 2 ))
 mh_spawn sub-compute compute "$MH_BIN/mh-beat" sub --topic /pitsense/test/beat_sensors --duration-s "$total" --out "$MH_WORK/compute.beats" "${dds[@]}"
 mh_spawn sub-control control "$MH_BIN/mh-beat" sub --topic /pitsense/test/beat_compute --duration-s "$total" --out "$MH_WORK/control.beats" "${dds[@]}"

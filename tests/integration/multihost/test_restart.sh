@@ -82,7 +82,8 @@ if resets == 0:
 EOF
 lost=$(grep -c "^  lost" "$MH_WORK/classes.txt"); bad=$(grep -c "DIFFERS" "$MH_WORK/classes.txt")
 # complete sweeps after the restart: reference stamps later than the restarted assembler's first
-after_ok=$(awk -v f="$(date -d "$first_after" +%s%N 2>/dev/null || echo 0)" '$1 == "complete" {} $1 == "complete" && $2 > f' <(sed 's/^  //' "$MH_WORK/classes.txt") | wc -l)
+first_ns=$(date -d "$first_after" +%s%N 2>/dev/null || echo 0)
+after_ok=$(sed 's/^  //' "$MH_WORK/classes.txt" | awk -v f="$first_ns" '$1 == "complete" && $2 > f' | wc -l)
 echo "FIGURE restart.after: $after_ok complete sweep(s) after the restart; late consumer got $late_n cloud(s)"
 [[ $lost -ge 1 ]] || { echo "FAIL: no sweep lost - was the assembler killed mid-sweep?"; fail=1; }
 [[ $bad -eq 0 ]] || { echo "FAIL: sweeps differ from the unbroken run"; fail=1; }
