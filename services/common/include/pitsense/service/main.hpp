@@ -1,0 +1,94 @@
+// The one main() skeleton of a thin service (STYLE §4): parse the bus flags and --config /
+// --validate, validate the config (errors name file, key and reason; exit 2), create the bus
+// participant, start the node, run until SIGINT/SIGTERM, print the counters, shut down.
+//
+//   int main(int argc, char** argv) {
+//     return pitsense::service::run<Config, Node>(argc, argv, {
+//         .name = "pitsense-assembler",
+//         .default_config = "deploy/config/assembler.yaml",
+//         .load = &assembler::load_config,
+//         .describe_valid = [](const Config& c) { return std::to_string(c.core.lidars.size()) + " LiDARs"; },
+//         .describe_stopped = [](Node& n) { return "..."; }});
+//   }
+//
+// Node requirements: Node(Config&&, std::shared_ptr<bus::Participant>), Status start(),
+// void run() (returns after shutdown was requested).
+#pragma once
+
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "pitsense/bus/bus.hpp"
+#include "pitsense/io/signals.hpp"
+
+namespace pitsense::service {
+
+template <class Config, class Node>
+struct Spec {
+  std::string name;            // executable name, prefixes every message
+  std::string default_config;  // used when --config is not given
+  std::function<Result<Config>(const std::string&)> load;
+  std::function<std::string(const Config&)> describe_valid;  // for --validate
+  std::function<std::string(Node&)> describe_stopped;  // the final counters line
+};
+
+template <class Config, class Node>
+int run(int argc, char** argv, const Spec<Config, Node>& spec) {
+  io::install_shutdown_handlers();
+  auto bus_opts = bus::parse_options(argc, argv);
+  if (!bus_opts.ok()) {
+    std::cerr << spec.name << ": " << bus_opts.error().to_string() << "\n";
+    return 2;
+  }
+  std::string config_file = spec.default_config;
+  bool validate_only = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) {
+      config_file = argv[++i];
+    } else if (a == "--validate") {
+      validate_only = true;
+    } else if (a == "-h" || a == "--help") {
+      std::cout << "usage: " << spec.name
+                << " [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n";
+      return 0;
+    } else {
+      std::cerr << spec.name << ": unknown argument '" << a
+                << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml)\n";
+      return 2;
+    }
+  }
+  auto cfg = spec.load(config_file);
+  if (!cfg.ok()) {
+    std::cerr << spec.name << ": invalid configuration:\n" << cfg.error().message << "\n";
+    return 2;
+  }
+  if (validate_only) {
+    std::cout << config_file << ": valid (" << spec.describe_valid(cfg.value()) << ")\n";
+    return 0;
+  }
+  bus_opts->name = spec.name;
+  auto participant = bus::Participant::create(bus_opts.value());
+  if (!participant.ok()) {
+    std::cerr << spec.name << ": " << participant.error().to_string() << "\n";
+    return 1;
+  }
+  int rc = 0;
+  {
+    Node node(std::move(cfg.value()), participant.value());
+    if (auto s = node.start(); !s.ok()) {
+      std::cerr << spec.name << ": " << s.error().to_string() << "\n";
+      rc = 1;
+    } else {
+      std::cout << spec.name << ": running" << std::endl;
+      node.run();
+      std::cout << spec.name << ": stopped; " << spec.describe_stopped(node) << std::endl;
+    }
+  }
+  participant.value()->shutdown();
+  return rc;
+}
+
+}  // namespace pitsense::service
