@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,7 +17,9 @@
 #include <vector>
 
 #include "pitsense/assembly/pose.hpp"
+#include "pitsense/cloud/bilateral.hpp"
 #include "pitsense/cloud/chain.hpp"
+#include "pitsense/cloud/outliers.hpp"
 #include "pitsense/cloud/pointcloud2.hpp"
 #include "pitsense/cloud/voxel.hpp"
 #include "pitsense/config/config.hpp"
@@ -310,6 +313,79 @@ int main(int argc, char** argv) {
     }
   }
 
+  // --- Filtering (Fig. 7): the bilateral filter at the paper's parameter sets and our default,
+  // against SOR + Gaussian smoothing of the same radius, on the raw sweep. Noise = RMS distance
+  // to the true ground plane (points >= 1 m outside every object); edges = the objects' height
+  // errors (a blurred top edge moves the measured top).
+  rep["filtering"] = json::array();
+  if (ch.index >= 0 && ch.raw_cloud.size() > 0) {
+    auto ground_rms_mm = [&](const cloud::Cloud& c) {
+      std::vector<double> d;
+      for (const auto& p : c.xyz) {
+        if (std::abs(p.z() - scene.site.ground_z_m) > 0.3) continue;
+        bool near = false;
+        for (const auto& o : scene.objects) near |= eval::footprint_distance(o, {p.x(), p.y()}) < 1.0;
+        if (!near) d.push_back(p.z() - scene.site.ground_z_m);
+      }
+      return rms(d) * 1000.0;
+    };
+    // Local noise: residual to the mean of its 1 m x 1 m ground cell, which removes the slowly
+    // varying RTK height error that no point filter can see (or remove).
+    auto local_rms_mm = [&](const cloud::Cloud& c) {
+      std::map<std::pair<long, long>, std::vector<double>> cells;
+      for (const auto& p : c.xyz) {
+        if (std::abs(p.z() - scene.site.ground_z_m) > 0.3) continue;
+        bool near = false;
+        for (const auto& o : scene.objects) near |= eval::footprint_distance(o, {p.x(), p.y()}) < 1.0;
+        if (!near) cells[{std::lround(std::floor(p.x())), std::lround(std::floor(p.y()))}].push_back(p.z());
+      }
+      std::vector<double> d;
+      for (const auto& [key, zs] : cells) {
+        if (zs.size() < 5) continue;
+        const double mean = std::accumulate(zs.begin(), zs.end(), 0.0) / static_cast<double>(zs.size());
+        for (double z : zs) d.push_back(z - mean);
+      }
+      return rms(d) * 1000.0;
+    };
+    struct Variant {
+      std::string name;
+      std::function<Status(cloud::Cloud&)> apply;
+    };
+    const cloud::NeighbourOptions nb{};
+    auto bilateral = [&](cloud::BilateralParams p) {
+      return [p, nb](cloud::Cloud& c) -> Status {
+        auto r = cloud::bilateral_filter(c, p, nb);
+        if (!r.ok()) return r.error();
+        return Ok{};
+      };
+    };
+    std::vector<Variant> variants = {
+        {"raw", [](cloud::Cloud&) -> Status { return Ok{}; }},
+        {"bilateral Fig.7b (Wc 9, Ws 0.1)", bilateral(cloud::presets::fig7b())},
+        {"bilateral Fig.7c (Wc 9, Ws 0.5)", bilateral(cloud::presets::fig7c())},
+        {"bilateral Fig.7d (Wc 5, Ws 0.8)", bilateral(cloud::presets::fig7d())},
+        {"bilateral default (conditioner.yaml)", bilateral({16, 0.10, 0.1, 0.03, 1})},
+        {"SOR + Gaussian (k 16, sigma 0.09 m)", [nb](cloud::Cloud& c) -> Status {
+           auto sor = cloud::statistical_outliers(c, {16, 2.0}, nb);
+           if (!sor.ok()) return sor.error();
+           c.filter(sor->keep);
+           return cloud::gaussian_smooth(c, 16, 0.09, 1, nb);
+         }}};
+    for (const auto& v : variants) {
+      cloud::Cloud c = ch.raw_cloud;
+      if (auto st = v.apply(c); !st.ok()) {
+        errors += v.name + ": " + st.error().to_string() + "\n";
+        continue;
+      }
+      const auto s = eval::summarize(eval::measure_heights(scene, c.xyz));
+      rep["filtering"].push_back({{"filter", v.name},
+                                  {"ground_noise_rms_mm", r3(ground_rms_mm(c), 100)},
+                                  {"ground_local_noise_rms_mm", r3(local_rms_mm(c), 100)},
+                                  {"height_mean_abs_error_mm", r3(s.mean_abs_error_mm, 10)},
+                                  {"height_max_abs_error_mm", r3(s.max_abs_error_mm, 10)}});
+    }
+  }
+
   // --- Truth-based figures.
   Truth truth;
   const bool have_truth = truth.load(dir + "/truth/trajectory.csv");
@@ -533,6 +609,19 @@ int main(int argc, char** argv) {
          << c["mean_abs_error_mm"] << " | " << c["max_abs_error_mm"] << " |\n";
     }
     md << "\n![compression](compression.png)\n\n";
+  }
+  if (!rep["filtering"].empty()) {
+    md << "## Filtering (paper Fig. 7)\n\nOn the raw sweep: noise = RMS distance to the true ground plane "
+          "(points at least 1 m outside every object), and local noise = residual to the mean of each 1 m "
+          "ground cell (without the slowly varying RTK height error, which no point filter can remove); "
+          "edges: the height errors (a blurred top edge moves the measured top).\n\n"
+          "| filter | ground noise RMS [mm] | local noise RMS [mm] | mean abs height error [mm] | max [mm] |\n"
+          "|---|---|---|---|---|\n";
+    for (const auto& f : rep["filtering"]) {
+      md << "| " << f["filter"].get<std::string>() << " | " << f["ground_noise_rms_mm"] << " | "
+         << f["ground_local_noise_rms_mm"] << " | " << f["height_mean_abs_error_mm"] << " | " << f["height_max_abs_error_mm"] << " |\n";
+    }
+    md << "\n";
   }
   if (rep.contains("interpolation")) {
     md << "## Pose interpolation at frame times (paper Fig. 4)\n\n| method | yaw RMS [deg] | yaw max [deg] | static RMS | swinging RMS | method-only RMS [deg] |\n|---|---|---|---|---|---|\n";
