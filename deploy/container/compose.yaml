@@ -1,6 +1,6 @@
 # One container per service plus the simulator, each with its config mounted read-only.
 # Host networking keeps DDS discovery and the sensor UDP ports simple on a shovel computer;
-# for a multi-host site use deploy/dds/cyclone-site.xml (unicast peers, multicast off) and set
+# for a multi-host site use deploy/dds/cyclonedds-site.xml (unicast peers, multicast off) and set
 # CYCLONEDDS_URI per host (docs/deployment.md).
 #   docker compose -f deploy/container/compose.yaml up
 x-service: &service

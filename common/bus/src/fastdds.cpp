@@ -671,6 +671,7 @@ int FaWriter::matched_readers() const {
 FaSubscription::~FaSubscription() { keep_->delete_reader(this); }
 
 std::mutex g_factory_mu;  // XML profile loading changes the factory's defaults
+constexpr const char* kFastDdsProfile = "pitsense";  // participant profile read from a user XML
 
 }  // namespace
 
@@ -689,7 +690,17 @@ Result<std::shared_ptr<Participant>> create_fastdds(const ParticipantOptions& o)
                             "' (allowed: a well-formed Fast DDS <profiles> XML file)",
                         o.xml_file);
     }
-    factory->get_default_participant_qos(pq);
+    // The participant QoS comes from the profile named "pitsense" (every shipped file has one).
+    // get_default_participant_qos() does NOT pick up a loaded file's default profile in
+    // Fast DDS 2.9.1: the participant silently ran on Fast DDS's own defaults (0.0.0.0,
+    // multicast), which a single malformed datagram from the network aborts (docs/deployment.md).
+    if (factory->get_participant_qos_from_profile(kFastDdsProfile, pq) != ReturnCode_t::RETCODE_OK) {
+      return make_error("bad_dds_xml",
+                        "Fast DDS XML '" + o.xml_file + "' has no <participant profile_name=\"" +
+                            kFastDdsProfile + "\"> (allowed: a <profiles> file with that profile, "
+                            "see deploy/dds/fastdds-local.xml)",
+                        o.xml_file);
+    }
     if (pq.name().to_string().empty() || pq.name().to_string() == "RTPSParticipant") pq.name(o.name);
   } else {
     pq = hardened_participant_qos(o.name);

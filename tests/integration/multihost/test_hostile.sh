@@ -54,12 +54,10 @@ else
 fi
 
 # the shipped loopback profile given explicitly (--dds-xml deploy/dds/fastdds-local.xml) must be
-# as closed as the built-in default. KNOWN BUG (common/bus, reported): with --dds-xml or
-# FASTRTPS_DEFAULT_PROFILES_FILE the bus takes get_default_participant_qos(), which in Fast DDS
-# 2.9.1 does not reflect the loaded file's default profile, so the participant binds 0.0.0.0 with
-# multicast (create_participant_with_profile(domain, "pitsense") applies it). Set
-# xml_profile_bug_known=0 once common/bus is fixed: then an abort fails this test.
-xml_profile_bug_known=1
+# as closed as the built-in default. Regression: the bus used to take get_default_participant_qos(),
+# which in Fast DDS 2.9.1 does not reflect a loaded file's default profile, so the participant
+# bound 0.0.0.0 with multicast; it now reads the profile named "pitsense". An abort fails this test.
+xml_profile_bug_known=0
 mh_spawn fd-localxml compute "$MH_BIN/pitsense-bus-probe" sub --kind small --count 1000000 --timeout-s 30 --dds fastdds --dds-xml "$MH_SRC/deploy/dds/fastdds-local.xml"
 sleep 1.5
 echo "fastdds --dds-xml fastdds-local.xml: UDP sockets in compute: $(mh_exec compute ss -Huln | awk '{print $4}' | paste -sd' ' -)"
