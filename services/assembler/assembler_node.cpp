@@ -129,7 +129,9 @@ AssemblerNode::AssemblerNode(NodeConfig cfg, std::shared_ptr<bus::Participant> b
       core_(assembly::SweepAssembler::create(cfg_.core).value()) {}
 
 Status AssemblerNode::start() {
-  auto cp = bus_->advertise<msg::PointCloud2>(cfg_.cloud_topic, bus::qos::cloud());
+  // Depth 4: on a lossy link a sweep under repair must not be replaced by the next one (the
+  // multihost loss test lost 1 of 4 clouds at depth 1); late joiners get the last sweeps.
+  auto cp = bus_->advertise<msg::PointCloud2>(cfg_.cloud_topic, bus::qos::cloud(4));
   if (!cp.ok()) return cp.error();
   cloud_pub_ = std::move(cp.value());
   auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));

@@ -109,7 +109,8 @@ ConditionerNode::ConditionerNode(NodeConfig cfg, std::shared_ptr<bus::Participan
     : cfg_(std::move(cfg)), bus_(std::move(bus)), core_(cfg_.chain) {}
 
 Status ConditionerNode::start() {
-  auto cp = bus_->advertise<msg::PointCloud2>(cfg_.output_topic, bus::qos::cloud());
+  // Depth 4: see the assembler (repair on lossy links must not be cut short by the next cloud).
+  auto cp = bus_->advertise<msg::PointCloud2>(cfg_.output_topic, bus::qos::cloud(4));
   if (!cp.ok()) return cp.error();
   cloud_pub_ = std::move(cp).value();
   auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));

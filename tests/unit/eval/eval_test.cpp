@@ -51,11 +51,11 @@ std::vector<Eigen::Vector3f> synthetic_cloud(double ground_z, double door_top, d
 
 TEST(Heights, MeasuresTheTopAboveTheLocalGroundExactlyOnACleanCloud) {
   const auto scene = scene_with_box(0.0);
-  const auto pts = synthetic_cloud(0.3, 0.3 + 2.2, 0.3 + 1.82);  // ground actually at 0.3
+  const auto pts = synthetic_cloud(0.2, 0.2 + 2.2, 0.2 + 1.82);  // ground 0.2 m above the scene's
   const auto h = eval::measure_heights(scene, pts);
   ASSERT_EQ(h.size(), 2u);
   ASSERT_TRUE(h[0].measured_m.has_value());
-  EXPECT_NEAR(h[0].ground_z_m, 0.3, 1e-6);
+  EXPECT_NEAR(h[0].ground_z_m, 0.2, 1e-6);
   EXPECT_NEAR(*h[0].measured_m, 2.2, 1e-5);
   EXPECT_NEAR(*h[1].measured_m, 1.82, 1e-5);
   EXPECT_GT(h[0].points, 100u);

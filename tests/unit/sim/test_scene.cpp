@@ -36,7 +36,7 @@ TEST(SimScene, PaperSceneReproducesTable1Heights) {
     EXPECT_GE(d, 5.0) << o.name;
     EXPECT_LE(d, 20.0) << o.name;
   }
-  EXPECT_LE(s->duration_s, 25.0);
+  EXPECT_LE(s->duration_s, 40.0);  // two sweeps at the 12 deg/s mapping swing
   EXPECT_EQ(s->lidars.size(), 2u);
 }
 

@@ -81,8 +81,8 @@ TEST(SimService, ValidateReportsFileKeyReasonForEveryProblem) {
   const fs::path d = temp_dir("validate");
   const fs::path scene = d / "bad.yaml";
   std::string text = slurp(kPaper);
-  text.replace(text.find("rate_hz: 50}"), 12, "rate_hz: 50, colour: red}");
-  text.replace(text.find("duration_s: 19"), 14, "duration_s: -1");
+  text.replace(text.find("rate_hz: 25}"), 12, "rate_hz: 25, colour: red}");
+  text.replace(text.find("duration_s: 38"), 14, "duration_s: -1");
   std::ofstream(scene) << text;
   EXPECT_NE(run({"--scene", scene.string(), "--validate"}, (d / "err.txt").string()), 0);
   const std::string err = slurp(d / "err.txt");
@@ -155,7 +155,7 @@ TEST(SimService, UdpStreamsAreLosslessOnLoopbackAtDefaultSpeed) {
   const int expected_frames = static_cast<int>(std::count(fr.begin(), fr.end(), '\n')) - 1;
   const std::string nm = slurp(d / "nmea.log");
   const int expected_sentences = static_cast<int>(std::count(nm.begin(), nm.end(), '\n'));
-  EXPECT_EQ(expected_frames, 2 * 48);  // two LiDARs, frames arriving before 1 s (first at 40 ms)
+  EXPECT_EQ(expected_frames, 2 * 24);  // two LiDARs at 25 Hz, frames arriving before 1 s (first at 40 ms)
   EXPECT_EQ(frames, expected_frames);
   EXPECT_EQ(sentences, expected_sentences);
   EXPECT_EQ(bad, 0);
@@ -165,7 +165,7 @@ TEST(SimService, UdpStreamsAreLosslessOnLoopbackAtDefaultSpeed) {
 TEST(SimService, ColaServerAnswersTheDriverSequenceAndStreamsScans) {
   namespace cola = codec::cola;
   const uint16_t base = static_cast<uint16_t>(21000 + (::getpid() % 20000));
-  const pid_t pid = spawn({"--scene", kPaper, "--duration", "1.0", "--speed", "1", "--quiet", "--sync-udp", "off",
+  const pid_t pid = spawn({"--scene", kPaper, "--duration", "2.0", "--speed", "1", "--quiet", "--sync-udp", "off",
                            "--nmea-udp", "off", "--cola-tcp-base", std::to_string(base), "--wait-clients", "1"});  // only "left" connects
   ASSERT_GT(pid, 0);
   std::optional<io::TcpStream> s;
@@ -207,16 +207,16 @@ TEST(SimService, ColaServerAnswersTheDriverSequenceAndStreamsScans) {
   EXPECT_TRUE(std::holds_alternative<cola::SetAccessModeAnswer>(got[0]));
   ASSERT_TRUE(std::holds_alternative<cola::ScanConfigAnswer>(got[1]));
   const auto& cfg = std::get<cola::ScanConfigAnswer>(got[1]);
-  EXPECT_EQ(cfg.scan_frequency_x100_hz, 5000u);
+  EXPECT_EQ(cfg.scan_frequency_x100_hz, 2500u);  // paper.yaml: 0.1667 deg at 25 Hz
   ASSERT_EQ(cfg.sectors.size(), 1u);
-  EXPECT_EQ(cfg.sectors[0].angular_step_1e4deg, 3333u);
+  EXPECT_EQ(cfg.sectors[0].angular_step_1e4deg, 1667u);
   EXPECT_TRUE(std::holds_alternative<cola::ScanDataSubscribeAnswer>(got[2]));
   EXPECT_TRUE(std::holds_alternative<cola::RunAnswer>(got[3]));
   ASSERT_GE(scans, 30);
   EXPECT_EQ(static_cast<uint16_t>(last->scan_counter - first->scan_counter), scans - 1);
-  // Device ticks: one scan period apart (20 ms) on the device's own clock.
+  // Device ticks: one scan period apart (40 ms) on the device's own clock.
   const int64_t dticks = static_cast<int64_t>(last->time_since_startup_us - first->time_since_startup_us);
-  EXPECT_NEAR(static_cast<double>(dticks) / (scans - 1), 20000.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(dticks) / (scans - 1), 40000.0, 2.0);
   s.reset();
   EXPECT_EQ(wait_exit(pid, 10), 0);
 }
