@@ -4,10 +4,8 @@
      on 127.0.0.1 (no shared memory, no multicast, no other interface). Discovery is unicast to
      127.0.0.1 with the standard RTPS port mapping, which Cyclone (participant indices) also uses.
      Writer heartbeat (100 ms) and XCDR1 are set in code for every writer/reader.
-     KNOWN PROBLEM (docs/deployment.md §7): common/bus does not yet apply a Fast DDS XML's
-     participant profile; with - -dds-xml this file the participant runs Fast DDS's own defaults
-     (0.0.0.0, multicast). Do not pass it until that is fixed: the built-in default is this file.
-     The participant profile must be named "pitsense". -->
+     The bus reads the participant profile named "pitsense" from a user XML (a file without it
+     is refused); see docs/deployment.md §7 for the bug this replaced. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
