@@ -17,7 +17,7 @@
         <type>UDPv4</type>
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
-        <maxMessageSize>1400</maxMessageSize>
+        <maxMessageSize>1472</maxMessageSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
           <address>10.10.0.11</address>

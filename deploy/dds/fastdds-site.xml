@@ -7,8 +7,10 @@
      between hosts is cyclonedds-site.xml (run networked services with - -dds cyclone).
      Edit: 10.10.0.10 = this host's site address (whitelist and locators), initialPeersList =
      every host running pitsense (this one included).
-     - 1400-byte messages: at 10 % frame loss the 64 kB default delivered 0 of 10 1 MiB samples,
-       1400 B delivered all 10 in 0.8 s.
+     - MTU-sized messages (1472 B = 1500 - IP/UDP headers): at 10 % frame loss the 64 kB default
+       delivered 0 of 10 1 MiB samples, 1400 B all 10 in 0.8 s. Fast DDS's maxMessageSize also
+       caps what it RECEIVES: at 1400 it dropped Cyclone's 1456 B site-profile messages and a mixed
+       Fast DDS / Cyclone site never discovered (multihost test 5), so it must be >= 1456.
      - 4 MiB socket buffers (raise net.core.rmem_max/wmem_max, see docs/deployment.md). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -18,7 +20,7 @@
         <type>UDPv4</type>
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
-        <maxMessageSize>1400</maxMessageSize>
+        <maxMessageSize>1472</maxMessageSize>
         <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
