@@ -169,7 +169,7 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
     std::this_thread::sleep_for(std::chrono::duration<double>(s.ready_delay_s));
   }
   const double duration = o.duration_s.value_or(scene.duration_s);
-  const double sim_timeout = (o.real_time ? duration : duration) * 2.0 + 60.0;
+  const double sim_timeout = duration * 2.0 + 60.0;  // [s] generous for real time; sim time is faster
   std::cout << "[demo] " << pass.name << ": simulating " << duration << " s of the shovel ("
             << (o.real_time ? "real time" : "simulated time") << ")\n" << std::flush;
   auto sim_exit = sup.wait_for_exit("sim", Duration::from_seconds(sim_timeout));
