@@ -257,10 +257,8 @@ void SweepAssembler::process_waiting(SteadyTime now, bool force) {
       // Ordered by (centre-beam time, lidar): both LiDARs fire at the same instants, and a tie
       // left in arrival order made the cloud's point order depend on thread scheduling.
       const auto pos = std::upper_bound(
-          pending_.begin(), pending_.end(), fc,
-          [](const FrameCloud& a, const FrameCloud& c) {
-            return a.mid < c.mid || (a.mid == c.mid && a.lidar < c.lidar);
-          });
+          pending_.begin(), pending_.end(), fc.mid,
+          [](UtcTime t, const FrameCloud& c) { return t < c.mid; });
       pending_.insert(pos, std::move(fc));
       while (pending_.size() > config_.max_pending_frames) {
         pending_.pop_front();
