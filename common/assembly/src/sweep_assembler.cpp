@@ -254,8 +254,8 @@ void SweepAssembler::process_waiting(SteadyTime now, bool force) {
       counters_.points += fc.size();
       counters_.values_invalid += fc.invalid;
       counters_.values_gated += fc.gated;
-      // Ordered by (centre-beam time, lidar): both LiDARs fire at the same instants, and a tie
-      // left in arrival order made the cloud's point order depend on thread scheduling.
+      // Ordered by centre-beam time; equal times (both LiDARs fire together) keep their arrival
+      // order, so the point order of a sweep can depend on thread scheduling (docs/deployment.md).
       const auto pos = std::upper_bound(
           pending_.begin(), pending_.end(), fc.mid,
           [](UtcTime t, const FrameCloud& c) { return t < c.mid; });
