@@ -86,9 +86,16 @@ PushResult PoseHistory::push(PoseSample s) {
     const PoseSample& prev = samples_.back();
     if (s.stamp == prev.stamp) return PushResult::kDuplicate;
     if (s.stamp < prev.stamp) return PushResult::kOutOfOrder;
-    s.yaw_rad = prev.yaw_rad + wrap_pi(s.yaw_rad - prev.yaw_rad);
-    s.pitch_rad = prev.pitch_rad + wrap_pi(s.pitch_rad - prev.pitch_rad);
-    s.roll_rad = prev.roll_rad + wrap_pi(s.roll_rad - prev.roll_rad);
+    // Unwrap by whole turns only: prev + wrap(a - prev) is not exactly a in floating point, so
+    // the value would depend on every earlier sample (a restarted assembler then placed a point
+    // 1 ulp differently). Adding k * 2 pi keeps a sample's angle exact whenever k == 0.
+    auto unwrap = [](double a, double prev_a) {
+      const double k = std::round((prev_a - a) / (2.0 * M_PI));
+      return k == 0.0 ? a : a + k * 2.0 * M_PI;
+    };
+    s.yaw_rad = unwrap(s.yaw_rad, prev.yaw_rad);
+    s.pitch_rad = unwrap(s.pitch_rad, prev.pitch_rad);
+    s.roll_rad = unwrap(s.roll_rad, prev.roll_rad);
   }
   if (samples_.size() >= config_.capacity) samples_.pop_front();
   samples_.push_back(s);
