@@ -8,6 +8,8 @@
 #                                                             <pkg>/msg/<Name>PubSubTypes.h)
 # Generated code lives only in the build tree. Only common/bus may link these targets (the
 # include directories are PUBLIC on the idl targets, so link them PRIVATE).
+set_property(GLOBAL APPEND PROPERTY JOB_POOLS fastddsgen=1)
+
 function(pitsense_idl_generate)
   cmake_parse_arguments(A "" "ROOT" "FILES" ${ARGN})
   find_program(PITSENSE_IDLC idlc REQUIRED)
@@ -46,10 +48,12 @@ function(pitsense_idl_generate)
              ${fa_out}/${dir}/${name}PubSubTypes.h ${fa_out}/${dir}/${name}PubSubTypes.cxx)
     add_custom_command(OUTPUT ${outs}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${tmp} ${fa_out}/${dir}
-      COMMAND ${PITSENSE_FASTDDSGEN} -replace -I ${A_ROOT} -d ${tmp} ${idl} > ${tmp}/log.txt
+      COMMAND sh ${CMAKE_SOURCE_DIR}/cmake/fastddsgen-retry.sh ${PITSENSE_FASTDDSGEN} ${tmp}/log.txt
+              -replace -I ${A_ROOT} -d ${tmp} ${idl}
       COMMAND ${CMAKE_COMMAND} -E copy ${tmp}/${name}.h ${tmp}/${name}.cxx
               ${tmp}/${name}PubSubTypes.h ${tmp}/${name}PubSubTypes.cxx ${fa_out}/${dir}/
-      DEPENDS ${all_idl} VERBATIM
+      DEPENDS ${all_idl} ${CMAKE_SOURCE_DIR}/cmake/fastddsgen-retry.sh VERBATIM
+      JOB_POOL fastddsgen  # one at a time: concurrent runs crashed fastddsgen once in CI
       COMMENT "fastddsgen ${rel}")
     list(APPEND fa_sources ${fa_out}/${dir}/${name}.cxx ${fa_out}/${dir}/${name}PubSubTypes.cxx)
   endforeach()
