@@ -4,7 +4,7 @@
 # PITSENSE_SANITIZE=1 deploy/test.sh runs the same suite under ASan+UBSan (build-asan/).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-export PITSENSE_WERROR=1
+export PITSENSE_WERROR=ON
 if [[ "${PITSENSE_SANITIZE:-0}" == 1 || "${PITSENSE_SANITIZE:-}" == ON ]]; then
   export PITSENSE_SANITIZE=ON
   export PITSENSE_BUILD_DIR="${PITSENSE_BUILD_DIR:-$root/build-asan}"
