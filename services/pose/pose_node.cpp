@@ -12,6 +12,7 @@
 #include "pitsense/config/config.hpp"
 #include "pitsense/io/serial.hpp"
 #include "pitsense/io/signals.hpp"
+#include "pitsense/service/config.hpp"
 
 namespace pitsense::pose {
 
@@ -21,15 +22,7 @@ namespace nmea = codec::nmea;
 // Configuration
 
 namespace {
-io::Endpoint endpoint(config::Node& n, const std::string& key) {
-  const std::string text = n.get<std::string>(key);
-  auto ep = io::parse_endpoint(text);
-  if (!ep.ok()) {
-    if (!text.empty()) n.error(key, ep.error().message);
-    return {};
-  }
-  return ep.value();
-}
+using service::get_endpoint;
 geo::SigmaFloor floor(config::Node& n, const std::string& key) {
   auto v = n.get_vector(key, 2, {0, 1e4});
   return {v[0], v[1]};
@@ -52,8 +45,8 @@ Result<PoseNodeConfig> load_config(const std::string& file) {
     c.input.kind = kind == "udp" ? InputConfig::Kind::kUdp
                    : kind == "tcp" ? InputConfig::Kind::kTcp
                                    : InputConfig::Kind::kSerial;
-    c.input.udp_bind = endpoint(in, "udp_bind");
-    c.input.tcp_connect = endpoint(in, "tcp_connect");
+    c.input.udp_bind = get_endpoint(in, "udp_bind");
+    c.input.tcp_connect = get_endpoint(in, "tcp_connect");
     c.input.serial_device = in.get<std::string>("serial_device");
     c.input.serial_baud = in.get<int>("serial_baud", {1200, 4000000});
     c.input.reconnect_initial_s = in.get<double>("reconnect_initial_s", {0.01, 60});

@@ -9,6 +9,7 @@
 #include "pitsense/codec/sync.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/io/signals.hpp"
+#include "pitsense/service/config.hpp"
 #include "pitsense/timesync/scan_frame.hpp"
 #include "pitsense/timesync/scanframe_from_cola.hpp"
 
@@ -20,17 +21,7 @@ namespace nmea = codec::nmea;
 // ---------------------------------------------------------------------------------------------
 // Configuration
 
-namespace {
-io::Endpoint endpoint(config::Node& n, const std::string& key) {
-  const std::string text = n.get<std::string>(key);
-  auto ep = io::parse_endpoint(text);
-  if (!ep.ok()) {
-    if (!text.empty()) n.error(key, ep.error().message);
-    return {};
-  }
-  return ep.value();
-}
-}  // namespace
+using service::get_endpoint;
 
 Result<TimesyncConfig> load_config(const std::string& file) {
   auto doc = config::load_file(file);
@@ -41,13 +32,13 @@ Result<TimesyncConfig> load_config(const std::string& file) {
   c.direct = root.get_enum("mode", {"hardware_sync", "direct"}) == "direct";
   {
     auto h = root.child("hardware_sync");
-    c.sync_udp = endpoint(h, "udp_bind");
+    c.sync_udp = get_endpoint(h, "udp_bind");
     c.time_valid_from_nmea = h.get_enum("time_valid_from", {"sync_flags", "nmea"}) == "nmea";
     h.finish();
   }
   {
     auto g = root.child("gnss_time");
-    c.nmea_udp = endpoint(g, "nmea_udp_bind");
+    c.nmea_udp = get_endpoint(g, "nmea_udp_bind");
     c.nmea_output_latency_s = g.get<double>("nmea_output_latency_s", {0, 5});
     c.leap_seconds = g.get<int>("leap_seconds", {0, 100});
     c.reference_year = g.get<int>("reference_year", {1980, 2200});
@@ -74,7 +65,7 @@ Result<TimesyncConfig> load_config(const std::string& file) {
     lc.id = l.get<std::string>("id");
     if (lc.id.empty()) l.error("id", "must not be empty");
     lc.index = l.get<int>("index", {0, 255});
-    lc.cola_tcp = endpoint(l, "cola_tcp");
+    lc.cola_tcp = get_endpoint(l, "cola_tcp");
     lc.transmission_latency_s = l.get<double>("transmission_latency_s", {0, 10});
     lc.subtract_device_tx_delay = l.get<bool>("subtract_device_tx_delay");
     lc.range_min_m = static_cast<float>(l.get<double>("range_min_m", {0, 1000}));
