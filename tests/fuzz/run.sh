@@ -19,7 +19,8 @@ fi
 build="${PITSENSE_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 fixtures="${PITSENSE_FIXTURES_DIR:-$(cd "$src/.." && pwd)/shared/fixtures}"
 targets=(fuzz_cola fuzz_cola_framer fuzz_nmea fuzz_sync)
-flags="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g"
+# -fno-sanitize-recover: undefined behaviour is a failure, not a line in the log.
+flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g"
 if [[ ! -f "$build/CMakeCache.txt" ]]; then
   CC=clang CXX=clang++ cmake -G Ninja -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DPITSENSE_BUILD_FUZZ=ON -DPITSENSE_BUILD_TESTS=OFF -DPITSENSE_WERROR=OFF \
@@ -38,6 +39,14 @@ sick=("$fixtures"/sick/*.tcp.bin)
 "$bin/fuzz_seed_split" "$seeds/cola" cola "${sick[@]}"
 "$bin/fuzz_seed_split" "$seeds/sync" sync "${sick[@]}"
 "$bin/fuzz_seed_split" "$seeds/nmea" nmea "$fixtures"/nmea/*.log "$fixtures"/nmea/novatel_inspva.txt
+# Inputs that once failed stay in the corpus for good (tests/fuzz/regressions/<target>/).
+for t in "${targets[@]}"; do
+  reg="$src/tests/fuzz/regressions/$t"
+  if [[ -d "$reg" ]]; then
+    mkdir -p "$seeds/$t"
+    cp "$reg"/* "$seeds/$t/" 2>/dev/null || true
+  fi
+done
 declare -A seed_of=([fuzz_cola]=cola [fuzz_cola_framer]=cola [fuzz_nmea]=nmea [fuzz_sync]=sync)
 
 failed=0
@@ -46,7 +55,11 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus"
   log="$build/$t.log"
   set +e
-  "$bin/$t" "$corpus" "$seeds/${seed_of[$t]}" -max_total_time="$seconds" -max_len=70000 \
+  extra=()
+  [[ -d "$seeds/$t" ]] && extra=("$seeds/$t")
+  # A fixed -seed makes a failing CI run repeatable with the same command.
+  "$bin/$t" "$corpus" "$seeds/${seed_of[$t]}" "${extra[@]}" -seed="${PITSENSE_FUZZ_SEED:-1}" \
+    -max_total_time="$seconds" -max_len=70000 \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/$t-" >"$log" 2>&1
   rc=$?
   set -e

@@ -189,7 +189,11 @@ class Out {
   /// Signed with explicit '+' (PASHR style).
   Out& fs(const std::optional<double>& v, int decimals) {
     s_ += ',';
-    if (v) { if (*v >= 0) s_ += '+'; put_fixed(s_, *v, decimals); }
+    if (v) {
+      const double x = *v == 0.0 ? 0.0 : *v;  // -0.0 prints as "+0.00", never "+-0.00"
+      if (x >= 0) s_ += '+';
+      put_fixed(s_, x, decimals);
+    }
     return *this;
   }
   Out& i(const std::optional<int>& v, int width = 0) { s_ += ','; if (v) put_int(s_, *v, width); return *this; }

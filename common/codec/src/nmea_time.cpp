@@ -11,7 +11,13 @@ constexpr int64_t kHalfDayNs = kDayNs / 2;
 /// 1980-01-06, the GPS epoch, in days since 1970-01-01.
 constexpr int64_t kGpsEpochDays = days_from_civil(1980, 1, 6);
 
+// Years outside the GPS era are refused: before 1980 no GNSS time exists, and int64
+// nanoseconds since 1970 end in 2262, so 2200 keeps every later day arithmetic in range.
+constexpr int kMinYear = 1980;
+constexpr int kMaxYear = 2200;
+
 bool valid_date(int y, unsigned m, unsigned d) {
+  if (y < kMinYear || y > kMaxYear) return false;
   if (m < 1 || m > 12 || d < 1) return false;
   static constexpr unsigned kDays[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
   const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;

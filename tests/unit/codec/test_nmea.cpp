@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "pitsense/codec/errors.hpp"
@@ -227,6 +228,19 @@ TEST(CodecNmea, EncodersRoundTripThroughTheDecoder) {
   EXPECT_EQ(nmea::encode(p), "$PASHR,204132.040,10.99,T,+0.41,-0.75,-0.84,0.151,0.088,0.569,1,0*0D\r\n");
 }
 
+TEST(CodecNmea, PashrNegativeZeroEncodesAsPlusZero) {
+  // Found by fuzz_nmea: heave "-00." decodes to -0.0, which once encoded as "+-0.00".
+  auto p = get<nmea::PashrAttitude>(
+      nmea::frame_sentence("PASHR,204133.000550,.20,T,+00.19,-00.74,-00.,09.2151,0.088,0.569,1,0"));
+  ASSERT_TRUE(p.heave_m);
+  EXPECT_TRUE(std::signbit(*p.heave_m));
+  const std::string line = nmea::encode(p);
+  EXPECT_NE(line.find(",+0.00,9.215,"), std::string::npos) << line;
+  auto back = nmea::decode(line);
+  ASSERT_TRUE(back.ok()) << back.error().to_string() << " " << line;
+  EXPECT_EQ(std::get<nmea::PashrAttitude>(*back).heave_m, 0.0);
+}
+
 TEST(CodecNmea, InsEncodersRoundTrip) {
   nmea::Inspva v;
   v.port = "COM1";
@@ -314,6 +328,25 @@ TEST(CodecNmeaTime, RollsOverMidnightAndPrefersTheZdaCentury) {
   auto t3 = ta.update(r);
   ASSERT_TRUE(t3);
   EXPECT_EQ(t3->ns, pitsense::utc_from_civil(2100, 1, 1, 0, 0, 1).ns);
+}
+
+TEST(CodecNmeaTime, RefusesDatesOutsideTheGpsEra) {
+  // Found by fuzz_nmea: ZDA year 1208 overflowed int64 nanoseconds (signed overflow, UB).
+  for (int year : {0, 1208, 1979, 2201, 9999}) {
+    nmea::TimeAssembler ta(2026);
+    nmea::Zda z{"GP", nmea::TimeOfDay{12, 0, 0.0}, nmea::Date{year, 6, 1, false}, 0, 0};
+    EXPECT_FALSE(ta.update(z)) << year;
+    nmea::Gga g;
+    g.time = nmea::TimeOfDay{12, 0, 1.0};
+    EXPECT_FALSE(ta.update(g)) << year << ": no date was learned";
+  }
+  for (int year : {1980, 2200}) {
+    nmea::TimeAssembler ta(2026);
+    nmea::Zda z{"GP", nmea::TimeOfDay{12, 0, 0.0}, nmea::Date{year, 6, 1, false}, 0, 0};
+    auto t = ta.update(z);
+    ASSERT_TRUE(t) << year;
+    EXPECT_EQ(t->ns, pitsense::utc_from_civil(year, 6, 1, 12, 0, 0.0).ns);
+  }
 }
 
 TEST(CodecNmeaTime, GpsWeekSecondsGiveUtc) {
