@@ -10,6 +10,7 @@ pitsense_library(NAME cloud
     src/bilateral.cpp
     src/voxel.cpp
     src/chain.cpp
+    src/coverage.cpp
   PUBLIC_LIBS pitsense::core pitsense::msgs pitsense::config Eigen3::Eigen
   PRIVATE_LIBS Threads::Threads)
 # nanoflann is header-only (/usr/include/nanoflann.hpp), used only in src/neighbours.cpp.

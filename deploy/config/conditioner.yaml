@@ -6,6 +6,8 @@ topics:
   diagnostics: /pitsense/diagnostics
 diagnostics_period_s: 1.0         # [s] diagnostics also follow every conditioned cloud
 queue_depth: 2                    # clouds waiting; beyond it the oldest is dropped (counted)
+coverage_max_gap_s: 0.5           # [s] a longer hole between received sweeps is reported as
+                                  # sweeps lost upstream (healthy sweeps abut within a frame)
 chain:
   threads: 1                      # worker threads per stage; output bytes do not depend on it
   neighbours:

@@ -193,6 +193,7 @@ void AssemblerNode::publish_ready() {
     for (size_t l = 0; l < s.frames_per_lidar.size(); ++l) {
       line << " " << cfg_.core.lidars[l].id << "=" << s.frames_per_lidar[l];
     }
+    if (s.partial_start) line << " (partial: begins at the first frame after start-up or idle)";
     std::cout << line.str() << std::endl;
   }
 }
@@ -232,6 +233,7 @@ void AssemblerNode::publish_diagnostics() {
   kv("sweeps_emitted", n.sweeps_emitted);
   kv("sweeps_published", published_);
   kv("sweeps_dropped_overflow", n.sweeps_dropped_overflow);
+  kv("sweeps_partial_start", n.sweeps_partial_start);
   kv("publish_errors", publish_errors_);
   kv("cuts_reversal", n.cuts_reversal);
   kv("cuts_dwell", n.cuts_dwell);

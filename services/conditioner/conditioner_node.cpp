@@ -1,12 +1,15 @@
 #include "conditioner_node.hpp"
 
 #include <chrono>
+#include <iostream>
 #include <utility>
 
 #include "pitsense/cloud/pointcloud2.hpp"
 #include "pitsense/io/signals.hpp"
 
 namespace pitsense::conditioner {
+
+using cloud::CoverageGap;
 
 namespace {
 UtcTime utc_now() {
@@ -35,6 +38,7 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   }
   c.diagnostics_period_s = root.get<double>("diagnostics_period_s", {0.05, 3600});
   c.queue_depth = static_cast<size_t>(root.get<int>("queue_depth", {1, 64}));
+  c.coverage_max_gap_s = root.get<double>("coverage_max_gap_s", {0.001, 3600});
   c.chain = cloud::parse_chain_config(root.child("chain"));
   root.finish();
   if (!r.ok()) return r.as_error();
@@ -80,8 +84,17 @@ msg::DiagnosticArray Conditioner::diagnostics(UtcTime stamp) const {
   s.name = "pitsense-conditioner";
   s.hardware_id = "conditioner";
   const bool trouble = n_.rejected + n_.dropped_overflow + n_.publish_errors > 0;
-  s.level = trouble ? msg::DiagnosticStatus::kWarn : msg::DiagnosticStatus::kOk;
-  s.message = trouble ? "clouds rejected or dropped (see values)" : "ok";
+  const bool gaps = coverage_.gaps > 0;
+  s.level = trouble || gaps ? msg::DiagnosticStatus::kWarn : msg::DiagnosticStatus::kOk;
+  if (gaps) {
+    const CoverageGap& g = *coverage_.last_gap;
+    s.message = std::to_string(coverage_.gaps) + " coverage gap(s), sweeps lost upstream: last " +
+                std::to_string(g.length().seconds()) + " s from " + g.from.iso8601() + " to " +
+                g.to.iso8601();
+    if (trouble) s.message += "; clouds rejected or dropped (see values)";
+  } else {
+    s.message = trouble ? "clouds rejected or dropped (see values)" : "ok";
+  }
   auto kv = [&](const std::string& k, const std::string& v) { s.values.push_back({k, v}); };
   kv("clouds_received", std::to_string(n_.received));
   kv("clouds_conditioned", std::to_string(n_.conditioned));
@@ -92,6 +105,13 @@ msg::DiagnosticArray Conditioner::diagnostics(UtcTime stamp) const {
   kv("points_in", std::to_string(n_.points_in));
   kv("points_out", std::to_string(n_.points_out));
   kv("last_error", last_error_);
+  kv("coverage_sweeps", std::to_string(coverage_.sweeps));
+  kv("coverage_gaps", std::to_string(coverage_.gaps));
+  kv("coverage_uncovered_s", std::to_string(coverage_.uncovered.seconds()));
+  kv("coverage_last_gap_s",
+     std::to_string(coverage_.last_gap ? coverage_.last_gap->length().seconds() : 0.0));
+  kv("coverage_repeated", std::to_string(coverage_.repeated));
+  kv("coverage_out_of_order", std::to_string(coverage_.out_of_order));
   double total_ms = 0;
   for (const auto& st : last_) {
     const std::string p = "stage." + cloud::to_string(st.stage) + ".";
@@ -106,7 +126,10 @@ msg::DiagnosticArray Conditioner::diagnostics(UtcTime stamp) const {
 }
 
 ConditionerNode::ConditionerNode(NodeConfig cfg, std::shared_ptr<bus::Participant> bus)
-    : cfg_(std::move(cfg)), bus_(std::move(bus)), core_(cfg_.chain) {}
+    : cfg_(std::move(cfg)),
+      bus_(std::move(bus)),
+      coverage_(Duration::from_seconds(cfg_.coverage_max_gap_s)),
+      core_(cfg_.chain) {}
 
 Status ConditionerNode::start() {
   // Depth 4: see the assembler (repair on lossy links must not be cut short by the next cloud).
@@ -125,8 +148,17 @@ Status ConditionerNode::start() {
 }
 
 void ConditionerNode::on_cloud(const msg::PointCloud2& pc) {
+  // Coverage is judged on what arrived, before the local queue may drop anything.
+  const Result<cloud::SweepSpan> span = cloud::sweep_span(pc);  // malformed: process() rejects
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (span.ok()) {
+      if (auto gap = coverage_.observe(span.value())) {
+        std::cerr << "pitsense-conditioner: coverage gap of " << gap->length().seconds()
+                  << " s: no sweep covers " << gap->from.iso8601() << " .. " << gap->to.iso8601()
+                  << " (sweeps lost upstream)" << std::endl;
+      }
+    }
     ++received_;
     queue_.push_back(pc);
     while (queue_.size() > cfg_.queue_depth) {
@@ -138,6 +170,7 @@ void ConditionerNode::on_cloud(const msg::PointCloud2& pc) {
 }
 
 Counters ConditionerNode::counters() {
+  std::lock_guard<std::mutex> core_lock(core_mu_);
   std::lock_guard<std::mutex> lock(mu_);
   Counters c = core_.counters();
   c.received = received_;
@@ -148,9 +181,11 @@ Counters ConditionerNode::counters() {
 void ConditionerNode::publish_diagnostics() {
   msg::DiagnosticArray a;
   {
+    std::lock_guard<std::mutex> core_lock(core_mu_);
     std::lock_guard<std::mutex> lock(mu_);
     while (core_.counters().received < received_) core_.count_received();
     while (core_.counters().dropped_overflow < dropped_) core_.count_dropped();
+    core_.set_coverage(coverage_.counters());
     a = core_.diagnostics(utc_now());
   }
   (void)diag_pub_->publish(a);
@@ -170,14 +205,15 @@ void ConditionerNode::run() {
       }
     }
     if (job) {
-      // core_ is only used on this thread (and under mu_ in publish_diagnostics()).
+      // core_ is only used on this thread (and under core_mu_ in publish_diagnostics());
+      // the bus callback never waits for a cloud being conditioned.
       Result<msg::PointCloud2> out = [&] {
-        std::lock_guard<std::mutex> lock(mu_);
+        std::lock_guard<std::mutex> lock(core_mu_);
         return core_.process(*job);
       }();
       if (out.ok()) {
         const bool ok = cloud_pub_->publish(out.value()).ok();
-        std::lock_guard<std::mutex> lock(mu_);
+        std::lock_guard<std::mutex> lock(core_mu_);
         core_.count_published(ok);
       }
       publish_diagnostics();  // stage statistics of every cloud

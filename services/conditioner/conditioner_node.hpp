@@ -4,7 +4,10 @@
 // Thin: every algorithm lives in common/cloud.
 // Threading: the bus callback only queues the message (bounded, oldest dropped and counted);
 // run() converts, conditions and publishes on the caller's thread. A malformed cloud is
-// rejected, counted and reported in diagnostics; it never stops the node.
+// rejected, counted and reported in diagnostics; it never stops the node. Every received
+// cloud's time span goes through a cloud::CoverageMonitor: a hole between sweeps longer than
+// coverage_max_gap_s (a sweep lost upstream, e.g. an assembler killed mid-sweep) is logged and
+// counted in diagnostics.
 #pragma once
 
 #include <condition_variable>
@@ -18,6 +21,7 @@
 
 #include "pitsense/bus/bus.hpp"
 #include "pitsense/cloud/chain.hpp"
+#include "pitsense/cloud/coverage.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/core/result.hpp"
 
@@ -28,6 +32,7 @@ struct NodeConfig {
   std::string input_topic, output_topic, diagnostics_topic;
   double diagnostics_period_s = 1.0;
   size_t queue_depth = 2;  // clouds waiting to be conditioned; the oldest is dropped beyond
+  double coverage_max_gap_s = 0.5;  // a longer hole between received sweeps = sweep lost upstream
 };
 
 /// Reads and validates deploy/config/conditioner.yaml; errors are "file:key: reason" lines.
@@ -55,7 +60,10 @@ class Conditioner {
   void count_received() { ++n_.received; }
   void count_dropped() { ++n_.dropped_overflow; }
   void count_published(bool ok) { ok ? ++n_.published : ++n_.publish_errors; }
-  /// DiagnosticStatus "pitsense-conditioner": counters, last error, per-stage points and ms.
+  /// The coverage of the clouds received (before the local queue), for diagnostics.
+  void set_coverage(const cloud::CoverageCounters& c) { coverage_ = c; }
+  /// DiagnosticStatus "pitsense-conditioner": counters, last error, per-stage points and ms,
+  /// coverage gaps (sweeps lost upstream); level WARN when anything was lost or rejected.
   [[nodiscard]] msg::DiagnosticArray diagnostics(UtcTime stamp) const;
 
  private:
@@ -64,6 +72,7 @@ class Conditioner {
   Counters n_;
   std::vector<cloud::StageStats> last_;
   std::string last_error_;
+  cloud::CoverageCounters coverage_;
 };
 
 class ConditionerNode {
@@ -81,10 +90,14 @@ class ConditionerNode {
 
   NodeConfig cfg_;
   std::shared_ptr<bus::Participant> bus_;
+  // mu_: the queue, its counters and the coverage monitor (the bus callback takes only this,
+  // briefly). core_mu_: core_ (held while a cloud is conditioned). Order: core_mu_, then mu_.
   std::mutex mu_;
   std::condition_variable cv_;
   std::deque<msg::PointCloud2> queue_;
   uint64_t received_ = 0, dropped_ = 0;
+  cloud::CoverageMonitor coverage_;
+  std::mutex core_mu_;
   Conditioner core_;
   std::unique_ptr<bus::Publisher<msg::PointCloud2>> cloud_pub_;
   std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;

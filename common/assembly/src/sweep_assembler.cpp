@@ -254,11 +254,13 @@ void SweepAssembler::process_waiting(SteadyTime now, bool force) {
       counters_.points += fc.size();
       counters_.values_invalid += fc.invalid;
       counters_.values_gated += fc.gated;
-      // Ordered by centre-beam time; equal times (both LiDARs fire together) keep their arrival
-      // order, so the point order of a sweep can depend on thread scheduling (docs/deployment.md).
+      // Ordered by (centre-beam time, LiDAR index): equal times (both LiDARs fire together)
+      // must not keep their arrival order, or the point order would depend on scheduling.
       const auto pos = std::upper_bound(
-          pending_.begin(), pending_.end(), fc.mid,
-          [](UtcTime t, const FrameCloud& c) { return t < c.mid; });
+          pending_.begin(), pending_.end(), fc,
+          [](const FrameCloud& a, const FrameCloud& b) {
+            return a.mid < b.mid || (a.mid == b.mid && a.lidar < b.lidar);
+          });
       pending_.insert(pos, std::move(fc));
       while (pending_.size() > config_.max_pending_frames) {
         pending_.pop_front();
@@ -321,6 +323,8 @@ void SweepAssembler::emit(UtcTime end, double yaw_end, SweepEnd reason, bool all
   have_emitted_ = true;
   const double yaw_start = last_cut_yaw_;
   last_cut_yaw_ = yaw_end;
+  const bool partial_start = !next_starts_at_cut_;
+  next_starts_at_cut_ = !all && count > 0;  // frames ran up to this cut
   if (all) {
     seg_.start = history_.empty() ? end : history_.newest();
     seg_.start_yaw = yaw_end;
@@ -333,6 +337,8 @@ void SweepAssembler::emit(UtcTime end, double yaw_end, SweepEnd reason, bool all
   s.reason = reason;
   s.yaw_start_rad = yaw_start;
   s.yaw_end_rad = yaw_end;
+  s.partial_start = partial_start;
+  if (partial_start) ++counters_.sweeps_partial_start;
   s.frames_per_lidar.assign(config_.lidars.size(), 0);
   s.stamp = pending_[0].stamp;
   size_t points = 0;

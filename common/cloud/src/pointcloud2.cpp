@@ -2,6 +2,7 @@
 #include "pitsense/cloud/pointcloud2.hpp"
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -105,11 +106,25 @@ msg::PointCloud2 to_pointcloud2(const Cloud& c, const msg::Header& header) {
   return pc;
 }
 
-Result<Cloud> from_pointcloud2(const msg::PointCloud2& pc) {
+namespace {
+
+// The fields from_pointcloud2 knows, by slot: x y z intensity lidar echo beam frame time_offset.
+struct Layout {
+  uint64_t n = 0;
+  std::optional<msg::PointField> slot[9];
+};
+constexpr const char* kSlotNames[9] = {"x",    "y",    "z",     "intensity",  "lidar",
+                                       "echo", "beam", "frame", "time_offset"};
+constexpr int kTimeOffsetSlot = 8;
+
+// Header, sizes and fields checked; every error code of from_pointcloud2 comes from here.
+Result<Layout> parse_layout(const msg::PointCloud2& pc) {
   if (pc.is_bigendian) {
     return make_error("big_endian_unsupported", "big-endian PointCloud2 is not supported");
   }
+  Layout l;
   const uint64_t n = static_cast<uint64_t>(pc.width) * pc.height;
+  l.n = n;
   if (n > 0 && pc.point_step == 0) {
     return make_error("bad_point_step", "point_step is 0");
   }
@@ -123,12 +138,6 @@ Result<Cloud> from_pointcloud2(const msg::PointCloud2& pc) {
                       "data has " + std::to_string(pc.data.size()) + " bytes, expected row_step " +
                           std::to_string(pc.row_step) + " x height " + std::to_string(pc.height));
   }
-  struct Slot {
-    const char* name;
-    std::optional<msg::PointField> field;
-  };
-  Slot slots[9] = {{"x", {}},    {"y", {}},    {"z", {}},    {"intensity", {}},  {"lidar", {}},
-                   {"echo", {}}, {"beam", {}}, {"frame", {}}, {"time_offset", {}}};
   for (const auto& f : pc.fields) {
     const size_t sz = datatype_size(f.datatype);
     if (sz == 0) {
@@ -142,24 +151,39 @@ Result<Cloud> from_pointcloud2(const msg::PointCloud2& pc) {
                             " does not fit in point_step " + std::to_string(pc.point_step),
                         f.name);
     }
-    for (auto& s : slots) {
-      if (f.name != s.name) continue;
-      if (s.field) return make_error("duplicate_field", "field '" + f.name + "' twice", f.name);
-      s.field = f;
+    for (int k = 0; k < 9; ++k) {
+      if (f.name != kSlotNames[k]) continue;
+      if (l.slot[k]) return make_error("duplicate_field", "field '" + f.name + "' twice", f.name);
+      l.slot[k] = f;
     }
   }
   for (int a = 0; a < 3; ++a) {
-    if (!slots[a].field) {
-      return make_error("missing_field", std::string("no field '") + slots[a].name + "'",
-                        slots[a].name);
+    if (!l.slot[a]) {
+      return make_error("missing_field", std::string("no field '") + kSlotNames[a] + "'",
+                        kSlotNames[a]);
     }
-    const uint8_t t = slots[a].field->datatype;
+    const uint8_t t = l.slot[a]->datatype;
     if (t != msg::PointField::kFloat32 && t != msg::PointField::kFloat64) {
       return make_error("bad_field_type",
-                        std::string("field '") + slots[a].name + "' must be float32 or float64",
-                        slots[a].name);
+                        std::string("field '") + kSlotNames[a] + "' must be float32 or float64",
+                        kSlotNames[a]);
     }
   }
+  return l;
+}
+
+const uint8_t* point_at(const msg::PointCloud2& pc, uint64_t i) {
+  const uint64_t row = i / pc.width, col = i % pc.width;
+  return pc.data.data() + row * pc.row_step + col * pc.point_step;
+}
+
+}  // namespace
+
+Result<Cloud> from_pointcloud2(const msg::PointCloud2& pc) {
+  auto layout = parse_layout(pc);
+  if (!layout.ok()) return layout.error();
+  const uint64_t n = layout->n;
+  const auto& slots = layout->slot;
   Cloud c;
   c.xyz.resize(n);
   c.intensity.assign(n, 0.f);
@@ -168,30 +192,27 @@ Result<Cloud> from_pointcloud2(const msg::PointCloud2& pc) {
   c.frame.assign(n, 0);
   c.beam.assign(n, 0);
   c.time_offset.assign(n, 0.f);
-  c.organized = slots[6].field.has_value() && slots[7].field.has_value();
-  const auto base = [&](uint64_t i) {
-    const uint64_t row = i / pc.width, col = i % pc.width;
-    return pc.data.data() + row * pc.row_step + col * pc.point_step;
-  };
-  const bool fast_xyz = slots[0].field->datatype == msg::PointField::kFloat32 &&
-                        slots[1].field->datatype == msg::PointField::kFloat32 &&
-                        slots[2].field->datatype == msg::PointField::kFloat32;
-  const uint32_t ox = slots[0].field->offset, oy = slots[1].field->offset,
-                 oz = slots[2].field->offset;
+  c.organized = slots[6].has_value() && slots[7].has_value();
+  const auto base = [&](uint64_t i) { return point_at(pc, i); };
+  const bool fast_xyz = slots[0]->datatype == msg::PointField::kFloat32 &&
+                        slots[1]->datatype == msg::PointField::kFloat32 &&
+                        slots[2]->datatype == msg::PointField::kFloat32;
+  const uint32_t ox = slots[0]->offset, oy = slots[1]->offset,
+                 oz = slots[2]->offset;
   for (uint64_t i = 0; i < n; ++i) {
     const uint8_t* p = base(i);
     if (fast_xyz) {
       c.xyz[i] = {get<float>(p + ox), get<float>(p + oy), get<float>(p + oz)};
     } else {
-      c.xyz[i] = {static_cast<float>(read_as_double(p + ox, slots[0].field->datatype)),
-                  static_cast<float>(read_as_double(p + oy, slots[1].field->datatype)),
-                  static_cast<float>(read_as_double(p + oz, slots[2].field->datatype))};
+      c.xyz[i] = {static_cast<float>(read_as_double(p + ox, slots[0]->datatype)),
+                  static_cast<float>(read_as_double(p + oy, slots[1]->datatype)),
+                  static_cast<float>(read_as_double(p + oz, slots[2]->datatype))};
     }
   }
   const auto read_field = [&](int s, auto&& store) {
-    if (!slots[s].field) return;
-    const uint32_t off = slots[s].field->offset;
-    const uint8_t t = slots[s].field->datatype;
+    if (!slots[s]) return;
+    const uint32_t off = slots[s]->offset;
+    const uint8_t t = slots[s]->datatype;
     for (uint64_t i = 0; i < n; ++i) store(i, read_as_double(base(i) + off, t));
   };
   read_field(3, [&](uint64_t i, double v) { c.intensity[i] = static_cast<float>(v); });
@@ -201,6 +222,21 @@ Result<Cloud> from_pointcloud2(const msg::PointCloud2& pc) {
   read_field(7, [&](uint64_t i, double v) { c.frame[i] = saturate<uint32_t>(v); });
   read_field(8, [&](uint64_t i, double v) { c.time_offset[i] = static_cast<float>(v); });
   return c;
+}
+
+Result<SweepSpan> sweep_span(const msg::PointCloud2& pc) {
+  auto layout = parse_layout(pc);
+  if (!layout.ok()) return layout.error();
+  SweepSpan span{pc.header.stamp, pc.header.stamp};
+  const auto& f = layout->slot[kTimeOffsetSlot];
+  if (!f) return span;
+  double last = 0;
+  for (uint64_t i = 0; i < layout->n; ++i) {
+    const double v = read_as_double(point_at(pc, i) + f->offset, f->datatype);
+    if (v > last && std::isfinite(v)) last = v;
+  }
+  span.end = span.start + Duration::from_seconds(last);
+  return span;
 }
 
 }  // namespace pitsense::cloud

@@ -246,9 +246,8 @@ mh_pipeline_stop() {   # TAG: sensors first, then compute, then the consumer
 mh_sums() { python3 "$MH_HERE/pcdsum.py" "$MH_WORK/$1-rec" "$2"; }
 
 # mh_compare REFTAG TAG KIND LABEL: every KIND cloud of REFTAG must be in TAG with the same
-# stamp, point count and bit-identical point records (0 = yes). Prints the figures; clouds
-# whose bytes differ only in point order are counted and named (assembler tie order, see
-# docs/deployment.md "Determinism").
+# stamp, point count and the same bytes (0 = yes); a cloud holding the same point records in
+# another order is a failure too (docs/deployment.md "Determinism"). Prints the figures.
 mh_compare() {
   local r="$MH_WORK/$1-$3.sums" m="$MH_WORK/$2-$3.sums"
   mh_sums "$1" "$3" > "$r"; mh_sums "$2" "$3" > "$m"
@@ -264,8 +263,10 @@ mh_compare() {
     return 1
   fi
   if [[ $exact -ne $nm ]]; then
-    echo "NOTE: $(( nm - exact )) $3 cloud(s) hold the same point records in another order:" \
-         "SweepAssembler keeps frames with equal centre-beam time (left/right) in arrival order"
+    # Frames with equal centre-beam time are ordered by LiDAR index (SweepAssembler), so the
+    # same input gives the same bytes whatever the arrival order.
+    echo "FAIL: $(( nm - exact )) $3 cloud(s) hold the same point records in another order"
+    return 1
   fi
   return 0
 }

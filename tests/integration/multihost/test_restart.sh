@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Multi-host test 3: kill -9 of the assembler on `compute` mid-run, restarted 0.5 s later.
 # Compared with an unbroken single-host run of the same seed: the pipeline resumes, the sweep
-# in progress at the kill is missing (the gap is reported from the recorded diagnostics: the
-# assembler's counters restart), the sweeps after the restarted assembler's first (partial)
+# in progress at the kill is missing and reported (the conditioner's diagnostics: a coverage gap;
+# the restarted assembler's: its first sweep partial), the sweeps after that first (partial)
 # sweep are complete (bit-identical point sets), and a consumer started after the run gets the
 # last cloud (transient-local).
 #   test_restart.sh BIN_DIR SOURCE_DIR WORK_DIR      (exit 77 = SKIP without root / ip netns)
@@ -61,25 +61,41 @@ awk 'NR == FNR { m[$1] = $4; next }
   "$MH_WORK/mh.sums" "$MH_WORK/ref.sums" | tee "$MH_WORK/classes.txt"
 extra=$(awk 'NR == FNR { r[$1] = 1; next } !($1 in r)' "$MH_WORK/ref.sums" "$MH_WORK/mh.sums" | wc -l)
 echo "FIGURE restart.partial: $extra partial sweep(s) from the restarted assembler (its first sweep starts at $first_after)"
-# the gap as the recorded diagnostics show it: the assembler's counters restart from zero
-python3 - "$MH_WORK/mh-rec/diagnostics.jsonl" <<'EOF'
+# the lost sweep as the recorded diagnostics report it: the conditioner (which kept running)
+# sees a hole in the time its input sweeps cover; the restarted assembler marks its first sweep
+# partial; the unbroken reference run reports no gap at all.
+python3 - "$MH_WORK/mh-rec/diagnostics.jsonl" "$MH_WORK/ref-rec/diagnostics.jsonl" <<'EOF2' || fail=1
 import json, sys
-prev, resets = None, 0
-for line in open(sys.argv[1]):
-    try:
-        d = json.loads(line)
-    except ValueError:
-        continue
-    if d.get("name") != "pitsense-assembler":
-        continue
-    v = int(d.get("values", {}).get("sweeps_published", "0"))
-    if prev is not None and v < prev:
-        resets += 1
-        print(f"FIGURE restart.diagnostics: pitsense-assembler sweeps_published {prev} -> {v} (restart seen by the consumer)")
-    prev = v
-if resets == 0:
-    print("NOTE: no counter reset of pitsense-assembler in the recorded diagnostics")
-EOF
+def last(path, name):
+    out = {}
+    for line in open(path):
+        try:
+            d = json.loads(line)
+        except ValueError:
+            continue
+        if d.get("name") == name:
+            out = d
+    return out
+mh, ref = sys.argv[1], sys.argv[2]
+c = last(mh, "pitsense-conditioner")
+v = c.get("values", {})
+gaps, gap_s = int(v.get("coverage_gaps", "0")), float(v.get("coverage_last_gap_s", "0"))
+print(f"FIGURE restart.diagnostics: conditioner coverage_gaps {gaps}, last gap {gap_s:.2f} s; "
+      f"message: {c.get('message', '')}")
+a = last(mh, "pitsense-assembler").get("values", {})
+print(f"FIGURE restart.assembler: restarted assembler sweeps_partial_start {a.get('sweeps_partial_start')}")
+r = last(ref, "pitsense-conditioner").get("values", {})
+ok = True
+if gaps < 1 or gap_s < 1.0:
+    print("FAIL: the conditioner's diagnostics do not report the lost sweep (want a gap >= 1 s)"); ok = False
+if c.get("level") != 1:
+    print("FAIL: the conditioner's diagnostics level is not WARN after a lost sweep"); ok = False
+if a.get("sweeps_partial_start") != "1":
+    print("FAIL: the restarted assembler did not mark its first sweep partial"); ok = False
+if r.get("coverage_gaps") != "0":
+    print(f"FAIL: the unbroken reference run reports coverage gaps: {r.get('coverage_gaps')}"); ok = False
+sys.exit(0 if ok else 1)
+EOF2
 lost=$(grep -c "^  lost" "$MH_WORK/classes.txt"); bad=$(grep -c "DIFFERS" "$MH_WORK/classes.txt")
 # complete sweeps after the restart: reference stamps later than the restarted assembler's first
 first_ns=$(date -d "$first_after" +%s%N 2>/dev/null || echo 0)

@@ -107,6 +107,11 @@ TEST(SweepAssembler, SwingWithDwellGivesOneSweepPerPassAndKeepsTheLastOne) {
   EXPECT_EQ(sweeps[0].reason, SweepEnd::kDwellEnd);
   EXPECT_EQ(sweeps[1].reason, SweepEnd::kDwellEnd);
   EXPECT_EQ(sweeps[2].reason, SweepEnd::kIdle);
+  // Only the first sweep begins where the input began; the others begin at a cut.
+  EXPECT_TRUE(sweeps[0].partial_start);
+  EXPECT_FALSE(sweeps[1].partial_start);
+  EXPECT_FALSE(sweeps[2].partial_start);
+  EXPECT_EQ(a->counters().sweeps_partial_start, 1u);
   EXPECT_NEAR(sweeps[1].yaw_start_rad / kDeg, -30, 1.0);
   EXPECT_NEAR(sweeps[1].yaw_end_rad / kDeg, 30, 1.0);
   // The up pass lasts from leaving -30 (~0.66 s) to leaving +30 (~4.66 s): ~200 frames each.
@@ -128,6 +133,41 @@ TEST(SweepAssembler, SwingWithDwellGivesOneSweepPerPassAndKeepsTheLastOne) {
               sweeps.size(), static_cast<unsigned long long>(c.points),
               static_cast<unsigned long long>(c.beams),
               static_cast<unsigned long long>(c.frames_waited));
+}
+
+TEST(SweepAssembler, FramesAtTheSameTimeAreOrderedByLidarNotByArrival) {
+  // Both LiDARs fire together (same first-beam time): whichever frame arrives first, the
+  // sweep's points come out in the same order (lidar 0 first), byte for byte.
+  const Motion m = constant_rate(0, 10);
+  auto assemble = [&](bool right_first) {
+    auto a = SweepAssembler::create(two_lidars());
+    EXPECT_TRUE(a.ok());
+    for (int i = 0; i <= 100; ++i) a->add_pose(m(i * 0.01), steady(i * 0.01));
+    const auto& mounts = a->config().lidars;
+    uint32_t counter = 0;
+    for (int i = 0; i < 20; ++i) {
+      const double t = 0.1 + i * 0.02;
+      for (int k = 0; k < 2; ++k) {
+        const int l = right_first ? 1 - k : k;
+        FrameSpec spec;
+        spec.lidar_id = mounts[l].id;
+        a->add_frame(synth_frame(spec, mounts[l], m, kGround, t, counter++), steady(1.01));
+      }
+    }
+    a->flush(steady(1.5));
+    auto sweeps = a->take_sweeps();
+    EXPECT_EQ(sweeps.size(), 1u);
+    return sweeps.empty() ? cloud::Cloud{} : std::move(sweeps[0].cloud);
+  };
+  const cloud::Cloud x = assemble(false), y = assemble(true);
+  ASSERT_GT(x.size(), 0u);
+  ASSERT_EQ(x.size(), y.size());
+  EXPECT_EQ(x.lidar.front(), 0);
+  EXPECT_EQ(x.lidar, y.lidar);
+  EXPECT_EQ(x.frame, y.frame);
+  EXPECT_EQ(x.beam, y.beam);
+  EXPECT_EQ(x.time_offset, y.time_offset);
+  for (size_t i = 0; i < x.size(); ++i) ASSERT_EQ(x.xyz[i], y.xyz[i]) << i;
 }
 
 TEST(SweepAssembler, ReversalWithoutDwellCutsAtTheExtreme) {

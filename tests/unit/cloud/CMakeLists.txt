@@ -1,6 +1,6 @@
 find_package(nlohmann_json REQUIRED)
 pitsense_gtest(NAME cloud_unit_tests
-  SOURCES test_pointcloud2.cpp test_outliers.cpp test_bilateral.cpp test_voxel.cpp test_chain.cpp
+  SOURCES test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp test_voxel.cpp test_chain.cpp
   LIBS pitsense::cloud nlohmann_json::nlohmann_json
   LABELS unit cloud)
 target_include_directories(cloud_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

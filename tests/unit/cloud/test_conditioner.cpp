@@ -77,3 +77,21 @@ TEST(CloudConditioner, MalformedCloudIsRejectedCountedAndReported) {
   auto good = core.process(pc::to_pointcloud2(c, {}));
   EXPECT_TRUE(good.ok());
 }
+
+TEST(CloudConditioner, CoverageGapsMakeTheDiagnosticsWarnAndNameTheHole) {
+  cn::Conditioner core(shipped().chain);
+  EXPECT_EQ(value(core.diagnostics(pitsense::UtcTime{1}), "coverage_gaps"), "0");
+  pc::CoverageMonitor m(pitsense::Duration::from_seconds(0.5));
+  const pitsense::UtcTime t0{1'800'000'000'000'000'000};
+  m.observe({t0, t0 + pitsense::Duration::from_seconds(5)});
+  m.observe({t0 + pitsense::Duration::from_seconds(8), t0 + pitsense::Duration::from_seconds(9)});
+  core.set_coverage(m.counters());
+  const auto d = core.diagnostics(pitsense::UtcTime{1});
+  EXPECT_EQ(d.status[0].level, pitsense::msg::DiagnosticStatus::kWarn);
+  EXPECT_NE(d.status[0].message.find("1 coverage gap(s), sweeps lost upstream: last 3.0"),
+            std::string::npos)
+      << d.status[0].message;
+  EXPECT_EQ(value(d, "coverage_gaps"), "1");
+  EXPECT_EQ(value(d, "coverage_sweeps"), "2");
+  EXPECT_EQ(value(d, "coverage_last_gap_s").substr(0, 3), "3.0");
+}

@@ -20,6 +20,8 @@
 // cut, and every LiDAR has delivered a frame past the cut (or max_pose_wait has passed).
 // Late frames (before an emitted cut), duplicates (same LiDAR, same stamp) and out-of-order
 // frames (older than that LiDAR's newest) are counted; late and duplicate ones are dropped.
+// Equal centre-beam times (both LiDARs fire together) are ordered by LiDAR index, so the point
+// order of a sweep never depends on which frame arrived first.
 // All queues are bounded; overflow drops the oldest entry and counts it.
 //
 // Threading: none inside; one owner (the node serializes calls). No clock is read here.
@@ -70,6 +72,9 @@ struct Sweep {
   SweepEnd reason = SweepEnd::kFlush;
   double yaw_start_rad = 0, yaw_end_rad = 0;  // base_link yaw at the sweep's cuts (unwrapped)
   std::vector<uint32_t> frames_per_lidar;
+  // True when the sweep does not begin at a cut: the first sweep after start-up (or after an
+  // idle/flush end) begins at whatever frame came first, usually mid-swing, so it is partial.
+  bool partial_start = false;
   cloud::Cloud cloud;      // organized: frame = per-lidar frame index in the sweep
 };
 
@@ -84,6 +89,7 @@ struct AssemblerCounters {
   uint64_t frames_dropped_overflow = 0;       // dropped: waiting/pending queue full
   uint64_t beams = 0, points = 0, values_invalid = 0, values_gated = 0;
   uint64_t sweeps_emitted = 0, sweeps_dropped_overflow = 0;
+  uint64_t sweeps_partial_start = 0;  // emitted sweeps with partial_start (see Sweep)
   uint64_t cuts_reversal = 0, cuts_dwell = 0, cuts_max_duration = 0, cuts_max_span = 0;
   uint64_t cuts_idle = 0, cuts_flush = 0;
 };
@@ -165,6 +171,7 @@ class SweepAssembler {
   bool have_emitted_ = false;
   UtcTime emitted_until_;  // frames with mid < this are late
   double last_cut_yaw_ = 0;
+  bool next_starts_at_cut_ = false;  // the next sweep begins at a cut (not start-up/idle/flush)
   bool have_frame_arrival_ = false;
   SteadyTime last_frame_arrival_;
   uint64_t next_index_ = 0;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include "pitsense/cloud/cloud.hpp"
+#include "pitsense/cloud/coverage.hpp"
 #include "pitsense/core/result.hpp"
 #include "pitsense/msgs/msgs.hpp"
 
@@ -31,5 +32,10 @@ inline constexpr uint32_t kPointStep = 28;
 /// Error codes: "big_endian_unsupported", "bad_point_step", "bad_row_step", "data_size_mismatch",
 /// "bad_field_type", "bad_field_offset", "duplicate_field", "missing_field".
 [[nodiscard]] Result<Cloud> from_pointcloud2(const msg::PointCloud2& pc);
+
+/// The time a sweep cloud covers: header.stamp to stamp + its largest finite time_offset (the
+/// stamp alone without that field). One pass over one field, without converting the cloud;
+/// same error codes as from_pointcloud2.
+[[nodiscard]] Result<SweepSpan> sweep_span(const msg::PointCloud2& pc);
 
 }  // namespace pitsense::cloud
