@@ -1,1 +1,1 @@
-pitsense_library(NAME core SOURCES src/time.cpp src/error.cpp)
+pitsense_library(NAME core SOURCES src/time.cpp src/error.cpp src/memory.cpp)

@@ -570,6 +570,66 @@ int main(int argc, char** argv) {
                                           "conditioned cloud at the recorder (same host clock)"}};
     }
   }
+  // Per-stage conditioning time and throughput, from the conditioner's diagnostics (published
+  // after every cloud; one record per new clouds_conditioned value).
+  {
+    std::ifstream in(dir + "/diagnostics.jsonl");
+    std::string line;
+    std::string last_count;
+    std::vector<std::string> order;
+    std::map<std::string, std::vector<double>> stage_ms;
+    std::vector<double> chain_ms, ns_per_point;
+    while (in && std::getline(in, line)) {
+      // ordered_json: the stages keep the order the conditioner ran them in
+      const nlohmann::ordered_json d = nlohmann::ordered_json::parse(line, nullptr, false);
+      if (d.is_discarded() || d.value("name", "") != "pitsense-conditioner" || !d.contains("values")) continue;
+      const nlohmann::ordered_json& v = d["values"];
+      const std::string count = v.value("clouds_conditioned", "0");
+      if (count == "0" || count == last_count) continue;
+      last_count = count;
+      double points_in = -1;
+      for (auto it = v.begin(); it != v.end(); ++it) {
+        const std::string& k = it.key();
+        if (k.rfind("stage.", 0) != 0) continue;
+        const std::string stage = k.substr(6, k.find('.', 6) - 6);
+        const std::string field = k.substr(k.find('.', 6) + 1);
+        if (field == "ms") {
+          if (!stage_ms.count(stage)) order.push_back(stage);
+          stage_ms[stage].push_back(std::atof(it.value().get<std::string>().c_str()));
+        }
+      }
+      // the first stage's input = the sweep's points
+      for (const auto& kvp : v.items()) {
+        const std::string& k = kvp.key();
+        if (k.rfind("stage.", 0) == 0 && k.size() > 10 && k.substr(k.size() - 10) == ".points_in") {
+          points_in = std::atof(kvp.value().get<std::string>().c_str());
+          break;
+        }
+      }
+      const double ms = std::atof(v.value("chain_ms", "0").c_str());
+      chain_ms.push_back(ms);
+      if (points_in > 0) ns_per_point.push_back(ms * 1e6 / points_in);
+    }
+    if (!chain_ms.empty()) {
+      json stages = json::array();
+      for (const auto& name : order) {
+        const auto& xs = stage_ms[name];
+        stages.push_back({{"stage", name}, {"p50_ms", r3(percentile(xs, 50), 100)},
+                          {"max_ms", r3(max_abs(xs), 100)}, {"clouds", xs.size()}});
+      }
+      json& lat = rep["latency_ms"];
+      lat["conditioning_stages"] = stages;
+      lat["chain_p50"] = r3(percentile(chain_ms, 50), 100);
+      if (!ns_per_point.empty()) {
+        const double ns = percentile(ns_per_point, 50);
+        rep["throughput"] = {{"chain_ns_per_point_p50", r3(ns, 10)},
+                             {"chain_points_per_s_p50", ns > 0 ? std::round(1e9 / ns) : 0.0},
+                             {"clouds", ns_per_point.size()},
+                             {"definition", "conditioner chain time per input point (its own "
+                                            "diagnostics), threads as configured"}};
+      }
+    }
+  }
   if (!errors.empty()) rep["errors"] = errors;
 
   // --- Files.
@@ -644,7 +704,25 @@ int main(int argc, char** argv) {
   if (rep.contains("latency_ms")) {
     md << "## Latency\n\nlast frame in → conditioned cloud out: p50 " << rep["latency_ms"]["p50"] << " ms, p99 "
        << rep["latency_ms"]["p99"] << " ms (assembly p50 " << rep["latency_ms"]["assembly_p50"]
-       << " ms, conditioning p50 " << rep["latency_ms"]["conditioning_p50"] << " ms).\n\n![latency](latency.png)\n";
+       << " ms, conditioning p50 " << rep["latency_ms"]["conditioning_p50"] << " ms).\n\n";
+    if (rep["latency_ms"].contains("conditioning_stages")) {
+      md << "Where the time goes (p50 per sweep): assembly (last frame in → assembled cloud out, incl. "
+            "the sweep's emission rule) " << rep["latency_ms"]["assembly_p50"] << " ms, then:\n\n"
+         << "| conditioning stage | p50 ms | max ms |\n|---|---|---|\n";
+      for (const auto& st : rep["latency_ms"]["conditioning_stages"]) {
+        md << "| " << st["stage"].get<std::string>() << " | " << st["p50_ms"] << " | " << st["max_ms"] << " |\n";
+      }
+      md << "| whole chain | " << rep["latency_ms"]["chain_p50"] << " | |\n\n"
+         << "Stage times are the conditioner's own (its diagnostics after each cloud); the conditioning "
+            "latency above is seen by the recorder and adds DDS transfer and queueing (medians over "
+            "different samples, so they need not add up).";
+      if (rep.contains("throughput")) {
+        md << " Chain throughput: " << rep["throughput"]["chain_ns_per_point_p50"] << " ns per point ("
+           << rep["throughput"]["chain_points_per_s_p50"] << " points/s).";
+      }
+      md << "\n\n";
+    }
+    md << "![latency](latency.png)\n";
   }
   if (!errors.empty()) md << "\n## Problems\n\n```\n" << errors << "```\n";
   {

@@ -66,7 +66,7 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   for (int a = 0; a < 3; ++a) o[a] = static_cast<int64_t>(std::floor(lo[a] * inv));
   constexpr uint32_t kNone = UINT32_MAX;
   std::vector<uint32_t> cell_of(n, kNone);
-  detail::KeyIndex index(std::min<size_t>(n, 1u << 24));
+  detail::KeyIndex index(n / 16);  // grows with the number of cells
   std::vector<uint64_t> cell_key;
   std::vector<uint32_t> cell_points;
   uint64_t last_key = detail::KeyIndex::kEmpty;

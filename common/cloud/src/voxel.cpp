@@ -92,7 +92,7 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
   for (int a = 0; a < 3; ++a) o[a] = static_cast<int64_t>(std::floor(lo[a] * inv));
 
   // Group points by leaf_m cube (64-bit key, first-appearance ids).
-  detail::KeyIndex index(std::min<size_t>(n, 1u << 24));
+  detail::KeyIndex index(n / 16);  // grows with the number of cells
   std::vector<uint64_t> keys;
   std::vector<Accum> acc;
   std::vector<uint32_t> vox_of(adaptive ? n : 0, UINT32_MAX);

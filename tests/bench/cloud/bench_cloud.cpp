@@ -16,6 +16,7 @@
 #include "peers.hpp"
 #include "pitsense/cloud/chain.hpp"
 #include "pitsense/cloud/neighbours.hpp"
+#include "pitsense/core/memory.hpp"
 #include "synthetic.hpp"
 
 namespace pc = pitsense::cloud;
@@ -308,6 +309,10 @@ int main(int argc, char** argv) {
   std::vector<size_t> sizes;
   for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
   if (sizes.empty()) sizes = {100000, 300000, 1000000};
+  // As in every service (pitsense/core/memory.hpp); the peers run in this process and get the
+  // same allocator. PITSENSE_MALLOC_DEFAULTS=1 measures glibc's defaults instead.
+  const bool kept = pitsense::keep_freed_memory();
+  std::printf("# allocator: %s\n", kept ? "freed memory kept (keep_freed_memory)" : "glibc defaults");
   std::printf("# pitsense::cloud benchmark (synthetic organized sweep, 2 lidars; CPU time per point)\n");
   std::printf("# CGAL bilateral measured up to 300k points, PCL MLS at 100k only (slow).\n");
   for (size_t n : sizes) run(n);

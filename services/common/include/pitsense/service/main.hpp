@@ -1,6 +1,7 @@
 // The one main() skeleton of a thin service (STYLE §4): parse the bus flags and --config /
 // --validate, validate the config (errors name file, key and reason; exit 2), create the bus
 // participant, start the node, run until SIGINT/SIGTERM, print the counters, shut down.
+// Every service also keeps freed memory (pitsense/core/memory.hpp).
 //
 //   int main(int argc, char** argv) {
 //     return pitsense::service::run<Config, Node>(argc, argv, {
@@ -21,6 +22,7 @@
 #include <string>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/core/memory.hpp"
 #include "pitsense/io/signals.hpp"
 
 namespace pitsense::service {
@@ -36,6 +38,7 @@ struct Spec {
 
 template <class Config, class Node>
 int run(int argc, char** argv, const Spec<Config, Node>& spec) {
+  keep_freed_memory();  // sweep-sized buffers are reused, not page-faulted in every cycle
   io::install_shutdown_handlers();
   auto bus_opts = bus::parse_options(argc, argv);
   if (!bus_opts.ok()) {

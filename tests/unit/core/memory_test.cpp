@@ -1,0 +1,25 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <vector>
+
+#include "pitsense/core/memory.hpp"
+
+namespace {
+
+TEST(CoreMemory, KeepFreedMemoryAppliesOnGlibcAndHonoursTheOptOut) {
+  ::setenv("PITSENSE_MALLOC_DEFAULTS", "1", 1);
+  EXPECT_FALSE(pitsense::keep_freed_memory());
+  ::setenv("PITSENSE_MALLOC_DEFAULTS", "0", 1);
+#if defined(__GLIBC__)
+  EXPECT_TRUE(pitsense::keep_freed_memory());
+#else
+  EXPECT_FALSE(pitsense::keep_freed_memory());
+#endif
+  ::unsetenv("PITSENSE_MALLOC_DEFAULTS");
+  // A large block is still usable afterwards (served from the heap now, not mmap).
+  std::vector<double> big(8u << 20, 1.0);
+  EXPECT_EQ(big.back(), 1.0);
+}
+
+}  // namespace
