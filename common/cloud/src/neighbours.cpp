@@ -104,10 +104,13 @@ struct NeighbourSearch::Impl {
     const int64_t f0 = std::max<int64_t>(0, f - wf), f1 = std::min<int64_t>(nf - 1, f + wf);
     const int64_t b0 = std::max<int64_t>(0, b - wb), b1 = std::min<int64_t>(nb - 1, b + wb);
     const Eigen::Vector3f q = c.xyz[i];
-    // Gather the window's candidates as (d2 bits << 32 | index) keys: for d2 >= 0 the float bit
-    // pattern orders like the value, so key order is (d2, index) order.
+    // Gather the window's candidates as (d2 bits, index) pairs: for d2 >= 0 the float bit
+    // pattern orders like the value, so (bits, index) order is (d2, index) order. Indices are
+    // < 2^31 (uint32 clouds), and d2 bits of a non-negative float are < 2^31, so both compare
+    // as int32, which SSE2 vectorises (4 lanes) without any -march flag.
     constexpr int kMaxCand = 48;
-    uint64_t key[kMaxCand];
+    int32_t kd[kMaxCand];
+    int32_t kj[kMaxCand];
     int m = 0;
     TopK top{k, 0, idx, d2};
     bool overflow = false;
@@ -120,28 +123,33 @@ struct NeighbourSearch::Impl {
         if (j == i) continue;
         const float d = (c.xyz[j] - q).squaredNorm();
         if (!overflow && m < kMaxCand) {
-          key[m++] = (static_cast<uint64_t>(std::bit_cast<uint32_t>(d)) << 32) | j;
+          kd[m] = std::bit_cast<int32_t>(d);
+          kj[m++] = static_cast<int32_t>(j);
           continue;
         }
         if (!overflow) {  // big window (many echoes): fall back to the bounded insertion list
           overflow = true;
           for (int r = 0; r < m; ++r) {
-            top.offer(static_cast<uint32_t>(key[r]), std::bit_cast<float>(static_cast<uint32_t>(key[r] >> 32)));
+            top.offer(static_cast<uint32_t>(kj[r]), std::bit_cast<float>(kd[r]));
           }
         }
         top.offer(j, d);
       }
     }
     if (overflow) return top.n;
-    // Rank selection: rank = number of smaller keys (keys are distinct); branch-free O(m^2)
-    // compares beat an insertion list's mispredicted branches for the usual m <= 48.
+    // Rank selection: rank = number of smaller (d2, index) pairs (pairs are distinct), as
+    // branch-free int32 compares the compiler vectorises; for the usual m <= 48 this beats an
+    // insertion list's (or nth_element's) mispredicted branches.
     const int out = std::min(m, k);
     for (int a = 0; a < m; ++a) {
+      const int32_t da = kd[a], ja = kj[a];
       int rank = 0;
-      for (int b = 0; b < m; ++b) rank += key[b] < key[a] ? 1 : 0;
+      for (int b = 0; b < m; ++b) {
+        rank += static_cast<int>((kd[b] < da) | ((kd[b] == da) & (kj[b] < ja)));
+      }
       if (rank < out) {
-        idx[rank] = static_cast<uint32_t>(key[a]);
-        d2[rank] = std::bit_cast<float>(static_cast<uint32_t>(key[a] >> 32));
+        idx[rank] = static_cast<uint32_t>(ja);
+        d2[rank] = std::bit_cast<float>(da);
       }
     }
     return out;
