@@ -12,8 +12,8 @@ SweepSpan span(double a, double b) { return {at(a), at(b)}; }
 TEST(CloudCoverage, AbuttingSweepsLeaveNoGap) {
   CoverageMonitor m(Duration::from_seconds(0.5));
   EXPECT_FALSE(m.observe(span(0, 4.96)));
-  EXPECT_FALSE(m.observe(span(5.0, 9.96)));   // 40 ms apart: one frame period
-  EXPECT_FALSE(m.observe(span(10.4, 15)));    // 440 ms: within the bound
+  EXPECT_FALSE(m.observe(span(5.0, 9.96)));  // 40 ms apart: one frame period
+  EXPECT_FALSE(m.observe(span(10.4, 15)));   // 440 ms: within the bound
   EXPECT_EQ(m.counters().sweeps, 3u);
   EXPECT_EQ(m.counters().gaps, 0u);
   EXPECT_EQ(m.counters().uncovered, Duration{});
@@ -39,7 +39,7 @@ TEST(CloudCoverage, RepeatsAndOutOfOrderSweepsAreCountedNotGaps) {
   CoverageMonitor m(Duration::from_seconds(0.5));
   m.observe(span(0, 5));
   m.observe(span(5.02, 10));
-  EXPECT_FALSE(m.observe(span(0, 5)));       // transient-local replay
+  EXPECT_FALSE(m.observe(span(0, 5)));  // transient-local replay
   EXPECT_FALSE(m.observe(span(5.02, 10)));
   EXPECT_FALSE(m.observe(span(2, 3)));       // older than the covered end
   EXPECT_FALSE(m.observe(span(10.03, 11)));  // and coverage continues from 10, not from 3
