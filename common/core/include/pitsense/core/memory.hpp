@@ -11,7 +11,8 @@
 // for a sweep pipeline is what it needs anyway.
 //
 // Call once, at the start of main(). PITSENSE_MALLOC_DEFAULTS=1 in the environment skips it
-// (A/B measurements). No-op where the C library is not glibc. Returns whether it applied.
+// (A/B measurements). No-op where the C library is not glibc, and under AddressSanitizer (its
+// allocator ignores mallopt). Returns whether it applied.
 #pragma once
 
 namespace pitsense {
