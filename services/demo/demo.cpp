@@ -15,7 +15,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "pitsense/config/config.hpp"
 #include "pitsense/launch/supervisor.hpp"
 #include "pitsense/sim/scene.hpp"
 
@@ -330,12 +329,7 @@ int run(const Options& options) {
   Options o = options;
   o.scene = resolve_repo_path(o.scene);
   o.config_dir = resolve_repo_path(o.config_dir);
-  auto doc = config::load_file(o.scene);
-  if (!doc.ok()) {
-    std::cerr << doc.error().message << "\n";
-    return 2;
-  }
-  auto scene = sim::parse_scene(doc.value());
+  auto scene = sim::load_scene(o.scene);
   if (!scene.ok()) {
     std::cerr << scene.error().message << "\n";
     return 2;

@@ -7,7 +7,6 @@
 #include <string>
 
 #include "pitsense/cloud/pointcloud2.hpp"
-#include "pitsense/config/config.hpp"
 #include "pitsense/eval/heights.hpp"
 #include "pitsense/io/pcd.hpp"
 #include "pitsense/sim/scene.hpp"
@@ -40,12 +39,7 @@ int main(int argc, char** argv) {
     std::cerr << "pitsense-eval: --scene FILE and --cloud FILE.pcd are required\n";
     return 2;
   }
-  auto doc = config::load_file(scene_path);
-  if (!doc.ok()) {
-    std::cerr << doc.error().message << "\n";
-    return 2;
-  }
-  auto scene = sim::parse_scene(doc.value());
+  auto scene = sim::load_scene(scene_path);
   if (!scene.ok()) {
     std::cerr << scene.error().message << "\n";
     return 2;

@@ -277,8 +277,7 @@ int main(int argc, char** argv) {
 
   // --- Night (Fig. 10-11).
   if (!night_dir.empty()) {
-    auto ndoc = config::load_file(night_dir + "/scene.yaml");
-    auto nscene = ndoc.ok() ? sim::parse_scene(ndoc.value()) : Result<sim::Scene>(ndoc.error());
+    auto nscene = sim::load_scene(night_dir + "/scene.yaml");
     if (nscene.ok()) {
       Chosen nch = choose_sweep(night_dir, nscene.value(), read_clouds(night_dir), &errors);
       if (nch.index >= 0) {

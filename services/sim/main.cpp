@@ -1,7 +1,6 @@
 // pitsense-sim --scene FILE [--validate] ... (see services/sim/README.md)
 #include <iostream>
 
-#include "pitsense/config/config.hpp"
 #include "pitsense/sim/scene.hpp"
 #include "sim_node.hpp"
 
@@ -13,12 +12,7 @@ int main(int argc, char** argv) {
     std::cerr << opt.error().message << "\n";
     return 2;
   }
-  auto doc = config::load_file(opt->scene_file);
-  if (!doc) {
-    std::cerr << doc.error().message << "\n";
-    return 1;
-  }
-  auto scene = sim::parse_scene(doc.value());
+  auto scene = sim::load_scene(opt->scene_file);
   if (!scene) {
     std::cerr << scene.error().message << "\n";
     return 1;

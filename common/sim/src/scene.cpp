@@ -171,6 +171,12 @@ Result<Scene> parse_scene_text(const std::string& yaml, const std::string& name)
   return parse_scene(doc.value());
 }
 
+Result<Scene> load_scene(const std::string& path) {
+  auto doc = config::load_file(path);
+  if (!doc) return doc.error();
+  return parse_scene(doc.value());
+}
+
 Result<Scene> parse_scene(const config::Document& doc) {
   config::Reader reader(doc);
   config::Node root = reader.root();

@@ -279,9 +279,7 @@ namespace {
 // End to end on the paper's site: one forward sweep of both LiDARs, points placed with the true
 // per-beam pose; every Table 1 object is seen and its highest point is near its true height.
 TEST(SimPaperScene, ForwardSweepSeesEveryObjectNearItsTrueHeight) {
-  auto doc = config::load_file(std::string(SIM_REPO_DIR) + "/deploy/scenes/paper.yaml");
-  ASSERT_TRUE(doc.ok());
-  auto sc = parse_scene(doc.value());
+  auto sc = load_scene(std::string(SIM_REPO_DIR) + "/deploy/scenes/paper.yaml");
   ASSERT_TRUE(sc.ok()) << sc.error().message;
   Simulator sim(sc.value());
   const Scene& s = sim.scene();

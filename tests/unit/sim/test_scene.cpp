@@ -22,9 +22,7 @@ std::string errors_of(const std::string& yaml) {
 }
 
 TEST(SimScene, PaperSceneReproducesTable1Heights) {
-  auto doc = config::load_file(std::string(SIM_REPO_DIR) + "/deploy/scenes/paper.yaml");
-  ASSERT_TRUE(doc.ok()) << doc.error().message;
-  auto s = parse_scene(doc.value());
+  auto s = load_scene(std::string(SIM_REPO_DIR) + "/deploy/scenes/paper.yaml");
   ASSERT_TRUE(s.ok()) << s.error().message;
   const std::map<std::string, double> table1 = {{"material_stack", 1.530}, {"door", 2.200}, {"fence", 1.490},
                                                 {"tree", 3.620},           {"building", 4.150}, {"human", 1.820}};
@@ -38,6 +36,10 @@ TEST(SimScene, PaperSceneReproducesTable1Heights) {
   }
   EXPECT_LE(s->duration_s, 40.0);  // two sweeps at the 12 deg/s mapping swing
   EXPECT_EQ(s->lidars.size(), 2u);
+  auto missing = load_scene("/nonexistent/scene.yaml");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("/nonexistent/scene.yaml"), std::string::npos)
+      << missing.error().message;
 }
 
 TEST(SimScene, EveryDeployedSceneValidates) {

@@ -139,6 +139,8 @@ struct Scene {
 Result<Scene> parse_scene(const config::Document& doc);
 /// Same, from YAML text (`name` is used as the file name in messages).
 Result<Scene> parse_scene_text(const std::string& yaml, const std::string& name);
+/// Same, from a YAML file (config::load_file's errors when it cannot be read or parsed).
+Result<Scene> load_scene(const std::string& path);
 
 /// True when (step, rate) is a pairing the LMS5xx firmware offers (DESIGN §6).
 bool lms5xx_allows(double step_deg, double rate_hz);
