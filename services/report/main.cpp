@@ -586,23 +586,18 @@ int main(int argc, char** argv) {
       const std::string count = v.value("clouds_conditioned", "0");
       if (count == "0" || count == last_count) continue;
       last_count = count;
-      double points_in = -1;
+      double points_in = -1;  // the first stage's input = the sweep's points
       for (auto it = v.begin(); it != v.end(); ++it) {
         const std::string& k = it.key();
         if (k.rfind("stage.", 0) != 0) continue;
         const std::string stage = k.substr(6, k.find('.', 6) - 6);
         const std::string field = k.substr(k.find('.', 6) + 1);
+        const double x = std::atof(it.value().get<std::string>().c_str());
         if (field == "ms") {
           if (!stage_ms.count(stage)) order.push_back(stage);
-          stage_ms[stage].push_back(std::atof(it.value().get<std::string>().c_str()));
-        }
-      }
-      // the first stage's input = the sweep's points
-      for (const auto& kvp : v.items()) {
-        const std::string& k = kvp.key();
-        if (k.rfind("stage.", 0) == 0 && k.size() > 10 && k.substr(k.size() - 10) == ".points_in") {
-          points_in = std::atof(kvp.value().get<std::string>().c_str());
-          break;
+          stage_ms[stage].push_back(x);
+        } else if (field == "points_in" && points_in < 0) {
+          points_in = x;
         }
       }
       const double ms = std::atof(v.value("chain_ms", "0").c_str());
