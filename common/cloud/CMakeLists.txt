@@ -14,4 +14,8 @@ pitsense_library(NAME cloud
   PUBLIC_LIBS pitsense::core pitsense::msgs pitsense::config Eigen3::Eigen
   PRIVATE_LIBS Threads::Threads)
 # nanoflann is header-only (/usr/include/nanoflann.hpp), used only in src/neighbours.cpp.
-target_compile_options(pitsense_cloud PRIVATE -O3)
+# -fno-trapping-math: nothing here reads floating-point exception flags, and without it GCC may
+# not if-convert the branch-free kernel weights (exp_neg under a lane mask), so the
+# per-neighbour loops of the filters would stay scalar. Values are unchanged (no reassociation,
+# no FMA contraction beyond the default, no -ffast-math).
+target_compile_options(pitsense_cloud PRIVATE -O3 -fno-trapping-math)

@@ -1,59 +1,98 @@
 // Normal-based bilateral filter (paper eq. 6–12) and the isotropic Gaussian reference.
 #include "pitsense/cloud/bilateral.hpp"
 
-#include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <string>
 
 #include "fastexp.hpp"
 #include "parallel.hpp"
+#include "pitsense/cloud/eigen3.hpp"
 
 namespace pitsense::cloud {
 namespace {
+
+/// One point's neighbourhood as offsets from p_i, structure of arrays padded with zeros to a
+/// multiple of 4, so the per-neighbour loops below vectorise (4 lanes, plain SSE2).
+struct Local {
+  static constexpr int kCap = kMaxK;  // multiple of 4
+  alignas(16) float x[kCap], y[kCap], z[kCap], wc[kCap], w[kCap];
+  int cnt = 0, padded = 0;
+  void gather(const std::vector<Eigen::Vector3f>& xyz, const Eigen::Vector3f& pi,
+              const uint32_t* idx, int n) {
+    cnt = n;
+    padded = (n + 3) & ~3;
+    for (int r = 0; r < n; ++r) {
+      const Eigen::Vector3f d = xyz[idx[r]] - pi;
+      x[r] = d.x();
+      y[r] = d.y();
+      z[r] = d.z();
+    }
+    for (int r = n; r < padded; ++r) x[r] = y[r] = z[r] = 0;
+  }
+};
+
+/// Weighted first and second moments of the offsets: {Σw, Σwx, Σwy, Σwz, Σwxx, Σwxy, Σwxz,
+/// Σwyy, Σwyz, Σwzz}, as 4 lane-wise partial sums added in a fixed order (deterministic).
+inline void moments(const Local& l, float out[10]) {
+  float acc[10][4] = {};
+  for (int r = 0; r < l.padded; r += 4) {
+    for (int q = 0; q < 4; ++q) {
+      const float w = l.w[r + q], x = l.x[r + q], y = l.y[r + q], z = l.z[r + q];
+      const float wx = w * x, wy = w * y, wz = w * z;
+      acc[0][q] += w;
+      acc[1][q] += wx;
+      acc[2][q] += wy;
+      acc[3][q] += wz;
+      acc[4][q] += wx * x;
+      acc[5][q] += wx * y;
+      acc[6][q] += wx * z;
+      acc[7][q] += wy * y;
+      acc[8][q] += wy * z;
+      acc[9][q] += wz * z;
+    }
+  }
+  for (int m = 0; m < 10; ++m) out[m] = (acc[m][0] + acc[m][1]) + (acc[m][2] + acc[m][3]);
+}
 
 /// Plane fit over {p_i} ∪ N(p_i) (eq. 7–9), offsets taken relative to p_i for precision.
 /// Each neighbour is weighted by Wc(||p_j - p_i||) (weight 1 for p_i), so that far points do not
 /// tilt the plane; when Wh is on (inv_2h2 > 0) the fit is repeated once with the weights
 /// Wc · Wh(<p_j - p_i, n>) of a first plane fitted to the nearest half of the neighbours: a
-/// robust refit that drops the points across a depth step. With inv_2c2 = inv_2h2 = 0 this is eq. 8 as printed. False when degenerate.
-inline bool fit_normal(const std::vector<Eigen::Vector3f>& xyz, uint32_t i, const uint32_t* idx,
-                       const float* d2, int cnt, float inv_2c2, float inv_2h2,
+/// robust refit that drops the points across a depth step. With inv_2c2 = inv_2h2 = 0 this is
+/// eq. 8 as printed. False when degenerate.
+inline bool fit_normal(Local& l, const float* d2, float inv_2c2, float inv_2h2,
                        Eigen::Vector3f& normal) {
+  const int cnt = l.cnt;
   if (cnt < 2) return false;
-  const Eigen::Vector3f pi = xyz[i];
-  Eigen::Vector3f dj[kMaxK];
-  float wc[kMaxK];
-  for (int r = 0; r < cnt; ++r) {
-    dj[r] = xyz[idx[r]] - pi;
-    wc[r] = detail::exp_neg(d2[r] * inv_2c2);
-  }
+  for (int r = 0; r < l.padded; ++r) l.wc[r] = r < cnt ? detail::exp_neg(d2[r] * inv_2c2) : 0.f;
   const int passes = inv_2h2 > 0 ? 2 : 1;
   for (int pass = 0; pass < passes; ++pass) {
-    Eigen::Vector3f s = Eigen::Vector3f::Zero();
-    Eigen::Matrix3f ss = Eigen::Matrix3f::Zero();
-    float m = 1;  // p_i itself contributes d = 0 with weight 1
-    // Robust mode: the first plane comes from the nearest half only (neighbours are sorted by
-    // distance), which near a step lie on p_i's side.
-    const int use = passes == 2 && pass == 0 ? std::max(3, cnt / 2) : cnt;
-    for (int r = 0; r < std::min(use, cnt); ++r) {
-      float w = wc[r];
-      if (pass > 0) {
-        const float h = dj[r].dot(normal);
-        w *= detail::exp_neg(h * h * inv_2h2);
+    if (pass == 0) {
+      // Robust mode: the first plane comes from the nearest half only (neighbours are sorted
+      // by distance), which near a step lie on p_i's side.
+      const int use = passes == 2 ? std::min(cnt, std::max(3, cnt / 2)) : cnt;
+      for (int r = 0; r < l.padded; ++r) l.w[r] = r < use ? l.wc[r] : 0.f;
+    } else {
+      const float nx = normal.x(), ny = normal.y(), nz = normal.z();
+      for (int r = 0; r < l.padded; ++r) {
+        const float h = l.x[r] * nx + l.y[r] * ny + l.z[r] * nz;
+        l.w[r] = l.wc[r] * detail::exp_neg(h * h * inv_2h2);
       }
-      s += w * dj[r];
-      ss.noalias() += (w * dj[r]) * dj[r].transpose();
-      m += w;
     }
-    const Eigen::Vector3f g = s / m;                       // p_g - p_i (eq. 7)
-    const Eigen::Matrix3f c = ss / m - g * g.transpose();  // eq. 8 (normalised)
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-    es.computeDirect(c);  // eq. 9, eigenvalues ascending
-    Eigen::Vector3f n = es.eigenvectors().col(0);
-    const float len = n.norm();
-    if (!(len > 0.5f) || !n.allFinite()) return pass > 0;
-    normal = n / len;
+    float mo[10];
+    moments(l, mo);
+    const float m = 1.f + mo[0];  // p_i itself contributes d = 0 with weight 1
+    const float gx = mo[1] / m, gy = mo[2] / m, gz = mo[3] / m;  // p_g - p_i (eq. 7)
+    Eigen::Matrix3f c;                                           // eq. 8 (normalised)
+    c(0, 0) = mo[4] / m - gx * gx;
+    c(0, 1) = mo[5] / m - gx * gy;
+    c(0, 2) = mo[6] / m - gx * gz;
+    c(1, 1) = mo[7] / m - gy * gy;
+    c(1, 2) = mo[8] / m - gy * gz;
+    c(2, 2) = mo[9] / m - gz * gz;
+    Eigen::Vector3f n;
+    if (!smallest_eigenvector(c, n)) return pass > 0;  // eq. 9
+    normal = n;
   }
   return true;
 }
@@ -74,18 +113,31 @@ Status check(int k, double sigma_c_m, int iterations) {
 }  // namespace
 
 Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
-                                        const NeighbourOptions& nopt, int threads) {
+                                        const NeighbourOptions& nopt, int threads,
+                                        NeighbourTable* first) {
   if (auto st = check(p.k, p.sigma_c_m, p.iterations); !st) return st.error();
   BilateralStats stats;
   const size_t n = cloud.size();
   if (n == 0 || p.iterations == 0) return stats;
   const int k = p.k;
   const float inv_2c2 = static_cast<float>(1.0 / (2.0 * p.sigma_c_m * p.sigma_c_m));
-  const bool use_s = p.sigma_s > 0, use_h = p.sigma_h_m > 0;
+  const bool use_s = p.sigma_s > 0;
   const float inv_2s2 = use_s ? static_cast<float>(1.0 / (2.0 * p.sigma_s * p.sigma_s)) : 0.f;
-  const float inv_2h2 = use_h ? static_cast<float>(1.0 / (2.0 * p.sigma_h_m * p.sigma_h_m)) : 0.f;
-  std::vector<uint32_t> nb(n * static_cast<size_t>(k));
-  std::vector<uint8_t> cnt(n);
+  const float inv_2h2 =
+      p.sigma_h_m > 0 ? static_cast<float>(1.0 / (2.0 * p.sigma_h_m * p.sigma_h_m)) : 0.f;
+  std::vector<uint32_t> nb;
+  std::vector<uint8_t> cnt;
+  // Lists handed over from the previous stage serve the first iteration (stale rows excepted).
+  bool handed = first != nullptr && first->k == k && first->cnt.size() == n &&
+                first->idx.size() == n * static_cast<size_t>(k);
+  if (handed) {
+    nb.swap(first->idx);
+    cnt.swap(first->cnt);
+  } else {
+    nb.resize(n * static_cast<size_t>(k));
+    cnt.resize(n);
+  }
+  if (first != nullptr) *first = NeighbourTable{};
   std::vector<Eigen::Vector3f> normal(n);
   std::vector<uint8_t> valid(n);
   std::vector<float> shift(n);
@@ -97,37 +149,58 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
     // Pass 1: neighbourhoods and normals.
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
       float d2[kMaxK];
+      Local l;
       for (size_t i = b; i < e; ++i) {
         uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
-        const int got = search.knn(static_cast<uint32_t>(i), k, idx, d2);
+        int got;
+        if (handed && cnt[i] != NeighbourTable::kStale) {
+          got = cnt[i];
+          // The same expression as the search's distances, so the same bits.
+          for (int r = 0; r < got; ++r) d2[r] = (xyz[idx[r]] - xyz[i]).squaredNorm();
+        } else {
+          got = search.knn(static_cast<uint32_t>(i), k, idx, d2);
+        }
         cnt[i] = static_cast<uint8_t>(got);
-        valid[i] = fit_normal(xyz, static_cast<uint32_t>(i), idx, d2, got, inv_2c2, inv_2h2, normal[i]) ? 1 : 0;
+        l.gather(xyz, xyz[i], idx, got);
+        valid[i] = fit_normal(l, d2, inv_2c2, inv_2h2, normal[i]) ? 1 : 0;
       }
     });
+    handed = false;  // later iterations query the moved points
     // Pass 2: bilateral factor alpha (eq. 10–12) and displacement along the normal (eq. 6).
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
+      Local l;
+      alignas(16) float ys[Local::kCap];
       for (size_t i = b; i < e; ++i) {
         next[i] = xyz[i];
         shift[i] = 0;
         if (!valid[i]) continue;
         const Eigen::Vector3f pi = xyz[i], ni = normal[i];
         const uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
-        float num = 0, den = 0;
-        for (int r = 0; r < cnt[i]; ++r) {
-          const uint32_t j = idx[r];
-          const Eigen::Vector3f d = xyz[j] - pi;
-          const float h = d.dot(ni);
-          float arg = d.squaredNorm() * inv_2c2;  // Wc (eq. 11)
-          if (use_s) {
+        l.gather(xyz, pi, idx, cnt[i]);
+        for (int r = 0; r < l.padded; ++r) ys[r] = 0;
+        if (use_s) {
+          for (int r = 0; r < l.cnt; ++r) {
+            const uint32_t j = idx[r];
             const float y = valid[j] ? 1.f - std::abs(ni.dot(normal[j])) : 1.f;
-            arg += y * y * inv_2s2;  // Ws (eq. 12) on the normal term of eq. 10
+            ys[r] = y * y * inv_2s2;  // Ws (eq. 12) on the normal term of eq. 10
           }
-          if (use_h) arg += h * h * inv_2h2;
-          const float w = detail::exp_neg(arg);
-          num += w * h;
-          den += w;
         }
-        const float alpha = den > 0 ? num / den : 0.f;
+        const float nx = ni.x(), ny = ni.y(), nz = ni.z();
+        float num[4] = {}, den[4] = {};
+        for (int r = 0; r < l.padded; r += 4) {
+          for (int q = 0; q < 4; ++q) {
+            const float x = l.x[r + q], y = l.y[r + q], z = l.z[r + q];
+            const float h = x * nx + y * ny + z * nz;
+            // Wc (eq. 11) + Ws + Wh; padding lanes get weight 0.
+            const float arg = (x * x + y * y + z * z) * inv_2c2 + ys[r + q] + h * h * inv_2h2;
+            const float w = r + q < l.cnt ? detail::exp_neg(arg) : 0.f;
+            num[q] += w * h;
+            den[q] += w;
+          }
+        }
+        const float nsum = (num[0] + num[1]) + (num[2] + num[3]);
+        const float dsum = (den[0] + den[1]) + (den[2] + den[3]);
+        const float alpha = dsum > 0 ? nsum / dsum : 0.f;
         next[i] = pi + alpha * ni;  // eq. 6
         shift[i] = std::abs(alpha);
       }

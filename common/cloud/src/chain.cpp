@@ -1,16 +1,21 @@
 // The conditioning chain: YAML config and the stage runner.
 #include "pitsense/cloud/chain.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 namespace pitsense::cloud {
 
 std::string to_string(Stage s) {
   switch (s) {
-    case Stage::kGridOutliers: return "grid_outliers";
-    case Stage::kStatisticalOutliers: return "statistical_outliers";
-    case Stage::kBilateral: return "bilateral";
-    case Stage::kVoxel: return "voxel";
+    case Stage::kGridOutliers:
+      return "grid_outliers";
+    case Stage::kStatisticalOutliers:
+      return "statistical_outliers";
+    case Stage::kBilateral:
+      return "bilateral";
+    case Stage::kVoxel:
+      return "voxel";
   }
   return "?";
 }
@@ -39,8 +44,8 @@ ChainConfig parse_chain_config(config::Node node) {
       if (b == std::string::npos) continue;
       item = item.substr(b, e - b + 1);
       bool found = false;
-      for (Stage s : {Stage::kGridOutliers, Stage::kStatisticalOutliers, Stage::kBilateral,
-                      Stage::kVoxel}) {
+      for (Stage s :
+           {Stage::kGridOutliers, Stage::kStatisticalOutliers, Stage::kBilateral, Stage::kVoxel}) {
         if (item != to_string(s)) continue;
         found = true;
         for (Stage t : c.stages)
@@ -96,7 +101,17 @@ ChainConfig parse_chain_config(config::Node node) {
 Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& clock) {
   ChainOutput out;
   const SteadyTime t_all = clock();
-  for (Stage s : cfg.stages) {
+  // SOR directly followed by the bilateral filter: SOR keeps a few more neighbours than the
+  // bilateral needs, and the filter's first iteration reuses the survivors' lists instead of
+  // searching again (rows that lost too many neighbours are searched again): the same output,
+  // one neighbour search less. kSpare extra neighbours cover the few removed points.
+  constexpr int kSpare = 4;
+  NeighbourTable handover;
+  for (size_t si = 0; si < cfg.stages.size(); ++si) {
+    const Stage s = cfg.stages[si];
+    const bool hand_on = s == Stage::kStatisticalOutliers && si + 1 < cfg.stages.size() &&
+                         cfg.stages[si + 1] == Stage::kBilateral && cfg.bilateral.iterations > 0 &&
+                         cfg.reuse_neighbours;
     StageStats st{s, cloud.size(), 0, {}};
     const SteadyTime t0 = clock();
     const auto fail = [&](const Error& e) {
@@ -112,13 +127,22 @@ Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& 
         break;
       }
       case Stage::kStatisticalOutliers: {
-        auto r = statistical_outliers(cloud, cfg.statistical_outliers, cfg.neighbours, cfg.threads);
+        NeighbourTable* table = nullptr;
+        if (hand_on) {
+          handover.k =
+              std::min(kMaxK, std::max(cfg.statistical_outliers.k, cfg.bilateral.k + kSpare));
+          table = &handover;
+        }
+        auto r = statistical_outliers(cloud, cfg.statistical_outliers, cfg.neighbours, cfg.threads,
+                                      table);
         if (!r) return fail(r.error());
         cloud.filter(r->keep);
+        if (hand_on) handover = compact(std::move(handover), r->keep, cfg.bilateral.k);
         break;
       }
       case Stage::kBilateral: {
-        auto r = bilateral_filter(cloud, cfg.bilateral, cfg.neighbours, cfg.threads);
+        auto r = bilateral_filter(cloud, cfg.bilateral, cfg.neighbours, cfg.threads,
+                                  handover.k > 0 ? &handover : nullptr);
         if (!r) return fail(r.error());
         break;
       }

@@ -11,17 +11,20 @@
 namespace pitsense::cloud::detail {
 
 inline float exp_neg(float x) {
-  if (!(x < 87.f)) return 0.f;  // also NaN -> 0
-  const float t = -x * 1.44269504f;  // log2(e)
-  const float fi = std::floor(t);
-  const float f = t - fi;            // [0, 1)
+  // Branch-free (selects, not jumps), so loops over neighbours vectorise with plain SSE2.
+  const bool in = x < 87.f;  // also NaN -> 0; below 87 the exponent stays normal
+  const float t = (in ? x : 0.f) * -1.44269504f;                 // -x log2(e), in (-125.6, 0]
+  const float tt = static_cast<float>(static_cast<int32_t>(t));  // truncation (t <= 0: ceil)
+  const float fi = tt > t ? tt - 1.f : tt;                       // floor(t), exactly
+  const float f = t - fi;                                        // [0, 1)
   // 2^f on [0, 1): minimax-like polynomial.
   const float p =
-      1.0f + f * (0.693147182f + f * (0.240226507f + f * (0.0555041087f +
-                                                           f * (0.00961812911f + f * 0.00133335581f))));
-  const int32_t e = static_cast<int32_t>(fi) + 127;
-  if (e <= 0) return 0.f;
-  return p * std::bit_cast<float>(static_cast<uint32_t>(e) << 23);
+      1.0f +
+      f * (0.693147182f +
+           f * (0.240226507f + f * (0.0555041087f + f * (0.00961812911f + f * 0.00133335581f))));
+  const int32_t e = static_cast<int32_t>(fi) + 127;  // >= 1 for t > -126
+  const float r = p * std::bit_cast<float>(static_cast<uint32_t>(e) << 23);
+  return in ? r : 0.f;
 }
 
 }  // namespace pitsense::cloud::detail

@@ -1,11 +1,17 @@
 // k-NN: organized range-image window, or nanoflann kd-tree (see neighbours.hpp).
 #include "pitsense/cloud/neighbours.hpp"
 
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <nanoflann.hpp>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace pitsense::cloud {
 namespace {
@@ -13,7 +19,9 @@ namespace {
 struct XyzAdaptor {
   const std::vector<Eigen::Vector3f>* pts;
   [[nodiscard]] size_t kdtree_get_point_count() const { return pts->size(); }
-  [[nodiscard]] float kdtree_get_pt(size_t i, size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
+  [[nodiscard]] float kdtree_get_pt(size_t i, size_t d) const {
+    return (*pts)[i][static_cast<int>(d)];
+  }
   template <class B>
   bool kdtree_get_bbox(B& /*bb*/) const {
     return false;
@@ -39,6 +47,64 @@ struct TopK {
     idx[p] = j;
   }
 };
+
+// Rank selection over the window's m candidates: rank = number of smaller (d2, index) pairs
+// (pairs are distinct, so ranks are a permutation); the ones below `out` are written in place.
+// Branch-free compares, which for the usual m <= 48 beat an insertion list's (or
+// nth_element's) mispredicted branches. Two kernels with bit-identical results:
+//  - SSE2 (the x86-64 baseline): (d2 bits, index) compared as int32 pairs, 4 lanes;
+//  - AVX2 (chosen at run time when the CPU has it): the pair packed into one int64 key
+//    (d2 bits << 32 | index, positive since d2 bits < 2^31), one compare per pair, 4 lanes.
+// Only integer instructions, so the two agree bit for bit (no FMA contraction either).
+void rank_select_sse2(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx,
+                      float* d2) {
+  for (int a = 0; a < m; ++a) {
+    const int32_t da = kd[a], ja = kj[a];
+    int rank = 0;
+    for (int b = 0; b < m; ++b) {
+      rank += static_cast<int>((kd[b] < da) | ((kd[b] == da) & (kj[b] < ja)));
+    }
+    if (rank < out) {
+      idx[rank] = static_cast<uint32_t>(ja);
+      d2[rank] = std::bit_cast<float>(da);
+    }
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) void rank_select_avx2(const int32_t* kd, const int32_t* kj, int m,
+                                                      int out, uint32_t* idx, float* d2) {
+  constexpr int kPad = 64;
+  alignas(32) int64_t key[kPad];
+  const int mp = (m + 3) & ~3;
+  for (int a = 0; a < m; ++a) {
+    key[a] = static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(kd[a])) << 32) |
+                                  static_cast<uint32_t>(kj[a]));
+  }
+  for (int a = m; a < mp; ++a) key[a] = INT64_MAX;  // never smaller than a real key
+  for (int a = 0; a < m; ++a) {
+    const __m256i ka = _mm256_set1_epi64x(key[a]);
+    __m256i acc = _mm256_setzero_si256();
+    for (int b = 0; b < mp; b += 4) {
+      const __m256i kb = _mm256_load_si256(reinterpret_cast<const __m256i*>(key + b));
+      acc = _mm256_sub_epi64(acc, _mm256_cmpgt_epi64(ka, kb));  // +1 where key[b] < key[a]
+    }
+    const __m128i s2 = _mm_add_epi64(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
+    const int rank = static_cast<int>(_mm_cvtsi128_si64(s2) + _mm_extract_epi64(s2, 1));
+    if (rank < out) {
+      idx[rank] = static_cast<uint32_t>(kj[a]);
+      d2[rank] = std::bit_cast<float>(kd[a]);
+    }
+  }
+}
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && std::getenv("PITSENSE_NO_AVX2") == nullptr;
+#else
+void rank_select_avx2(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx,
+                      float* d2) {
+  rank_select_sse2(kd, kj, m, out, idx, d2);
+}
+constexpr bool kHaveAvx2 = false;
+#endif
 
 }  // namespace
 
@@ -137,32 +203,48 @@ struct NeighbourSearch::Impl {
       }
     }
     if (overflow) return top.n;
-    // Rank selection: rank = number of smaller (d2, index) pairs (pairs are distinct), as
-    // branch-free int32 compares the compiler vectorises; for the usual m <= 48 this beats an
-    // insertion list's (or nth_element's) mispredicted branches.
     const int out = std::min(m, k);
-    for (int a = 0; a < m; ++a) {
-      const int32_t da = kd[a], ja = kj[a];
-      int rank = 0;
-      for (int b = 0; b < m; ++b) {
-        rank += static_cast<int>((kd[b] < da) | ((kd[b] == da) & (kj[b] < ja)));
-      }
-      if (rank < out) {
-        idx[rank] = static_cast<uint32_t>(ja);
-        d2[rank] = std::bit_cast<float>(da);
-      }
+    if (kHaveAvx2) {
+      rank_select_avx2(kd, kj, m, out, idx, d2);
+    } else {
+      rank_select_sse2(kd, kj, m, out, idx, d2);
     }
     return out;
   }
 
   int knn_tree(uint32_t i, int k, uint32_t* idx, float* d2) const {
-    std::array<uint32_t, kMaxK + 1> ri;
-    std::array<float, kMaxK + 1> rd;
+    // Distances are recomputed as (p_j - p_i).squaredNorm(), the window's expression: nanoflann
+    // sums the squares in its own order, and a hand-over (compact()) or a caller comparing
+    // modes must see the same bits for the same pair. Ask for k + 2: room for the query point
+    // itself and one more, which tells whether a distance tie straddles the k-th place
+    // (nanoflann then keeps an arbitrary member of the tie).
+    std::array<uint32_t, kMaxK + 2> ri;
+    std::array<float, kMaxK + 2> rd;
     const Eigen::Vector3f& q = cloud->xyz[i];
-    const size_t got = tree->knnSearch(q.data(), static_cast<size_t>(k) + 1, ri.data(), rd.data());
+    const auto& xyz = cloud->xyz;
+    const size_t want = static_cast<size_t>(k) + 2;
+    const size_t got = tree->knnSearch(q.data(), want, ri.data(), rd.data());
     TopK top{k, 0, idx, d2};
+    float worst = 0;
     for (size_t r = 0; r < got; ++r) {
-      if (ri[r] != i) top.offer(ri[r], rd[r]);
+      if (ri[r] == i) continue;
+      const float d = (xyz[ri[r]] - q).squaredNorm();
+      worst = std::max(worst, d);
+      top.offer(ri[r], d);
+    }
+    if (got < want || top.n < k || worst > d2[k - 1]) return top.n;
+    // A tie at the k-th distance may continue beyond what was returned: collect every point
+    // up to that distance (with a margin for nanoflann's rounding) and rank them here, so that
+    // ties are broken by index, as documented.
+    std::vector<std::pair<uint32_t, float>> all;
+    nanoflann::SearchParams sp;
+    sp.sorted = false;
+    const float radius =
+        std::nextafter(d2[k - 1] * (1.f + 1e-5f), std::numeric_limits<float>::infinity());
+    tree->radiusSearch(q.data(), radius, all, sp);
+    top.n = 0;
+    for (const auto& item : all) {
+      if (item.first != i) top.offer(item.first, (xyz[item.first] - q).squaredNorm());
     }
     return top.n;
   }
@@ -190,6 +272,38 @@ int NeighbourSearch::knn(uint32_t i, int k, uint32_t* idx, float* d2) const {
   k = std::clamp(k, 0, kMaxK);
   if (k == 0 || i >= impl_->cloud->size()) return 0;
   return impl_->organized ? impl_->knn_organized(i, k, idx, d2) : impl_->knn_tree(i, k, idx, d2);
+}
+
+NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_out) {
+  NeighbourTable out;
+  const size_t n = t.cnt.size();
+  k_out = std::clamp(k_out, 0, t.k);
+  if (keep.size() != n || k_out == 0) return out;
+  std::vector<uint32_t> renum(n, UINT32_MAX);
+  uint32_t m = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (keep[i]) renum[i] = m++;
+  // In place: row ni (stride k_out) starts at or before row i (stride t.k) since ni <= i and
+  // k_out <= t.k, and a row is read before any later row overwrites it.
+  const size_t kin = static_cast<size_t>(t.k), ko = static_cast<size_t>(k_out);
+  for (size_t i = 0; i < n; ++i) {
+    if (!keep[i]) continue;
+    const size_t ni = renum[i];
+    const uint32_t* src = t.idx.data() + i * kin;
+    uint32_t* dst = t.idx.data() + ni * ko;
+    const int c = t.cnt[i];
+    int got = 0;
+    for (int r = 0; r < c && got < k_out; ++r) {
+      const uint32_t j = renum[src[r]];
+      if (j != UINT32_MAX) dst[got++] = j;  // dst never passes src: got <= r
+    }
+    const bool complete = got == k_out || c < t.k;
+    t.cnt[ni] = complete ? static_cast<uint8_t>(got) : NeighbourTable::kStale;
+  }
+  t.idx.resize(static_cast<size_t>(m) * ko);
+  t.cnt.resize(m);
+  t.k = k_out;
+  return std::move(t);
 }
 
 bool NeighbourSearch::organized() const { return impl_->organized; }

@@ -1,12 +1,13 @@
 // Grid largest-connected-region (paper §4.1, Fig. 5b) and statistical outlier removal.
 #include "pitsense/cloud/outliers.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
-#include <tuple>
 #include <limits>
 #include <numeric>
 #include <string>
+#include <tuple>
 
 #include "hash.hpp"
 #include "parallel.hpp"
@@ -131,8 +132,8 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   std::vector<bool> keep_comp(cells, false);
   for (uint32_t cid = 0; cid < cells; ++cid) {
     const uint32_t r = uf.parent[cid] == cid ? cid : uf.find(cid);
-    keep_comp[cid] = r == best ||
-                     (p.min_component_points > 0 && comp_points[r] >= p.min_component_points);
+    keep_comp[cid] =
+        r == best || (p.min_component_points > 0 && comp_points[r] >= p.min_component_points);
   }
   for (size_t i = 0; i < n; ++i) {
     out.keep[i] = cell_of[i] != kNone && keep_comp[cell_of[i]];
@@ -144,7 +145,8 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
 }
 
 Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
-                                       const NeighbourOptions& nopt, int threads) {
+                                       const NeighbourOptions& nopt, int threads,
+                                       NeighbourTable* table) {
   if (p.k < 1 || p.k > kMaxK) {
     return make_error("bad_parameter", "k must be in [1, " + std::to_string(kMaxK) + "]", "k");
   }
@@ -158,11 +160,22 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
   if (n == 0) return out;
   const NeighbourSearch search(cloud, nopt);
   float* dist = out.mean_distance_m.data();
+  const bool store = table != nullptr && table->k >= p.k && table->k <= kMaxK;
+  const int kq = store ? table->k : p.k;
+  if (store) {
+    table->idx.assign(n * static_cast<size_t>(kq), 0);
+    table->cnt.assign(n, 0);
+  } else if (table != nullptr) {
+    *table = NeighbourTable{};
+  }
   detail::parallel_for(n, threads, [&](size_t b, size_t e) {
-    uint32_t idx[kMaxK];
+    uint32_t local[kMaxK];
     float d2[kMaxK];
     for (size_t i = b; i < e; ++i) {
-      const int got = search.knn(static_cast<uint32_t>(i), p.k, idx, d2);
+      uint32_t* idx = store ? table->idx.data() + i * static_cast<size_t>(kq) : local;
+      const int all = search.knn(static_cast<uint32_t>(i), kq, idx, d2);
+      if (store) table->cnt[i] = static_cast<uint8_t>(all);
+      const int got = std::min(all, p.k);
       if (got == 0) continue;
       double sum = 0;
       for (int r = 0; r < got; ++r) sum += std::sqrt(d2[r]);

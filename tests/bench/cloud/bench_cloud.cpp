@@ -2,13 +2,14 @@
 // synthetic organized sweeps (100k, 300k, 1M points), against PCL, Open3D and CGAL in the same
 // run. Prints ns/point, the ratio to the fastest peer of the same stage, and quality columns
 // (outlier recall / false removals, RMS to the true surface, k-NN recall vs exact).
-//   cloud_bench [N ...]        (default 100000 300000 1000000)
+//   cloud_bench [--only=knn,grid,sor,bilateral,voxel,chain] [N ...]   (default 100000 300000
+//   1000000)
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <string>
 #include <vector>
@@ -50,6 +51,11 @@ struct Row {
   std::string quality;
 };
 std::vector<Row> g_rows;
+std::string g_only;  // --only=knn,grid,sor,bilateral,voxel,chain (empty: all)
+bool want(const char* part) {
+  return g_only.empty() ||
+         ("," + g_only + ",").find(std::string(",") + part + ",") != std::string::npos;
+}
 
 void row(const std::string& stage, const std::string& impl, int threads, double s, bool peer,
          const std::string& quality = "") {
@@ -63,7 +69,8 @@ void flush(size_t n) {
   for (const Row& r : g_rows) {
     double fastest = 0;
     for (const Row& q : g_rows)
-      if (q.peer && q.stage == r.stage && (fastest == 0 || q.seconds < fastest)) fastest = q.seconds;
+      if (q.peer && q.stage == r.stage && (fastest == 0 || q.seconds < fastest))
+        fastest = q.seconds;
     char ratio[32] = "-";
     if (fastest > 0) std::snprintf(ratio, sizeof ratio, "%.3gx", r.seconds / fastest);
     std::printf("| %s | %s | %d | %.1f | %s | %s |\n", r.stage.c_str(), r.impl.c_str(), r.threads,
@@ -150,7 +157,7 @@ void run(size_t n) {
   const bool small = N <= 150000, medium = N <= 400000;
 
   // --- neighbour search: window vs exact (nanoflann) ---
-  {
+  if (want("knn")) {
     const pc::NeighbourSearch w(clean, win), e(clean, kd);
     std::vector<uint32_t> idx(kK);
     std::vector<float> d2(kK);
@@ -167,22 +174,27 @@ void run(size_t n) {
     for (size_t i = 0; i < N; i += 37) {
       const int na = w.knn(uint32_t(i), kK, a.data(), d2.data());
       const int nb = e.knn(uint32_t(i), kK, b.data(), d2.data());
-      for (int r = 0; r < nb; ++r) hit += std::find(a.begin(), a.begin() + na, b[r]) != a.begin() + na;
+      for (int r = 0; r < nb; ++r)
+        hit += std::find(a.begin(), a.begin() + na, b[r]) != a.begin() + na;
       tot += nb;
     }
     const double t_build_w = best_of(3, [&] { pc::NeighbourSearch s(clean, win); });
     const double t_build_e = best_of(1, [&] { pc::NeighbourSearch s(clean, kd); });
-    row("knn k=16 (query)", "ours window " + std::to_string(2 * win.window_frames + 1) + "x" +
-                                std::to_string(2 * win.window_beams + 1), 1, tw, false,
-        fmt("recall of exact 16-NN %.4f; index build %.1f ns/pt", double(hit) / tot, t_build_w * 1e9 / N));
+    row("knn k=16 (query)",
+        "ours window " + std::to_string(2 * win.window_frames + 1) + "x" +
+            std::to_string(2 * win.window_beams + 1),
+        1, tw, false,
+        fmt("recall of exact 16-NN %.4f; index build %.1f ns/pt", double(hit) / tot,
+            t_build_w * 1e9 / N));
     row("knn k=16 (query)", "nanoflann kd-tree", 1, te, true,
         fmt("exact; index build %.1f ns/pt", t_build_e * 1e9 / N));
   }
 
   // --- grid connected regions ---
-  {
+  if (want("grid")) {
     std::vector<bool> keep;
-    const double t = best_of(3, [&] { keep = pc::grid_outliers(noisy.xyz, chain.grid_outliers)->keep; });
+    const double t =
+        best_of(3, [&] { keep = pc::grid_outliers(noisy.xyz, chain.grid_outliers)->keep; });
     const auto d = detect(keep, noisy_t);
     row("grid_outliers", "ours (cell " + fmt("%.2f m)", chain.grid_outliers.cell_m), 1, t, false,
         fmt("removed %.0f; planted recall %.3f (global only); false %.4f",
@@ -190,13 +202,15 @@ void run(size_t n) {
   }
 
   // --- statistical outlier removal k = 16, alpha = 1 ---
-  {
+  if (want("sor")) {
     pc::SorParams p{kK, 1.0};
     std::vector<bool> exact;
     for (int thr : {1, 2}) {
       std::vector<bool> keep;
-      const double t = best_of(3, [&] { keep = pc::statistical_outliers(noisy, p, win, thr)->keep; });
-      const double te = best_of(1, [&] { exact = pc::statistical_outliers(noisy, p, kd, thr)->keep; });
+      const double t =
+          best_of(3, [&] { keep = pc::statistical_outliers(noisy, p, win, thr)->keep; });
+      const double te =
+          best_of(1, [&] { exact = pc::statistical_outliers(noisy, p, kd, thr)->keep; });
       const auto d = detect(keep, noisy_t), de = detect(exact, noisy_t);
       row("sor k=16 a=1", "ours window", thr, t, false,
           fmt("recall %.4f false %.4f; agrees with exact-kNN rule %.4f", d.recall, d.false_rate,
@@ -218,7 +232,7 @@ void run(size_t n) {
   }
 
   // --- bilateral (and the peers' normal estimation, a lower bound for any normal-based filter) ---
-  {
+  if (want("bilateral")) {
     const double raw = pc::testing::rms_to_surface(clean, clean_t);
     pc::BilateralParams p = chain.bilateral;
     p.k = kK;
@@ -229,7 +243,8 @@ void run(size_t n) {
         (void)pc::bilateral_filter(c, p, win, thr);
       });
       row("bilateral k=16", "ours window", thr, t, false,
-          fmt("rms to surface %.2f mm (raw %.2f mm)", pc::testing::rms_to_surface(c, clean_t) * 1e3, raw * 1e3));
+          fmt("rms to surface %.2f mm (raw %.2f mm)", pc::testing::rms_to_surface(c, clean_t) * 1e3,
+              raw * 1e3));
       pc::Cloud e;
       const double te = best_of(1, [&] {
         e = clean;
@@ -261,6 +276,7 @@ void run(size_t n) {
 
   // --- voxel compression ---
   for (double leaf : {0.02, 0.06, 0.1}) {
+    if (!want("voxel")) break;
     const std::string st = fmt("voxel %.0f mm", leaf * 1e3);
     pc::Cloud out;
     const double t = best_of(3, [&] {
@@ -275,12 +291,15 @@ void run(size_t n) {
     const PeerOut v = bench::pcl_peer::voxel_grid(clean.xyz, float(leaf));
     // A refusal (output = input) is not a result: it does not count as the fastest peer.
     row(st, "PCL VoxelGrid", 1, v.seconds, v.points != N,
-        fmt("%.0f points out", double(v.points)) + (v.points == N ? " (refused: int32 overflow)" : ""));
+        fmt("%.0f points out", double(v.points)) +
+            (v.points == N ? " (refused: int32 overflow)" : ""));
     const PeerOut a = bench::pcl_peer::approximate_voxel_grid(clean.xyz, float(leaf));
-    row(st, "PCL ApproximateVoxelGrid", 1, a.seconds, true, fmt("%.0f points out", double(a.points)));
+    row(st, "PCL ApproximateVoxelGrid", 1, a.seconds, true,
+        fmt("%.0f points out", double(a.points)));
     for (int thr : {1, 2}) {
       const PeerOut o = bench::o3d_peer::voxel(clean.xyz, leaf, thr);
-      row(st, "Open3D VoxelDownSample", thr, o.seconds, true, fmt("%.0f points out", double(o.points)));
+      row(st, "Open3D VoxelDownSample", thr, o.seconds, true,
+          fmt("%.0f points out", double(o.points)));
     }
     const PeerOut g = bench::cgal_peer::grid_simplify(clean.xyz, leaf);
     row(st, "CGAL grid_simplify_point_set", 1, g.seconds, true,
@@ -289,6 +308,7 @@ void run(size_t n) {
 
   // --- the whole chain (deploy/config/conditioner.yaml) ---
   for (int thr : {1, 2}) {
+    if (!want("chain")) break;
     pc::ChainConfig c = chain;
     c.threads = thr;
     pc::ChainOutput out;
@@ -307,13 +327,22 @@ void run(size_t n) {
 
 int main(int argc, char** argv) {
   std::vector<size_t> sizes;
-  for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--only=", 0) == 0) {
+      g_only = a.substr(7);
+      continue;
+    }
+    sizes.push_back(std::strtoull(argv[i], nullptr, 10));
+  }
   if (sizes.empty()) sizes = {100000, 300000, 1000000};
   // As in every service (pitsense/core/memory.hpp); the peers run in this process and get the
   // same allocator. PITSENSE_MALLOC_DEFAULTS=1 measures glibc's defaults instead.
   const bool kept = pitsense::keep_freed_memory();
-  std::printf("# allocator: %s\n", kept ? "freed memory kept (keep_freed_memory)" : "glibc defaults");
-  std::printf("# pitsense::cloud benchmark (synthetic organized sweep, 2 lidars; CPU time per point)\n");
+  std::printf("# allocator: %s\n",
+              kept ? "freed memory kept (keep_freed_memory)" : "glibc defaults");
+  std::printf(
+      "# pitsense::cloud benchmark (synthetic organized sweep, 2 lidars; CPU time per point)\n");
   std::printf("# CGAL bilateral measured up to 300k points, PCL MLS at 100k only (slow).\n");
   for (size_t n : sizes) run(n);
   return 0;

@@ -1,10 +1,17 @@
 find_package(nlohmann_json REQUIRED)
 pitsense_gtest(NAME cloud_unit_tests
   SOURCES test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp test_voxel.cpp test_chain.cpp
+    test_neighbours.cpp test_eigen3.cpp
   LIBS pitsense::cloud nlohmann_json::nlohmann_json
   LABELS unit cloud)
 target_include_directories(cloud_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(cloud_unit_tests PRIVATE -O2)
+# The window k-NN has an AVX2 rank kernel chosen at run time; run its brute-force test on the
+# SSE2 baseline kernel too (on a CPU without AVX2 both entries test the baseline).
+add_test(NAME CloudNeighbours.BaselineKernel
+  COMMAND cloud_unit_tests --gtest_filter=CloudNeighbours.*)
+set_tests_properties(CloudNeighbours.BaselineKernel PROPERTIES
+  ENVIRONMENT PITSENSE_NO_AVX2=1 LABELS "unit;cloud" TIMEOUT 120)
 
 # Reference test against CGAL's bilateral_smooth_point_set: CGAL only in this file (slow to
 # compile, header-only).

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <tuple>
 
 #include "pitsense/cloud/chain.hpp"
 #include "pitsense/cloud/pointcloud2.hpp"
@@ -29,8 +30,10 @@ pc::ChainConfig parse(const std::string& text, std::vector<std::string>* errors 
   auto root = r.root();
   pc::ChainConfig c = pc::parse_chain_config(root.child("chain"));
   root.finish();
-  if (errors) *errors = r.errors();
-  else EXPECT_TRUE(r.ok()) << (r.errors().empty() ? "" : r.errors()[0]);
+  if (errors)
+    *errors = r.errors();
+  else
+    EXPECT_TRUE(r.ok()) << (r.errors().empty() ? "" : r.errors()[0]);
   return c;
 }
 }  // namespace
@@ -108,4 +111,64 @@ TEST(CloudChain, OutputBytesDoNotDependOnTheThreadCount) {
   ASSERT_TRUE(a.ok() && b.ok());
   const pitsense::msg::Header h{};
   EXPECT_EQ(pc::to_pointcloud2(a->cloud, h).data, pc::to_pointcloud2(b->cloud, h).data);
+}
+
+TEST(CloudChain, NeighbourHandOverFromSorToBilateralChangesNoByte) {
+  // SOR with a low threshold removes many points (1 % planted outliers plus the tail of the
+  // clean ones), so many rows lose neighbours and some must be searched again; the output must
+  // still equal the chain without the hand-over, for the window and the kd-tree, and for a
+  // bilateral k larger than SOR's.
+  pc::testing::SweepParams sp;
+  sp.target_points = 30000;
+  sp.outlier_fraction = 0.01;
+  const pc::Cloud organized = pc::testing::sweep(sp);
+  pc::Cloud merged = organized;
+  merged.organized = false;
+  for (const auto& [cloud, sor_k, bil_k, iters] :
+       {std::tuple{&organized, 16, 16, 1}, std::tuple{&organized, 8, 20, 2},
+        std::tuple{static_cast<const pc::Cloud*>(&merged), 16, 16, 1}}) {
+    auto with = parse(kYaml);
+    with.stages = {pc::Stage::kStatisticalOutliers, pc::Stage::kBilateral};
+    with.statistical_outliers.k = sor_k;
+    with.statistical_outliers.stddev_mul = 0.5;
+    with.bilateral.k = bil_k;
+    with.bilateral.iterations = iters;
+    auto without = with;
+    without.reuse_neighbours = false;
+    auto a = pc::run_chain(*cloud, with), b = pc::run_chain(*cloud, without);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_LT(a->cloud.size(), cloud->size() * 95 / 100);  // the SOR really removed points
+    const pitsense::msg::Header h{};
+    EXPECT_EQ(pc::to_pointcloud2(a->cloud, h).data, pc::to_pointcloud2(b->cloud, h).data)
+        << "sor k " << sor_k << " bilateral k " << bil_k << " organized " << cloud->organized;
+  }
+}
+
+TEST(CloudChain, CompactKeepsTheFirstSurvivorsAndMarksShortRowsStale) {
+  // 5 points; rows of k = 3 (ascending, as knn returns them). Point 2 is removed.
+  pc::NeighbourTable t;
+  t.k = 3;
+  t.idx = {1, 2, 3,   //
+           2, 0, 4,   //
+           1, 3, 0,   //
+           2, 4, 1,   //
+           3, 0, 0};  // only 2 candidates: a complete row
+  t.cnt = {3, 3, 3, 3, 2};
+  const std::vector<bool> keep = {true, true, false, true, true};
+  const pc::NeighbourTable c = pc::compact(std::move(t), keep, 2);
+  ASSERT_EQ(c.k, 2);
+  ASSERT_EQ(c.cnt.size(), 4u);
+  // Old 0 -> {1, 3} = new {1, 2}; old 1 -> {0, 4} = {0, 3}; old 3 -> {4, 1} = {3, 1};
+  // old 4 -> {3, 0} = {2, 0}.
+  EXPECT_EQ(c.cnt, (std::vector<uint8_t>{2, 2, 2, 2}));
+  EXPECT_EQ(c.idx, (std::vector<uint32_t>{1, 2, 0, 3, 3, 1, 2, 0}));
+  // k_out = 3: full rows that lost a neighbour cannot be completed -> stale; the complete row
+  // of old point 4 keeps its 2.
+  pc::NeighbourTable t3;
+  t3.k = 3;
+  t3.idx = {1, 2, 3, 2, 0, 4, 1, 3, 0, 2, 4, 1, 3, 0, 0};
+  t3.cnt = {3, 3, 3, 3, 2};
+  const pc::NeighbourTable c3 = pc::compact(std::move(t3), keep, 3);
+  EXPECT_EQ(c3.cnt, (std::vector<uint8_t>{pc::NeighbourTable::kStale, pc::NeighbourTable::kStale,
+                                          pc::NeighbourTable::kStale, 2}));
 }

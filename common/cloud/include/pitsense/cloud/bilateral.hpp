@@ -23,10 +23,10 @@
 namespace pitsense::cloud {
 
 struct BilateralParams {
-  int k = 0;               // neighbourhood size, 2..kMaxK
-  double sigma_c_m = 0;    // [m] σc of Wc (spatial smoothing radius)
-  double sigma_s = 0;      // [-] σs of Ws on 1-|<n_i,n_j>|; <= 0 disables Ws
-  double sigma_h_m = 0;    // [m] σh of Wh on the height term; <= 0 disables Wh
+  int k = 0;             // neighbourhood size, 2..kMaxK
+  double sigma_c_m = 0;  // [m] σc of Wc (spatial smoothing radius)
+  double sigma_s = 0;    // [-] σs of Ws on 1-|<n_i,n_j>|; <= 0 disables Ws
+  double sigma_h_m = 0;  // [m] σh of Wh on the height term; <= 0 disables Wh
   int iterations = 1;
 };
 
@@ -39,14 +39,18 @@ inline BilateralParams fig7d() { return {16, 0.05, 0.8, 0.0, 1}; }  // Wc = 5, W
 }  // namespace presets
 
 struct BilateralStats {
-  size_t moved = 0;          // points with a valid plane fit
-  double mean_shift_m = 0;   // mean |alpha| of the last iteration
+  size_t moved = 0;         // points with a valid plane fit
+  double mean_shift_m = 0;  // mean |alpha| of the last iteration
 };
 
 /// Smooths cloud.xyz in place. Errors: "bad_parameter".
+/// `first_neighbours` (optional, consumed): lists for the first iteration from an earlier stage
+/// on this very cloud (k == params.k, one row per point, see compact()); its kStale rows, and
+/// every later iteration, are queried afresh. The result is the same as without it.
 [[nodiscard]] Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& params,
                                                       const NeighbourOptions& neighbours,
-                                                      int threads = 1);
+                                                      int threads = 1,
+                                                      NeighbourTable* first_neighbours = nullptr);
 
 /// Isotropic Gaussian smoothing of the same neighbourhood: p_i' = Σ Wc p_j / Σ Wc (self incl.).
 [[nodiscard]] Status gaussian_smooth(Cloud& cloud, int k, double sigma_c_m, int iterations,

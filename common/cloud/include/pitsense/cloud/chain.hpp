@@ -31,6 +31,9 @@ std::string to_string(Stage s);  // "grid_outliers", "statistical_outliers", "bi
 struct ChainConfig {
   int threads = 1;
   NeighbourOptions neighbours;
+  /// SOR directly before the bilateral filter hands its neighbour lists on (same output, one
+  /// search less). Not a YAML key: off only to measure or test the hand-over itself.
+  bool reuse_neighbours = true;
   std::vector<Stage> stages;
   GridOutlierParams grid_outliers;
   SorParams statistical_outliers;

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "pitsense/cloud/cloud.hpp"
 
@@ -30,6 +31,23 @@ struct NeighbourOptions {
   int window_frames = 2;    // wf: frames either side of the query point's frame
   int window_beams = 2;     // wb: beams either side
 };
+
+/// Neighbour lists kept from one stage for the next (the chain's SOR -> bilateral hand-over):
+/// row i holds cnt[i] <= k neighbours of point i, exactly as NeighbourSearch::knn returned them
+/// (ascending (d2, index), self excluded), in idx[i*k .. i*k + cnt[i]).
+struct NeighbourTable {
+  static constexpr uint8_t kStale = 0xFF;  // row must be queried again
+  int k = 0;
+  std::vector<uint32_t> idx;
+  std::vector<uint8_t> cnt;
+};
+
+/// The table of the cloud that remains after keeping the points with keep[i] (indices
+/// renumbered as Cloud::filter does), with rows of k_out <= t.k neighbours: the first k_out
+/// surviving entries of each row. That equals a fresh knn(k_out) on the filtered cloud when the
+/// row still has k_out survivors or was already complete (cnt < t.k: every candidate listed);
+/// other rows are marked kStale. Works in place (consumes t).
+NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_out);
 
 class NeighbourSearch {
  public:

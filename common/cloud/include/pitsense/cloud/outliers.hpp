@@ -25,10 +25,10 @@
 namespace pitsense::cloud {
 
 struct GridOutlierParams {
-  double cell_m = 0;                 // [m] cell side c
-  int connectivity = 26;             // 6 (faces) or 26 (faces, edges, corners)
-  size_t min_component_points = 0;   // 0: keep only the largest; else also keep every
-                                     // component with >= this many points
+  double cell_m = 0;                // [m] cell side c
+  int connectivity = 26;            // 6 (faces) or 26 (faces, edges, corners)
+  size_t min_component_points = 0;  // 0: keep only the largest; else also keep every
+                                    // component with >= this many points
 };
 
 struct GridOutlierResult {
@@ -44,8 +44,8 @@ struct GridOutlierResult {
                                                       const GridOutlierParams& params);
 
 struct SorParams {
-  int k = 0;                  // neighbours, 1..kMaxK
-  double stddev_mul = 0;      // alpha
+  int k = 0;              // neighbours, 1..kMaxK
+  double stddev_mul = 0;  // alpha
 };
 
 struct SorResult {
@@ -55,8 +55,12 @@ struct SorResult {
   size_t removed = 0;
 };
 
+/// `keep_neighbours` (optional): when its k >= params.k, every query asks for that many
+/// neighbours (the mean distance still uses the nearest params.k) and the lists are stored
+/// there, for a following stage (see compact() in neighbours.hpp).
 [[nodiscard]] Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& params,
                                                      const NeighbourOptions& neighbours,
-                                                     int threads = 1);
+                                                     int threads = 1,
+                                                     NeighbourTable* keep_neighbours = nullptr);
 
 }  // namespace pitsense::cloud
