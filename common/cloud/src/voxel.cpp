@@ -32,7 +32,8 @@ inline uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
 class Emitter {
  public:
   Emitter(const Cloud& in, Cloud& out)
-      : in_(in), out_(out),
+      : in_(in),
+        out_(out),
         intensity_(in.intensity.size() == in.size() ? in.intensity.data() : nullptr),
         time_(in.time_offset.size() == in.size() ? in.time_offset.data() : nullptr) {}
   void add(Accum& a, uint32_t i) const {
@@ -91,17 +92,17 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
   int64_t o[3];
   for (int a = 0; a < 3; ++a) o[a] = static_cast<int64_t>(std::floor(lo[a] * inv));
 
-  // Group points by leaf_m cube (64-bit key, first-appearance ids).
-  detail::KeyIndex index(n / 16);  // grows with the number of cells
-  std::vector<uint64_t> keys;
-  std::vector<Accum> acc;
-  std::vector<uint32_t> vox_of(adaptive ? n : 0, UINT32_MAX);
-  const Emitter em(cloud, out);
-  uint64_t last_key = detail::KeyIndex::kEmpty;
-  uint32_t last = 0;
+  // Keys first (a sequential pass), then group points by leaf_m cube (first-appearance ids)
+  // with the table slot of the key kAhead points on prefetched: at small leaves most points
+  // open a new cube, and each probe would otherwise wait for a cache miss.
+  constexpr uint64_t kSkip = detail::KeyIndex::kEmpty;  // non-finite point
+  std::vector<uint64_t> point_key(n);
   for (size_t i = 0; i < n; ++i) {
     const auto& q = cloud.xyz[i];
-    if (!q.allFinite()) continue;
+    if (!q.allFinite()) {
+      point_key[i] = kSkip;
+      continue;
+    }
     int64_t c[3];
     for (int a = 0; a < 3; ++a) {
       c[a] = static_cast<int64_t>(std::floor(static_cast<double>(q[a]) * inv)) - o[a];
@@ -110,8 +111,21 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
                                                 std::to_string(p.leaf_m));
       }
     }
-    const uint64_t key = static_cast<uint64_t>(c[0]) | (static_cast<uint64_t>(c[1]) << 21) |
-                         (static_cast<uint64_t>(c[2]) << 42);
+    point_key[i] = static_cast<uint64_t>(c[0]) | (static_cast<uint64_t>(c[1]) << 21) |
+                   (static_cast<uint64_t>(c[2]) << 42);
+  }
+  constexpr size_t kAhead = 16;
+  detail::KeyIndex index(n / 16);  // grows with the number of cells
+  std::vector<uint64_t> keys;
+  std::vector<Accum> acc;
+  std::vector<uint32_t> vox_of(adaptive ? n : 0, UINT32_MAX);
+  const Emitter em(cloud, out);
+  uint64_t last_key = detail::KeyIndex::kEmpty;
+  uint32_t last = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n && point_key[i + kAhead] != kSkip) index.prefetch(point_key[i + kAhead]);
+    const uint64_t key = point_key[i];
+    if (key == kSkip) continue;
     if (key != last_key) {
       last_key = key;
       last = index.insert(key);
@@ -153,9 +167,10 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
       continue;
     }
     const uint64_t k = keys[v];
-    const double base[3] = {static_cast<double>(static_cast<int64_t>(k & m21) + o[0]) * p.leaf_m,
-                            static_cast<double>(static_cast<int64_t>((k >> 21) & m21) + o[1]) * p.leaf_m,
-                            static_cast<double>(static_cast<int64_t>(k >> 42) + o[2]) * p.leaf_m};
+    const double base[3] = {
+        static_cast<double>(static_cast<int64_t>(k & m21) + o[0]) * p.leaf_m,
+        static_cast<double>(static_cast<int64_t>((k >> 21) & m21) + o[1]) * p.leaf_m,
+        static_cast<double>(static_cast<int64_t>(k >> 42) + o[2]) * p.leaf_m};
     local.clear();
     for (uint32_t r = b; r < e; ++r) {
       const auto& q = cloud.xyz[pts[r]];

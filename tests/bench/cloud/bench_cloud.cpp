@@ -253,8 +253,10 @@ void run(size_t n) {
       row("bilateral k=16", "ours kd-tree", thr, te, false,
           fmt("rms to surface %.2f mm", pc::testing::rms_to_surface(e, clean_t) * 1e3));
     }
-    if (medium) {
+    {
+      // CGAL at every size (so that the ratio compares equal sizes); 2 threads up to 300k.
       for (int thr : {1, 2}) {
+        if (thr == 2 && !medium) continue;
         const PeerOut cg = bench::cgal_peer::bilateral(clean.xyz, kK, 25.0, 1, thr);
         row("bilateral k=16", "CGAL bilateral_smooth_point_set (1 it)", thr, cg.seconds, true,
             fmt("rms to surface %.2f mm", rms_points(cg.xyz, clean_t) * 1e3));
@@ -343,7 +345,7 @@ int main(int argc, char** argv) {
               kept ? "freed memory kept (keep_freed_memory)" : "glibc defaults");
   std::printf(
       "# pitsense::cloud benchmark (synthetic organized sweep, 2 lidars; CPU time per point)\n");
-  std::printf("# CGAL bilateral measured up to 300k points, PCL MLS at 100k only (slow).\n");
+  std::printf("# CGAL bilateral on 2 threads up to 300k points, PCL MLS at 100k only (slow).\n");
   for (size_t n : sizes) run(n);
   return 0;
 }
