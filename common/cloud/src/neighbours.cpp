@@ -97,7 +97,12 @@ __attribute__((target("avx2"))) void rank_select_avx2(const int32_t* kd, const i
     }
   }
 }
-const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && std::getenv("PITSENSE_NO_AVX2") == nullptr;
+// __builtin_cpu_init first: this initialiser may run before libgcc's own CPU-detection
+// constructor (GCC documents the call for code that runs during static initialisation).
+const bool kHaveAvx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && std::getenv("PITSENSE_NO_AVX2") == nullptr;
+}();
 #else
 void rank_select_avx2(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx,
                       float* d2) {
