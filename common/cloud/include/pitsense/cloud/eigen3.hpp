@@ -23,6 +23,25 @@
 
 namespace pitsense::cloud {
 
+/// A symmetric 3×3 matrix by its upper triangle (the solver's working form).
+struct Sym3 {
+  float xx, xy, xz, yy, yz, zz;
+  [[nodiscard]] Eigen::Vector3f times(const Eigen::Vector3f& u) const {
+    return {xx * u.x() + xy * u.y() + xz * u.z(), xy * u.x() + yy * u.y() + yz * u.z(),
+            xz * u.x() + yz * u.y() + zz * u.z()};
+  }
+  /// Cofactor matrix (= adjugate, symmetric for a symmetric matrix).
+  [[nodiscard]] Sym3 adjugate() const {
+    return {yy * zz - yz * yz, xz * yz - xy * zz, xy * yz - xz * yy,
+            xx * zz - xz * xz, xy * xz - xx * yz, xx * yy - xy * xy};
+  }
+  [[nodiscard]] Eigen::Vector3f column(int i) const {
+    return i == 0   ? Eigen::Vector3f{xx, xy, xz}
+           : i == 1 ? Eigen::Vector3f{xy, yy, yz}
+                    : Eigen::Vector3f{xz, yz, zz};
+  }
+};
+
 /// Smallest-eigenvalue unit eigenvector of the symmetric positive semi-definite matrix `c`
 /// (only the upper triangle is read). False when c is degenerate (zero trace or not finite);
 /// `fallbacks`, when given, counts the calls that needed the full solver.
@@ -35,24 +54,12 @@ inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& norm
   // the trace scale and the final normalisation: intermediate vectors stay unnormalised (their
   // scale is bounded after the trace scaling) and the tests are written multiplied out.
   const float s = 1.f / tr;
-  const float a00 = c(0, 0) * s, a01 = c(0, 1) * s, a02 = c(0, 2) * s;
-  const float a11 = c(1, 1) * s, a12 = c(1, 2) * s, a22 = c(2, 2) * s;
-  const auto times_a = [&](const Eigen::Vector3f& u) {
-    return Eigen::Vector3f{a00 * u.x() + a01 * u.y() + a02 * u.z(),
-                           a01 * u.x() + a11 * u.y() + a12 * u.z(),
-                           a02 * u.x() + a12 * u.y() + a22 * u.z()};
-  };
+  const Sym3 a{c(0, 0) * s, c(0, 1) * s, c(0, 2) * s, c(1, 1) * s, c(1, 2) * s, c(2, 2) * s};
   // adj(A) (symmetric cofactors): eigenvalues λ2λ3 ≥ λ1λ3 ≥ λ1λ2, all <= 1/4.
-  const float b00 = a11 * a22 - a12 * a12, b11 = a00 * a22 - a02 * a02, b22 = a00 * a11 - a01 * a01;
-  const float b01 = a02 * a12 - a01 * a22, b02 = a01 * a12 - a02 * a11, b12 = a01 * a02 - a00 * a12;
+  const Sym3 b = a.adjugate();
   // Start: adj's column with the largest diagonal entry, then one power step.
-  const bool c0 = b00 >= b11 && b00 >= b22, c1 = !c0 && b11 >= b22;
-  const Eigen::Vector3f v0 = c0   ? Eigen::Vector3f{b00, b01, b02}
-                             : c1 ? Eigen::Vector3f{b01, b11, b12}
-                                  : Eigen::Vector3f{b02, b12, b22};
-  const Eigen::Vector3f v{b00 * v0.x() + b01 * v0.y() + b02 * v0.z(),
-                          b01 * v0.x() + b11 * v0.y() + b12 * v0.z(),
-                          b02 * v0.x() + b12 * v0.y() + b22 * v0.z()};
+  const bool c0 = b.xx >= b.yy && b.xx >= b.zz, c1 = !c0 && b.yy >= b.zz;
+  const Eigen::Vector3f v = b.times(b.column(c0 ? 0 : c1 ? 1 : 2));
   // Shift by the Rayleigh quotient ρ (≈ λ1, error O(angle²)) and take the dominant column of
   // adj(A − ρI): a power step on the shifted adjugate, ratio (λ1−ρ)/(λ2−ρ) ≈ 0, so the angle
   // error drops from θ to O(θ³) (Rayleigh quotient iteration).
@@ -60,23 +67,17 @@ inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& norm
   bool ok = vv > 0 && std::isfinite(vv);
   Eigen::Vector3f u = v;
   if (ok) {
-    const float rho = v.dot(times_a(v)) / vv;
-    const float c00 = a00 - rho, c11 = a11 - rho, c22 = a22 - rho;
-    const float d00 = c11 * c22 - a12 * a12, d11 = c00 * c22 - a02 * a02,
-                d22 = c00 * c11 - a01 * a01;
-    const float d01 = a02 * a12 - a01 * c22, d02 = a01 * a12 - a02 * c11,
-                d12 = a01 * a02 - c00 * a12;
-    const float e0 = std::abs(d00), e1 = std::abs(d11), e2 = std::abs(d22);
+    const float rho = v.dot(a.times(v)) / vv;
+    const Sym3 d = Sym3{a.xx - rho, a.xy, a.xz, a.yy - rho, a.yz, a.zz - rho}.adjugate();
+    const float e0 = std::abs(d.xx), e1 = std::abs(d.yy), e2 = std::abs(d.zz);
     const bool s0 = e0 >= e1 && e0 >= e2, s1 = !s0 && e1 >= e2;
-    u = s0   ? Eigen::Vector3f{d00, d01, d02}
-        : s1 ? Eigen::Vector3f{d01, d11, d12}
-             : Eigen::Vector3f{d02, d12, d22};
+    u = d.column(s0 ? 0 : s1 ? 1 : 2);
     // Accept u when it is an eigenvector (residual |Au − ru| < kResidual·|u|, r = uᵀAu/uᵀu) of
     // the smallest eigenvalue: with trace 1 and p2 = λ1λ2 + λ1λ3 + λ2λ3 (adj's trace), the
     // other two eigenvalues a, b of an eigenvalue r satisfy a + b − 2r = 1 − 3r and
     // (a − r)(b − r) = p2 − 2r + 3r²; both >= 0 iff r is the smallest. All multiplied by uᵀu.
-    const Eigen::Vector3f au = times_a(u);
-    const float uu = u.squaredNorm(), uau = u.dot(au), p2 = b00 + b11 + b22;
+    const Eigen::Vector3f au = a.times(u);
+    const float uu = u.squaredNorm(), uau = u.dot(au), p2 = b.xx + b.yy + b.zz;
     ok = uu > 0 && std::isfinite(uu) &&
          au.squaredNorm() * uu - uau * uau < kResidual * kResidual * uu * uu && 3.f * uau <= uu &&
          p2 * uu * uu - 2.f * uau * uu + 3.f * uau * uau >= 0.f;
@@ -85,10 +86,10 @@ inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& norm
   Eigen::Vector3f& out = u;
   if (!ok) {
     if (fallbacks) ++*fallbacks;
-    Eigen::Matrix3f a;
-    a << a00, a01, a02, a01, a11, a12, a02, a12, a22;
+    Eigen::Matrix3f full;
+    full << a.xx, a.xy, a.xz, a.xy, a.yy, a.yz, a.xz, a.yz, a.zz;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-    es.computeDirect(a);
+    es.computeDirect(full);
     out = es.eigenvectors().col(0);
     const float len = out.norm();
     if (!(len > 0.5f) || !out.allFinite()) return false;
