@@ -9,18 +9,14 @@
 #include <string>
 #include <tuple>
 
+#include "cells.hpp"
 #include "hash.hpp"
 #include "parallel.hpp"
 
 namespace pitsense::cloud {
 namespace {
 
-constexpr int64_t kAxisCells = int64_t{1} << 21;
-
-inline uint64_t pack(int64_t x, int64_t y, int64_t z) {
-  return static_cast<uint64_t>(x) | (static_cast<uint64_t>(y) << 21) |
-         (static_cast<uint64_t>(z) << 42);
-}
+using detail::kAxisCells;
 
 struct UnionFind {
   std::vector<uint32_t> parent;
@@ -55,16 +51,12 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   GridOutlierResult out;
   out.keep.assign(n, false);
   if (n == 0) return out;
-  const double inv = 1.0 / p.cell_m;
-  double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                  std::numeric_limits<double>::infinity()};
-  for (const auto& q : xyz) {
-    if (!q.allFinite()) continue;
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], static_cast<double>(q[a]));
+  detail::CellGrid grid;
+  if (!detail::CellGrid::make(xyz, p.cell_m, grid)) {
+    return make_error("grid_too_large", "coordinates 2^52 cells or more from 0 at cell_m = " +
+                                            std::to_string(p.cell_m));
   }
-  if (!std::isfinite(lo[0])) return out;  // no finite point
-  int64_t o[3];
-  for (int a = 0; a < 3; ++a) o[a] = static_cast<int64_t>(std::floor(lo[a] * inv));
+  if (!grid.any) return out;  // no finite point
   constexpr uint32_t kNone = UINT32_MAX;
   std::vector<uint32_t> cell_of(n, kNone);
   detail::KeyIndex index(n / 16);  // grows with the number of cells
@@ -73,17 +65,12 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   uint64_t last_key = detail::KeyIndex::kEmpty;
   uint32_t last_cell = kNone;
   for (size_t i = 0; i < n; ++i) {
-    const auto& q = xyz[i];
-    if (!q.allFinite()) continue;
-    int64_t c[3];
-    for (int a = 0; a < 3; ++a) {
-      c[a] = static_cast<int64_t>(std::floor(static_cast<double>(q[a]) * inv)) - o[a];
-      if (c[a] >= kAxisCells) {
-        return make_error("grid_too_large", "more than 2^21 cells along an axis at cell_m = " +
-                                                std::to_string(p.cell_m));
-      }
+    const uint64_t key = grid.key(xyz[i]);
+    if (key == detail::kNoKey) continue;
+    if (key == detail::kOutside) {
+      return make_error("grid_too_large", "more than 2^21 cells along an axis at cell_m = " +
+                                              std::to_string(p.cell_m));
     }
-    const uint64_t key = pack(c[0], c[1], c[2]);
     if (key != last_key) {
       last_key = key;
       last_cell = index.insert(key);
@@ -114,7 +101,8 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
     for (const auto& d : offsets) {
       const int64_t nx = x + d[0], ny = y + d[1], nz = z + d[2];
       if (nx < 0 || ny < 0 || nx >= kAxisCells || ny >= kAxisCells || nz >= kAxisCells) continue;
-      const uint32_t other = index.find(pack(nx, ny, nz));
+      const uint32_t other = index.find(detail::pack(
+          static_cast<uint64_t>(nx), static_cast<uint64_t>(ny), static_cast<uint64_t>(nz)));
       if (other != UINT32_MAX) uf.unite(cid, other);
     }
   }

@@ -4,14 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
+#include "cells.hpp"
 #include "hash.hpp"
 
 namespace pitsense::cloud {
 namespace {
-
-constexpr int64_t kAxisCells = int64_t{1} << 21;
 
 struct Accum {
   double x = 0, y = 0, z = 0, i = 0, t = 0;
@@ -46,6 +46,34 @@ class Emitter {
     if (time_) a.t += time_[i];
     ++a.count;
   }
+  /// Appends acc[order[0]], acc[order[1]], ... (the fixed grid's output, written in place).
+  void emit_all(const std::vector<Accum>& acc) const {
+    const size_t base = out_.size(), count = acc.size();
+    out_.xyz.resize(base + count);
+    out_.intensity.resize(base + count);
+    out_.lidar.resize(base + count);
+    out_.echo.resize(base + count);
+    out_.frame.resize(base + count);
+    out_.beam.resize(base + count);
+    out_.time_offset.resize(base + count);
+    const auto pick = [&](const auto& v, uint32_t i) {
+      using T = std::decay_t<decltype(v[0])>;
+      return v.size() <= i ? T{} : v[i];
+    };
+    for (size_t k = 0; k < count; ++k) {
+      const Accum& a = acc[k];
+      const double m = a.count;  // divide (not multiply by 1/m): the same bits as the definition
+      const size_t o = base + k;
+      out_.xyz[o] = Eigen::Vector3f(static_cast<float>(a.x / m), static_cast<float>(a.y / m),
+                                    static_cast<float>(a.z / m));
+      out_.intensity[o] = static_cast<float>(a.i / m);
+      out_.time_offset[o] = static_cast<float>(a.t / m);
+      out_.lidar[o] = pick(in_.lidar, a.first);
+      out_.echo[o] = pick(in_.echo, a.first);
+      out_.frame[o] = pick(in_.frame, a.first);
+      out_.beam[o] = pick(in_.beam, a.first);
+    }
+  }
   void emit(const Accum& a) const {
     const double m = a.count;
     const auto pick = [&](const auto& v) {
@@ -65,6 +93,89 @@ class Emitter {
   const float* time_;
 };
 
+// Groups the finite points by leaf_m cube, ids in order of first appearance. At small leaves
+// most points open a new cube, and one hash table over all cubes (16 MB at 1M points) costs
+// a cache miss per point. So cubes are found in two levels: a hash of bricks (2 x 2 x 2
+// cubes), then the brick's block of 8 cube ids, indexed directly. Consecutive points of a
+// scan line often stay in one brick (no hash lookup at all), blocks and accumulators are
+// appended in scan order (a new cube is written where the last one was), and the brick table
+// holds a half to a quarter of the keys a cube table would. Measured on the 1M-point bench
+// sweep: 33 against 53 ns/point at 20 mm, 22 against 38 at 100 mm (docs in common/cloud).
+// Tried and dropped: bricks of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse blocks),
+// ids stored inside the brick slot (slower: larger slots, costlier growth), a hash-partitioned
+// two-pass aggregation (34 ns at 20 mm, and it loses the first-appearance order).
+struct Grouping {
+  std::vector<uint64_t> keys;     // per cube
+  std::vector<Accum> acc;         // per cube
+  std::vector<uint32_t> cube_of;  // per point (adaptive only; UINT32_MAX: dropped)
+};
+
+Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, double leaf_m,
+                             bool want_cube_of) {
+  const size_t n = cloud.size();
+  Grouping g;
+  constexpr uint64_t kSkip = detail::kNoKey;
+  std::vector<uint64_t> point_key(n);
+  for (size_t i = 0; i < n; ++i) {
+    point_key[i] = grid.key(cloud.xyz[i]);
+    if (point_key[i] == detail::kOutside) {
+      return make_error("grid_too_large", "more than 2^21 voxels along an axis at leaf_m = " +
+                                              std::to_string(leaf_m));
+    }
+  }
+  // Brick key: the cube key with the low bit of each axis cleared; local index: those 3 bits.
+  constexpr uint64_t kLow = 1 | (uint64_t{1} << 21) | (uint64_t{1} << 42);
+  constexpr size_t kBlock = 8;
+  const auto local_of = [](uint64_t key) {
+    return static_cast<uint32_t>((key & 1) | ((key >> 20) & 2) | ((key >> 40) & 4));
+  };
+  constexpr uint32_t kNone = UINT32_MAX;
+  constexpr size_t kAhead = 16;
+  detail::KeyIndex bricks(n / kBlock);
+  std::vector<uint32_t> block;  // kBlock cube ids per brick (kNone: no point yet)
+  block.reserve(n);
+  g.keys.reserve(n / 2);
+  g.acc.reserve(n / 2);
+  if (want_cube_of) g.cube_of.assign(n, kNone);
+  const float* in_i = cloud.intensity.size() == n ? cloud.intensity.data() : nullptr;
+  const float* in_t = cloud.time_offset.size() == n ? cloud.time_offset.data() : nullptr;
+  uint64_t last_key = kSkip, last_brick = kSkip;
+  uint32_t last = 0, brick = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n && point_key[i + kAhead] != kSkip)
+      bricks.prefetch(point_key[i + kAhead] & ~kLow);
+    const uint64_t key = point_key[i];
+    if (key == kSkip) continue;
+    if (key != last_key) {
+      last_key = key;
+      const uint64_t bk = key & ~kLow;
+      if (bk != last_brick) {
+        last_brick = bk;
+        brick = bricks.insert(bk);
+        if (size_t{brick} * kBlock == block.size()) block.resize(block.size() + kBlock, kNone);
+      }
+      uint32_t& id = block[size_t{brick} * kBlock + local_of(key)];
+      if (id == kNone) {
+        id = static_cast<uint32_t>(g.keys.size());
+        g.keys.push_back(key);
+        g.acc.emplace_back();
+        g.acc.back().first = static_cast<uint32_t>(i);
+      }
+      last = id;
+    }
+    Accum& a = g.acc[last];
+    const auto& q = cloud.xyz[i];
+    a.x += q.x();
+    a.y += q.y();
+    a.z += q.z();
+    if (in_i) a.i += in_i[i];
+    if (in_t) a.t += in_t[i];
+    ++a.count;
+    if (want_cube_of) g.cube_of[i] = last;
+  }
+  return g;
+}
+
 }  // namespace
 
 Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
@@ -81,69 +192,26 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
   Cloud out;
   out.organized = false;
   if (n == 0) return out;
-  const double inv = 1.0 / p.leaf_m;
-  double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                  std::numeric_limits<double>::infinity()};
-  for (const auto& q : cloud.xyz) {
-    if (!q.allFinite()) continue;
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], static_cast<double>(q[a]));
+  detail::CellGrid grid;
+  if (!detail::CellGrid::make(cloud.xyz, p.leaf_m, grid)) {
+    return make_error("grid_too_large", "coordinates 2^52 voxels or more from 0 at leaf_m = " +
+                                            std::to_string(p.leaf_m));
   }
-  if (!std::isfinite(lo[0])) return out;
-  int64_t o[3];
-  for (int a = 0; a < 3; ++a) o[a] = static_cast<int64_t>(std::floor(lo[a] * inv));
-
-  // Keys first (a sequential pass), then group points by leaf_m cube (first-appearance ids)
-  // with the table slot of the key kAhead points on prefetched: at small leaves most points
-  // open a new cube, and each probe would otherwise wait for a cache miss.
-  constexpr uint64_t kSkip = detail::KeyIndex::kEmpty;  // non-finite point
-  std::vector<uint64_t> point_key(n);
-  for (size_t i = 0; i < n; ++i) {
-    const auto& q = cloud.xyz[i];
-    if (!q.allFinite()) {
-      point_key[i] = kSkip;
-      continue;
-    }
-    int64_t c[3];
-    for (int a = 0; a < 3; ++a) {
-      c[a] = static_cast<int64_t>(std::floor(static_cast<double>(q[a]) * inv)) - o[a];
-      if (c[a] >= kAxisCells) {
-        return make_error("grid_too_large", "more than 2^21 voxels along an axis at leaf_m = " +
-                                                std::to_string(p.leaf_m));
-      }
-    }
-    point_key[i] = static_cast<uint64_t>(c[0]) | (static_cast<uint64_t>(c[1]) << 21) |
-                   (static_cast<uint64_t>(c[2]) << 42);
-  }
-  constexpr size_t kAhead = 16;
-  detail::KeyIndex index(n / 16);  // grows with the number of cells
-  std::vector<uint64_t> keys;
-  std::vector<Accum> acc;
-  std::vector<uint32_t> vox_of(adaptive ? n : 0, UINT32_MAX);
+  if (!grid.any) return out;
+  const double inv = grid.inv;
+  const int64_t* o = grid.origin;
+  auto grouped = group_cubes(cloud, grid, p.leaf_m, adaptive);
+  if (!grouped.ok()) return grouped.error();
+  Grouping& g = *grouped;
+  const std::vector<uint64_t>& keys = g.keys;
+  const std::vector<Accum>& acc = g.acc;
   const Emitter em(cloud, out);
-  uint64_t last_key = detail::KeyIndex::kEmpty;
-  uint32_t last = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n && point_key[i + kAhead] != kSkip) index.prefetch(point_key[i + kAhead]);
-    const uint64_t key = point_key[i];
-    if (key == kSkip) continue;
-    if (key != last_key) {
-      last_key = key;
-      last = index.insert(key);
-      if (last == keys.size()) {
-        keys.push_back(key);
-        acc.emplace_back();
-      }
-    }
-    em.add(acc[last], static_cast<uint32_t>(i));
-    if (adaptive) vox_of[i] = last;
-  }
-  // Output in order of first appearance (ids are assigned that way): no sort, and the output
-  // keeps the sweep's rough scan order.
   out.reserve(keys.size());
   if (!adaptive) {
-    for (const auto& a : acc) em.emit(a);
+    em.emit_all(acc);
     return out;
   }
+  const std::vector<uint32_t>& vox_of = g.cube_of;
 
   // Adaptive: CSR of points per cube (input order), then octree split of crowded cubes.
   std::vector<uint32_t> start(keys.size() + 1, 0), pts(n);

@@ -127,3 +127,31 @@ TEST(CloudVoxel, RejectsBadParametersAndTooLargeGrids) {
   EXPECT_EQ(pc::voxel_compress(c, {pc::VoxelParams::Mode::kAdaptive, 1, 0, 0.1}).error().code, "bad_parameter");
   EXPECT_EQ(pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, 0.01, 0, 0}).error().code, "grid_too_large");
 }
+
+TEST(CloudVoxel, FarFromTheOriginIsRefusedNotWrapped) {
+  // 1e30 m / 20 mm does not fit a 64-bit cell index: an error, not an overflowed cast.
+  pc::Cloud c;
+  c.push_back({1e30f, 0, 0}, 0, 0, 0, 0, 0, 0);
+  c.push_back({1e30f, 0.01f, 0}, 0, 0, 0, 0, 0, 0);
+  const auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, 0.02, 0, 0});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, "grid_too_large");
+}
+
+TEST(CloudVoxel, PointsOnAndAroundCellFacesFollowFloor) {
+  // The cell index is floor(q / leaf) computed without libm (truncate, step down where that
+  // rounded up): exercise exact faces, one ulp either side, negative and signed-zero values.
+  for (double leaf : {0.05, 0.1, 0.25, 1.0 / 3.0}) {
+    pc::Cloud c;
+    for (int k = -40; k <= 40; ++k) {
+      const float face = static_cast<float>(k * leaf);
+      for (float v : {face, std::nextafter(face, -1e9f), std::nextafter(face, 1e9f)}) {
+        c.push_back({v, -v, 0.5f * v}, float(k), 0, 0, 0, 0, 0);
+      }
+    }
+    c.push_back({-0.0f, 0.0f, -0.0f}, 7, 0, 0, 0, 0, 0);
+    auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0});
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    expect_identical(*r, brute_force(c, leaf));
+  }
+}
