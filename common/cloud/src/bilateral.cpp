@@ -125,7 +125,7 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
   const float inv_2s2 = use_s ? static_cast<float>(1.0 / (2.0 * p.sigma_s * p.sigma_s)) : 0.f;
   const float inv_2h2 =
       p.sigma_h_m > 0 ? static_cast<float>(1.0 / (2.0 * p.sigma_h_m * p.sigma_h_m)) : 0.f;
-  std::vector<uint32_t> nb;
+  IndexVector nb;
   std::vector<uint8_t> cnt;
   // Lists handed over from the previous stage serve the first iteration (stale rows excepted).
   bool handed = first != nullptr && first->k == k && first->cnt.size() == n &&

@@ -51,50 +51,69 @@ struct TopK {
 // Rank selection over the window's m candidates: rank = number of smaller (d2, index) pairs
 // (pairs are distinct, so ranks are a permutation); the ones below `out` are written in place.
 // Branch-free compares, which for the usual m <= 48 beat an insertion list's (or
-// nth_element's) mispredicted branches. Two kernels with bit-identical results:
-//  - SSE2 (the x86-64 baseline): (d2 bits, index) compared as int32 pairs, 4 lanes;
-//  - AVX2 (chosen at run time when the CPU has it): the pair packed into one int64 key
-//    (d2 bits << 32 | index, positive since d2 bits < 2^31), one compare per pair, 4 lanes.
-// Only integer instructions, so the two agree bit for bit (no FMA contraction either).
-void rank_select_sse2(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx,
-                      float* d2) {
+// nth_element's) mispredicted branches. d2 >= 0, so its float bits order like the value and
+// compare as int32 (NaN bits sort above +inf, consistently).
+//  - Fast path: ranks by d2 bits alone, transposed (each candidate b is broadcast and
+//    compared with all a at once, lanes = a), so no horizontal sums. The ranks form a
+//    permutation exactly when no two d2 are equal, i.e. when they sum to m(m-1)/2; only then
+//    are they used. Kernels: SSE2 (the x86-64 baseline, 4 lanes) and AVX2 (8 lanes, chosen at
+//    run time), integer instructions only, so both give the same bits.
+//  - Ties (duplicate points, or equal distances): the exact (d2 bits, index) pair ranks.
+constexpr int kMaxCand = 48;
+
+void pair_ranks(const int32_t* kd, const int32_t* kj, int m, int32_t* rank) {
   for (int a = 0; a < m; ++a) {
     const int32_t da = kd[a], ja = kj[a];
-    int rank = 0;
-    for (int b = 0; b < m; ++b) {
-      rank += static_cast<int>((kd[b] < da) | ((kd[b] == da) & (kj[b] < ja)));
-    }
-    if (rank < out) {
-      idx[rank] = static_cast<uint32_t>(ja);
-      d2[rank] = std::bit_cast<float>(da);
-    }
+    int r = 0;
+    for (int b = 0; b < m; ++b)
+      r += static_cast<int>((kd[b] < da) | ((kd[b] == da) & (kj[b] < ja)));
+    rank[a] = r;
   }
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target("avx2"))) void rank_select_avx2(const int32_t* kd, const int32_t* kj, int m,
-                                                      int out, uint32_t* idx, float* d2) {
-  constexpr int kPad = 64;
-  alignas(32) int64_t key[kPad];
-  const int mp = (m + 3) & ~3;
-  for (int a = 0; a < m; ++a) {
-    key[a] = static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(kd[a])) << 32) |
-                                  static_cast<uint32_t>(kj[a]));
+/// rank[a] = #{b < m : kd[b] < kd[a]} for a < m; kd padded to a multiple of 8 with INT32_MAX.
+#if defined(__x86_64__)
+void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {
+  const int groups = (m + 3) / 4;
+  __m128i acc[kMaxCand / 4];
+  __m128i va[kMaxCand / 4];
+  for (int g = 0; g < groups; ++g) {
+    va[g] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(kd + 4 * g));
+    acc[g] = _mm_setzero_si128();
   }
-  for (int a = m; a < mp; ++a) key[a] = INT64_MAX;  // never smaller than a real key
+  for (int b = 0; b < m; ++b) {
+    const __m128i vb = _mm_set1_epi32(kd[b]);
+    for (int g = 0; g < groups; ++g) acc[g] = _mm_sub_epi32(acc[g], _mm_cmpgt_epi32(va[g], vb));
+  }
+  for (int g = 0; g < groups; ++g)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(rank + 4 * g), acc[g]);
+}
+#else
+void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {  // portable: same definition
   for (int a = 0; a < m; ++a) {
-    const __m256i ka = _mm256_set1_epi64x(key[a]);
-    __m256i acc = _mm256_setzero_si256();
-    for (int b = 0; b < mp; b += 4) {
-      const __m256i kb = _mm256_load_si256(reinterpret_cast<const __m256i*>(key + b));
-      acc = _mm256_sub_epi64(acc, _mm256_cmpgt_epi64(ka, kb));  // +1 where key[b] < key[a]
-    }
-    const __m128i s2 = _mm_add_epi64(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
-    const int rank = static_cast<int>(_mm_cvtsi128_si64(s2) + _mm_extract_epi64(s2, 1));
-    if (rank < out) {
-      idx[rank] = static_cast<uint32_t>(kj[a]);
-      d2[rank] = std::bit_cast<float>(kd[a]);
-    }
+    int r = 0;
+    for (int b = 0; b < m; ++b) r += static_cast<int>(kd[b] < kd[a]);
+    rank[a] = r;
+  }
+}
+#endif
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) {
+  const int groups = (m + 7) / 8;
+  __m256i acc[kMaxCand / 8];
+  __m256i va[kMaxCand / 8];
+  for (int g = 0; g < groups; ++g) {
+    va[g] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kd + 8 * g));
+    acc[g] = _mm256_setzero_si256();
+  }
+  for (int b = 0; b < m; ++b) {
+    const __m256i vb = _mm256_set1_epi32(kd[b]);
+    for (int g = 0; g < groups; ++g)
+      acc[g] = _mm256_sub_epi32(acc[g], _mm256_cmpgt_epi32(va[g], vb));
+  }
+  for (int g = 0; g < groups; ++g) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(rank + 8 * g), acc[g]);
   }
 }
 // __builtin_cpu_init first: this initialiser may run before libgcc's own CPU-detection
@@ -104,12 +123,32 @@ const bool kHaveAvx2 = [] {
   return __builtin_cpu_supports("avx2") && std::getenv("PITSENSE_NO_AVX2") == nullptr;
 }();
 #else
-void rank_select_avx2(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx,
-                      float* d2) {
-  rank_select_sse2(kd, kj, m, out, idx, d2);
-}
+void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) { value_ranks_sse2(kd, m, rank); }
 constexpr bool kHaveAvx2 = false;
 #endif
+
+/// kd, kj: m candidates, kd padded with INT32_MAX to a multiple of 8 (room: kMaxCand).
+void rank_select(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx, float* d2) {
+  alignas(32) int32_t rank[kMaxCand];
+  if (kHaveAvx2) {
+    value_ranks_avx2(kd, m, rank);
+  } else {
+    value_ranks_sse2(kd, m, rank);
+  }
+  int64_t sum = 0;
+  for (int a = 0; a < m; ++a) sum += rank[a];
+  if (sum != static_cast<int64_t>(m) * (m - 1) / 2) pair_ranks(kd, kj, m, rank);  // a tie
+  uint32_t si[kMaxCand];
+  int32_t sd[kMaxCand];
+  for (int a = 0; a < m; ++a) {
+    si[rank[a]] = static_cast<uint32_t>(kj[a]);
+    sd[rank[a]] = kd[a];
+  }
+  for (int r = 0; r < out; ++r) {
+    idx[r] = si[r];
+    d2[r] = std::bit_cast<float>(sd[r]);
+  }
+}
 
 }  // namespace
 
@@ -179,8 +218,7 @@ struct NeighbourSearch::Impl {
     // pattern orders like the value, so (bits, index) order is (d2, index) order. Indices are
     // < 2^31 (uint32 clouds), and d2 bits of a non-negative float are < 2^31, so both compare
     // as int32, which SSE2 vectorises (4 lanes) without any -march flag.
-    constexpr int kMaxCand = 48;
-    int32_t kd[kMaxCand];
+    alignas(32) int32_t kd[kMaxCand] = {};  // initialised: the kernels read whole vectors
     int32_t kj[kMaxCand];
     int m = 0;
     TopK top{k, 0, idx, d2};
@@ -209,11 +247,8 @@ struct NeighbourSearch::Impl {
     }
     if (overflow) return top.n;
     const int out = std::min(m, k);
-    if (kHaveAvx2) {
-      rank_select_avx2(kd, kj, m, out, idx, d2);
-    } else {
-      rank_select_sse2(kd, kj, m, out, idx, d2);
-    }
+    for (int r = m; r < ((m + 7) & ~7); ++r) kd[r] = INT32_MAX;  // never below a candidate
+    rank_select(kd, kj, m, out, idx, d2);
     return out;
   }
 

@@ -151,7 +151,8 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
   const bool store = table != nullptr && table->k >= p.k && table->k <= kMaxK;
   const int kq = store ? table->k : p.k;
   if (store) {
-    table->idx.assign(n * static_cast<size_t>(kq), 0);
+    table->idx.clear();
+    table->idx.resize(n * static_cast<size_t>(kq));  // not zeroed: rows are read up to cnt[i]
     table->cnt.assign(n, 0);
   } else if (table != nullptr) {
     *table = NeighbourTable{};

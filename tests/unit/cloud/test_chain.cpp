@@ -161,7 +161,7 @@ TEST(CloudChain, CompactKeepsTheFirstSurvivorsAndMarksShortRowsStale) {
   // Old 0 -> {1, 3} = new {1, 2}; old 1 -> {0, 4} = {0, 3}; old 3 -> {4, 1} = {3, 1};
   // old 4 -> {3, 0} = {2, 0}.
   EXPECT_EQ(c.cnt, (std::vector<uint8_t>{2, 2, 2, 2}));
-  EXPECT_EQ(c.idx, (std::vector<uint32_t>{1, 2, 0, 3, 3, 1, 2, 0}));
+  EXPECT_EQ(c.idx, (pc::IndexVector{1, 2, 0, 3, 3, 1, 2, 0}));
   // k_out = 3: full rows that lost a neighbour cannot be completed -> stale; the complete row
   // of old point 4 keeps its 2.
   pc::NeighbourTable t3;

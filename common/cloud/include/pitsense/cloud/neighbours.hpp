@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pitsense/cloud/cloud.hpp"
@@ -32,13 +33,36 @@ struct NeighbourOptions {
   int window_beams = 2;     // wb: beams either side
 };
 
+/// An allocator whose resize() leaves new elements default-initialised (for uint32_t: not
+/// written), so a large table that is filled before it is read costs no zeroing pass (80 MB
+/// for the chain's 1M x 20 hand-over table).
+template <class T>
+struct UninitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitAllocator<U>;
+  };
+  UninitAllocator() = default;
+  template <class U>
+  UninitAllocator(const UninitAllocator<U>& /*other*/) noexcept {}  // NOLINT: rebinding copy
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    if constexpr (sizeof...(A) == 0) {
+      ::new (static_cast<void*>(p)) U;
+    } else {
+      ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
+  }
+};
+using IndexVector = std::vector<uint32_t, UninitAllocator<uint32_t>>;
+
 /// Neighbour lists kept from one stage for the next (the chain's SOR -> bilateral hand-over):
 /// row i holds cnt[i] <= k neighbours of point i, exactly as NeighbourSearch::knn returned them
 /// (ascending (d2, index), self excluded), in idx[i*k .. i*k + cnt[i]).
 struct NeighbourTable {
   static constexpr uint8_t kStale = 0xFF;  // row must be queried again
   int k = 0;
-  std::vector<uint32_t> idx;
+  IndexVector idx;
   std::vector<uint8_t> cnt;
 };
 
