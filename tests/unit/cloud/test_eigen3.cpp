@@ -51,7 +51,23 @@ TEST(CloudEigen3, PoorlySeparatedMatricesFallBackToTheFullSolver) {
     ref = es.eigenvectors().col(0);
     EXPECT_GT(std::abs(n.dot(ref)), 1.f - 1e-4f) << t;
   }
-  EXPECT_GT(fallbacks, 1000);  // separation 0.9: two power steps cannot converge
+  EXPECT_GT(fallbacks, 500);  // separation 0.9: three RQI steps from a poor start rarely suffice
+}
+
+TEST(CloudEigen3, ModeratelySeparatedMatricesConvergeWithoutTheFullSolver) {
+  // λ1/λ2 = 0.4 (a noisy patch whose range noise nears the point spacing): after one power
+  // step and one RQI step 112 of these 2000 were above the residual bound; the up to two
+  // further RQI steps converge them all.
+  std::mt19937 rng(6);
+  int fallbacks = 0;
+  for (int t = 0; t < 2000; ++t) {
+    const Eigen::Matrix3f q = random_rotation(rng);
+    const Eigen::Matrix3f c = with_eigen(q, 0.1f, 0.25f, 0.65f);
+    Eigen::Vector3f n;
+    ASSERT_TRUE(pc::smallest_eigenvector(c, n, &fallbacks));
+    EXPECT_GT(std::abs(n.dot(q.col(0))), 1.f - 1e-5f) << t;
+  }
+  EXPECT_LT(fallbacks, 20) << "of 2000";
 }
 
 TEST(CloudEigen3, AxisAlignedAnalyticCases) {

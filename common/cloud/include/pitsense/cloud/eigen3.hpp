@@ -60,28 +60,44 @@ inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& norm
   // Start: adj's column with the largest diagonal entry, then one power step.
   const bool c0 = b.xx >= b.yy && b.xx >= b.zz, c1 = !c0 && b.yy >= b.zz;
   const Eigen::Vector3f v = b.times(b.column(c0 ? 0 : c1 ? 1 : 2));
-  // Shift by the Rayleigh quotient ρ (≈ λ1, error O(angle²)) and take the dominant column of
-  // adj(A − ρI): a power step on the shifted adjugate, ratio (λ1−ρ)/(λ2−ρ) ≈ 0, so the angle
-  // error drops from θ to O(θ³) (Rayleigh quotient iteration).
+  // Accept u when it is an eigenvector (residual |Au − ru| < kResidual·|u|, r = uᵀAu/uᵀu) of
+  // the smallest eigenvalue: with trace 1 and p2 = λ1λ2 + λ1λ3 + λ2λ3 (adj's trace), the
+  // other two eigenvalues a, b of an eigenvalue r satisfy a + b − 2r = 1 − 3r and
+  // (a − r)(b − r) = p2 − 2r + 3r²; both >= 0 iff r is the smallest. All multiplied by uᵀu.
+  const float p2 = b.xx + b.yy + b.zz;
+  const auto accept = [&](Eigen::Vector3f& w) {
+    const Eigen::Vector3f aw = a.times(w);
+    const float ww = w.squaredNorm(), waw = w.dot(aw);
+    const bool good = ww > 0 && std::isfinite(ww) &&
+                      aw.squaredNorm() * ww - waw * waw < kResidual * kResidual * ww * ww &&
+                      3.f * waw <= ww && p2 * ww * ww - 2.f * waw * ww + 3.f * waw * waw >= 0.f;
+    if (good) w /= std::sqrt(ww);
+    return good;
+  };
+  // Shift by the Rayleigh quotient ρ of w (≈ λ1, error O(angle²)) and take the dominant
+  // column of adj(A − ρI): a power step on the shifted adjugate, ratio (λ1−ρ)/(λ2−ρ) ≈ 0, so
+  // the angle error drops from θ to O(θ³) (Rayleigh quotient iteration).
+  const auto rqi = [&](const Eigen::Vector3f& w, float ww) {
+    const float rho = w.dot(a.times(w)) / ww;
+    const Sym3 d = Sym3{a.xx - rho, a.xy, a.xz, a.yy - rho, a.yz, a.zz - rho}.adjugate();
+    const float e0 = std::abs(d.xx), e1 = std::abs(d.yy), e2 = std::abs(d.zz);
+    const bool s0 = e0 >= e1 && e0 >= e2, s1 = !s0 && e1 >= e2;
+    return d.column(s0 ? 0 : s1 ? 1 : 2);
+  };
   const float vv = v.squaredNorm();
   bool ok = vv > 0 && std::isfinite(vv);
   Eigen::Vector3f u = v;
   if (ok) {
-    const float rho = v.dot(a.times(v)) / vv;
-    const Sym3 d = Sym3{a.xx - rho, a.xy, a.xz, a.yy - rho, a.yz, a.zz - rho}.adjugate();
-    const float e0 = std::abs(d.xx), e1 = std::abs(d.yy), e2 = std::abs(d.zz);
-    const bool s0 = e0 >= e1 && e0 >= e2, s1 = !s0 && e1 >= e2;
-    u = d.column(s0 ? 0 : s1 ? 1 : 2);
-    // Accept u when it is an eigenvector (residual |Au − ru| < kResidual·|u|, r = uᵀAu/uᵀu) of
-    // the smallest eigenvalue: with trace 1 and p2 = λ1λ2 + λ1λ3 + λ2λ3 (adj's trace), the
-    // other two eigenvalues a, b of an eigenvalue r satisfy a + b − 2r = 1 − 3r and
-    // (a − r)(b − r) = p2 − 2r + 3r²; both >= 0 iff r is the smallest. All multiplied by uᵀu.
-    const Eigen::Vector3f au = a.times(u);
-    const float uu = u.squaredNorm(), uau = u.dot(au), p2 = b.xx + b.yy + b.zz;
-    ok = uu > 0 && std::isfinite(uu) &&
-         au.squaredNorm() * uu - uau * uau < kResidual * kResidual * uu * uu && 3.f * uau <= uu &&
-         p2 * uu * uu - 2.f * uau * uu + 3.f * uau * uau >= 0.f;
-    if (ok) u /= std::sqrt(uu);
+    u = rqi(v, vv);
+    ok = accept(u);
+    // Poorly separated (λ1/λ2 of a few tenths: range noise near the point spacing): up to
+    // two more RQI steps usually converge; computeDirect stays the last resort.
+    for (int step = 0; step < 2 && !ok; ++step) {
+      const float uu = u.squaredNorm();
+      if (!(uu > 0) || !std::isfinite(uu)) break;
+      u = rqi(u, uu);
+      ok = accept(u);
+    }
   }
   Eigen::Vector3f& out = u;
   if (!ok) {
