@@ -29,13 +29,29 @@ struct Local {
     }
     for (int r = n; r < padded; ++r) x[r] = y[r] = z[r] = 0;
   }
+  /// gather() that also returns d2[r] = ||p_j - p_i||², the same expression (so the same bits)
+  /// as the neighbour search's distances.
+  void gather(const std::vector<Eigen::Vector3f>& xyz, const Eigen::Vector3f& pi,
+              const uint32_t* idx, int n, float* d2) {
+    cnt = n;
+    padded = (n + 3) & ~3;
+    for (int r = 0; r < n; ++r) {
+      const Eigen::Vector3f d = xyz[idx[r]] - pi;
+      d2[r] = d.squaredNorm();
+      x[r] = d.x();
+      y[r] = d.y();
+      z[r] = d.z();
+    }
+    for (int r = n; r < padded; ++r) x[r] = y[r] = z[r] = 0;
+  }
 };
 
-/// Weighted first and second moments of the offsets: {Σw, Σwx, Σwy, Σwz, Σwxx, Σwxy, Σwxz,
+/// Weighted first and second moments of the offsets r < upto (a multiple of 4; later weights
+/// must be 0): {Σw, Σwx, Σwy, Σwz, Σwxx, Σwxy, Σwxz,
 /// Σwyy, Σwyz, Σwzz}, as 4 lane-wise partial sums added in a fixed order (deterministic).
-inline void moments(const Local& l, float out[10]) {
+inline void moments(const Local& l, int upto, float out[10]) {
   float acc[10][4] = {};
-  for (int r = 0; r < l.padded; r += 4) {
+  for (int r = 0; r < upto; r += 4) {
     for (int q = 0; q < 4; ++q) {
       const float w = l.w[r + q], x = l.x[r + q], y = l.y[r + q], z = l.z[r + q];
       const float wx = w * x, wy = w * y, wz = w * z;
@@ -67,11 +83,13 @@ inline bool fit_normal(Local& l, const float* d2, float inv_2c2, float inv_2h2,
   for (int r = 0; r < l.padded; ++r) l.wc[r] = r < cnt ? detail::exp_neg(d2[r] * inv_2c2) : 0.f;
   const int passes = inv_2h2 > 0 ? 2 : 1;
   for (int pass = 0; pass < passes; ++pass) {
+    int upto = l.padded;
     if (pass == 0) {
       // Robust mode: the first plane comes from the nearest half only (neighbours are sorted
       // by distance), which near a step lie on p_i's side.
       const int use = passes == 2 ? std::min(cnt, std::max(3, cnt / 2)) : cnt;
-      for (int r = 0; r < l.padded; ++r) l.w[r] = r < use ? l.wc[r] : 0.f;
+      upto = (use + 3) & ~3;
+      for (int r = 0; r < upto; ++r) l.w[r] = r < use ? l.wc[r] : 0.f;
     } else {
       const float nx = normal.x(), ny = normal.y(), nz = normal.z();
       for (int r = 0; r < l.padded; ++r) {
@@ -80,7 +98,7 @@ inline bool fit_normal(Local& l, const float* d2, float inv_2c2, float inv_2h2,
       }
     }
     float mo[10];
-    moments(l, mo);
+    moments(l, upto, mo);
     const float m = 1.f + mo[0];  // p_i itself contributes d = 0 with weight 1
     const float gx = mo[1] / m, gy = mo[2] / m, gz = mo[3] / m;  // p_g - p_i (eq. 7)
     Eigen::Matrix3f c;                                           // eq. 8 (normalised)
@@ -152,16 +170,13 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
       Local l;
       for (size_t i = b; i < e; ++i) {
         uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
-        int got;
         if (handed && cnt[i] != NeighbourTable::kStale) {
-          got = cnt[i];
-          // The same expression as the search's distances, so the same bits.
-          for (int r = 0; r < got; ++r) d2[r] = (xyz[idx[r]] - xyz[i]).squaredNorm();
+          l.gather(xyz, xyz[i], idx, cnt[i], d2);
         } else {
-          got = search.knn(static_cast<uint32_t>(i), k, idx, d2);
+          const int got = search.knn(static_cast<uint32_t>(i), k, idx, d2);
+          cnt[i] = static_cast<uint8_t>(got);
+          l.gather(xyz, xyz[i], idx, got);
         }
-        cnt[i] = static_cast<uint8_t>(got);
-        l.gather(xyz, xyz[i], idx, got);
         valid[i] = fit_normal(l, d2, inv_2c2, inv_2h2, normal[i]) ? 1 : 0;
       }
     });
