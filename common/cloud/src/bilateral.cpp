@@ -70,49 +70,66 @@ inline void moments(const Local& l, int upto, float out[10]) {
   for (int m = 0; m < 10; ++m) out[m] = (acc[m][0] + acc[m][1]) + (acc[m][2] + acc[m][3]);
 }
 
-/// Plane fit over {p_i} ∪ N(p_i) (eq. 7–9), offsets taken relative to p_i for precision.
+/// Plane weights and covariance of one fit (eq. 7–8, normalised), offsets relative to p_i.
+inline Sym3 covariance(const Local& l, int upto) {
+  float mo[10];
+  moments(l, upto, mo);
+  const float m = 1.f + mo[0];  // p_i itself contributes d = 0 with weight 1
+  const float gx = mo[1] / m, gy = mo[2] / m, gz = mo[3] / m;  // p_g - p_i (eq. 7)
+  return {mo[4] / m - gx * gx, mo[5] / m - gx * gy, mo[6] / m - gx * gz,
+          mo[7] / m - gy * gy, mo[8] / m - gy * gz, mo[9] / m - gz * gz};
+}
+
+/// Plane fits over {p_i} ∪ N(p_i) (eq. 7–9) for `lanes` <= 4 points at once (their eigen
+/// solves share SIMD lanes; every point gets the bits a fit on its own would give).
 /// Each neighbour is weighted by Wc(||p_j - p_i||) (weight 1 for p_i), so that far points do not
 /// tilt the plane; when Wh is on (inv_2h2 > 0) the fit is repeated once with the weights
 /// Wc · Wh(<p_j - p_i, n>) of a first plane fitted to the nearest half of the neighbours: a
 /// robust refit that drops the points across a depth step. With inv_2c2 = inv_2h2 = 0 this is
-/// eq. 8 as printed. False when degenerate.
-inline bool fit_normal(Local& l, const float* d2, float inv_2c2, float inv_2h2,
-                       Eigen::Vector3f& normal) {
-  const int cnt = l.cnt;
-  if (cnt < 2) return false;
-  for (int r = 0; r < l.padded; ++r) l.wc[r] = r < cnt ? detail::exp_neg(d2[r] * inv_2c2) : 0.f;
-  const int passes = inv_2h2 > 0 ? 2 : 1;
-  for (int pass = 0; pass < passes; ++pass) {
-    int upto = l.padded;
-    if (pass == 0) {
-      // Robust mode: the first plane comes from the nearest half only (neighbours are sorted
-      // by distance), which near a step lie on p_i's side.
-      const int use = passes == 2 ? std::min(cnt, std::max(3, cnt / 2)) : cnt;
-      upto = (use + 3) & ~3;
-      for (int r = 0; r < upto; ++r) l.w[r] = r < use ? l.wc[r] : 0.f;
-    } else {
-      const float nx = normal.x(), ny = normal.y(), nz = normal.z();
-      for (int r = 0; r < l.padded; ++r) {
-        const float h = l.x[r] * nx + l.y[r] * ny + l.z[r] * nz;
-        l.w[r] = l.wc[r] * detail::exp_neg(h * h * inv_2h2);
-      }
-    }
-    float mo[10];
-    moments(l, upto, mo);
-    const float m = 1.f + mo[0];  // p_i itself contributes d = 0 with weight 1
-    const float gx = mo[1] / m, gy = mo[2] / m, gz = mo[3] / m;  // p_g - p_i (eq. 7)
-    Eigen::Matrix3f c;                                           // eq. 8 (normalised)
-    c(0, 0) = mo[4] / m - gx * gx;
-    c(0, 1) = mo[5] / m - gx * gy;
-    c(0, 2) = mo[6] / m - gx * gz;
-    c(1, 1) = mo[7] / m - gy * gy;
-    c(1, 2) = mo[8] / m - gy * gz;
-    c(2, 2) = mo[9] / m - gz * gz;
-    Eigen::Vector3f n;
-    if (!smallest_eigenvector(c, n)) return pass > 0;  // eq. 9
-    normal = n;
+/// eq. 8 as printed. valid[q] = 0 when degenerate (fewer than 2 neighbours, or the first fit
+/// failed; a failed refit keeps the first plane).
+inline void fit_normals(Local* l, float (*d2)[kMaxK], int lanes, float inv_2c2, float inv_2h2,
+                        Eigen::Vector3f* normal, uint8_t* valid) {
+  const bool robust = inv_2h2 > 0;
+  Sym3 c[4] = {};
+  bool fit[4] = {false, false, false, false};
+  for (int q = 0; q < lanes; ++q) {
+    Local& L = l[q];
+    const int cnt = L.cnt;
+    if (cnt < 2) continue;
+    fit[q] = true;
+    for (int r = 0; r < L.padded; ++r)
+      L.wc[r] = r < cnt ? detail::exp_neg(d2[q][r] * inv_2c2) : 0.f;
+    // Robust mode: the first plane comes from the nearest half only (neighbours are sorted by
+    // distance), which near a step lie on p_i's side.
+    const int use = robust ? std::min(cnt, std::max(3, cnt / 2)) : cnt;
+    const int upto = (use + 3) & ~3;
+    for (int r = 0; r < upto; ++r) L.w[r] = r < use ? L.wc[r] : 0.f;
+    c[q] = covariance(L, upto);
   }
-  return true;
+  Eigen::Vector3f n[4];
+  bool ok[4];
+  smallest_eigenvector4(c, n, ok);  // eq. 9; a zero matrix (no fit) is refused
+  for (int q = 0; q < lanes; ++q) {
+    valid[q] = fit[q] && ok[q] ? 1 : 0;
+    if (valid[q]) normal[q] = n[q];
+  }
+  if (!robust) return;
+  for (int q = 0; q < 4; ++q) {
+    c[q] = {};
+    if (q >= lanes || !valid[q]) continue;
+    Local& L = l[q];
+    const float nx = normal[q].x(), ny = normal[q].y(), nz = normal[q].z();
+    for (int r = 0; r < L.padded; ++r) {
+      const float h = L.x[r] * nx + L.y[r] * ny + L.z[r] * nz;
+      L.w[r] = L.wc[r] * detail::exp_neg(h * h * inv_2h2);
+    }
+    c[q] = covariance(L, L.padded);
+  }
+  smallest_eigenvector4(c, n, ok);
+  for (int q = 0; q < lanes; ++q) {
+    if (valid[q] && ok[q]) normal[q] = n[q];
+  }
 }
 
 Status check(int k, double sigma_c_m, int iterations) {
@@ -166,18 +183,22 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
     const auto& xyz = cloud.xyz;
     // Pass 1: neighbourhoods and normals.
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
-      float d2[kMaxK];
-      Local l;
-      for (size_t i = b; i < e; ++i) {
-        uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
-        if (handed && cnt[i] != NeighbourTable::kStale) {
-          l.gather(xyz, xyz[i], idx, cnt[i], d2);
-        } else {
-          const int got = search.knn(static_cast<uint32_t>(i), k, idx, d2);
-          cnt[i] = static_cast<uint8_t>(got);
-          l.gather(xyz, xyz[i], idx, got);
+      float d2[4][kMaxK];
+      Local l[4];
+      for (size_t i0 = b; i0 < e; i0 += 4) {
+        const int lanes = static_cast<int>(std::min<size_t>(4, e - i0));
+        for (int q = 0; q < lanes; ++q) {
+          const size_t i = i0 + static_cast<size_t>(q);
+          uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
+          if (handed && cnt[i] != NeighbourTable::kStale) {
+            l[q].gather(xyz, xyz[i], idx, cnt[i], d2[q]);
+          } else {
+            const int got = search.knn(static_cast<uint32_t>(i), k, idx, d2[q]);
+            cnt[i] = static_cast<uint8_t>(got);
+            l[q].gather(xyz, xyz[i], idx, got);
+          }
         }
-        valid[i] = fit_normal(l, d2, inv_2c2, inv_2h2, normal[i]) ? 1 : 0;
+        fit_normals(l, d2, lanes, inv_2c2, inv_2h2, normal.data() + i0, valid.data() + i0);
       }
     });
     handed = false;  // later iterations query the moved points

@@ -3,6 +3,8 @@
 // solver's fallback), and degenerate input.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <limits>
 #include <random>
 
 #include "pitsense/cloud/eigen3.hpp"
@@ -90,4 +92,47 @@ TEST(CloudEigen3, DegenerateInputIsRefused) {
   EXPECT_FALSE(pc::smallest_eigenvector(c, n));
   c(1, 1) = std::numeric_limits<float>::infinity();
   EXPECT_FALSE(pc::smallest_eigenvector(c, n));
+}
+
+TEST(CloudEigen3, FourLanesGiveTheScalarBitsExactly) {
+  // The batched solver must not change a single bit (the bilateral filter batches points, and
+  // its output must not depend on where a batch starts). Mix every path in each batch: flat,
+  // moderately and poorly separated, zero, non-finite and negative-trace matrices.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> ratio(0.f, 1.f);
+  std::uniform_int_distribution<int> kind(0, 9);
+  int fb1 = 0, fb4 = 0, checked = 0;
+  for (int t = 0; t < 5000; ++t) {
+    pc::Sym3 c[4];
+    for (auto& m : c) {
+      const int k = kind(rng);
+      if (k == 0) {
+        m = {0, 0, 0, 0, 0, 0};
+      } else if (k == 1) {
+        m = {std::numeric_limits<float>::quiet_NaN(), 0, 0, 1, 0, 1};
+      } else if (k == 2) {
+        m = {-1, 0, 0, -2, 0, -3};
+      } else {
+        const float l2 = 0.2f + ratio(rng), l1 = l2 * (k < 6 ? 0.05f : 0.3f + 0.7f * ratio(rng));
+        const Eigen::Matrix3f e = with_eigen(random_rotation(rng), l1, l2, l2 + ratio(rng));
+        m = {e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2)};
+      }
+    }
+    Eigen::Vector3f n4[4];
+    bool ok4[4];
+    pc::smallest_eigenvector4(c, n4, ok4, &fb4);
+    for (int q = 0; q < 4; ++q) {
+      Eigen::Vector3f n1;
+      const bool ok1 = pc::smallest_eigenvector(c[q], n1, &fb1);
+      ASSERT_EQ(ok1, ok4[q]) << t << " lane " << q;
+      if (!ok1) continue;
+      ++checked;
+      for (int a = 0; a < 3; ++a) {
+        ASSERT_EQ(std::bit_cast<uint32_t>(n1[a]), std::bit_cast<uint32_t>(n4[q][a])) << t;
+      }
+    }
+  }
+  EXPECT_EQ(fb1, fb4);
+  EXPECT_GT(fb1, 100);  // the fallback path was exercised
+  EXPECT_GT(checked, 12000);
 }

@@ -14,105 +14,219 @@
 //     error is at most residual / (λ2 − λ1) — and vᵀCv is provably the smallest eigenvalue
 //     (from the invariants), otherwise (edges, corners, isotropic blobs: λ1 ≈ λ2, where the
 //     normal is ill-defined anyway) fall back to computeDirect.
-// Pure arithmetic in a fixed order: identical results on every thread and call.
+// Pure arithmetic in a fixed order: identical results on every thread and call. The fast path
+// is written once over a lane type: `float` for one matrix, a 4-float GCC vector for four
+// (smallest_eigenvector4, the bilateral filter's batches). Each lane runs the same IEEE
+// operations in the same order, so a matrix gets the same bits either way (tested).
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
 
 namespace pitsense::cloud {
 
-/// A symmetric 3×3 matrix by its upper triangle (the solver's working form).
-struct Sym3 {
-  float xx, xy, xz, yy, yz, zz;
-  [[nodiscard]] Eigen::Vector3f times(const Eigen::Vector3f& u) const {
-    return {xx * u.x() + xy * u.y() + xz * u.z(), xy * u.x() + yy * u.y() + yz * u.z(),
-            xz * u.x() + yz * u.y() + zz * u.z()};
+namespace eigen3_detail {
+
+using F4 = float __attribute__((vector_size(16)));
+using M4 = int32_t __attribute__((vector_size(16)));
+
+// Lane helpers with one spelling for float (mask: bool) and F4 (mask: M4, lanes 0 / -1).
+inline float sel(bool m, float a, float b) { return m ? a : b; }
+inline F4 sel(M4 m, F4 a, F4 b) { return m ? a : b; }
+inline bool lnot(bool m) { return !m; }
+inline M4 lnot(M4 m) { return ~m; }
+inline float fabs_(float x) { return std::abs(x); }
+inline F4 fabs_(F4 x) {
+  M4 bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits &= 0x7fffffff;
+  std::memcpy(&x, &bits, sizeof x);
+  return x;
+}
+inline float sqrt_(float x) { return std::sqrt(x); }
+inline F4 sqrt_(F4 x) {
+  for (int q = 0; q < 4; ++q) x[q] = std::sqrt(x[q]);
+  return x;
+}
+template <class T>
+inline auto finite_(T x) {  // x - x is 0 exactly when x is finite (NaN otherwise)
+  return (x - x) == T{} * 0;
+}
+
+template <class T>
+struct Vec3 {
+  T x, y, z;
+};
+template <class T>
+inline T dot3(const Vec3<T>& a, const Vec3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+}  // namespace eigen3_detail
+
+/// A symmetric 3×3 matrix by its upper triangle (the solver's working form); T = float, or
+/// eigen3_detail::F4 for four matrices lane by lane.
+template <class T>
+struct Sym3T {
+  T xx, xy, xz, yy, yz, zz;
+  [[nodiscard]] eigen3_detail::Vec3<T> times(const eigen3_detail::Vec3<T>& u) const {
+    return {xx * u.x + xy * u.y + xz * u.z, xy * u.x + yy * u.y + yz * u.z,
+            xz * u.x + yz * u.y + zz * u.z};
   }
   /// Cofactor matrix (= adjugate, symmetric for a symmetric matrix).
-  [[nodiscard]] Sym3 adjugate() const {
+  [[nodiscard]] Sym3T adjugate() const {
     return {yy * zz - yz * yz, xz * yz - xy * zz, xy * yz - xz * yy,
             xx * zz - xz * xz, xy * xz - xx * yz, xx * yy - xy * xy};
   }
-  [[nodiscard]] Eigen::Vector3f column(int i) const {
-    return i == 0   ? Eigen::Vector3f{xx, xy, xz}
-           : i == 1 ? Eigen::Vector3f{xy, yy, yz}
-                    : Eigen::Vector3f{xz, yz, zz};
+  /// Column c0 ? 0 : c1 ? 1 : 2.
+  template <class M>
+  [[nodiscard]] eigen3_detail::Vec3<T> column(M c0, M c1) const {
+    using eigen3_detail::sel;
+    return {sel(c0, xx, sel(c1, xy, xz)), sel(c0, xy, sel(c1, yy, yz)),
+            sel(c0, xz, sel(c1, yz, zz))};
   }
 };
+using Sym3 = Sym3T<float>;
 
-/// Smallest-eigenvalue unit eigenvector of the symmetric positive semi-definite matrix `c`
-/// (only the upper triangle is read). False when c is degenerate (zero trace or not finite);
-/// `fallbacks`, when given, counts the calls that needed the full solver.
-inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& normal,
-                                 int* fallbacks = nullptr) {
+namespace eigen3_detail {
+
+/// The fast path on a trace-scaled matrix a (steps 2–3 above). ok: accepted; u: the unit
+/// normal where ok.
+template <class T, class M>
+inline void fast_normal(const Sym3T<T>& a, Vec3<T>& u, M& ok) {
   constexpr float kResidual = 1e-4f;
-  const float tr = c(0, 0) + c(1, 1) + c(2, 2);
-  if (!(tr > 0) || !std::isfinite(tr)) return false;
   // The fast path is one dependency chain per call, so it avoids every sqrt and division but
   // the trace scale and the final normalisation: intermediate vectors stay unnormalised (their
   // scale is bounded after the trace scaling) and the tests are written multiplied out.
-  const float s = 1.f / tr;
-  const Sym3 a{c(0, 0) * s, c(0, 1) * s, c(0, 2) * s, c(1, 1) * s, c(1, 2) * s, c(2, 2) * s};
   // adj(A) (symmetric cofactors): eigenvalues λ2λ3 ≥ λ1λ3 ≥ λ1λ2, all <= 1/4.
-  const Sym3 b = a.adjugate();
+  const Sym3T<T> b = a.adjugate();
   // Start: adj's column with the largest diagonal entry, then one power step.
-  const bool c0 = b.xx >= b.yy && b.xx >= b.zz, c1 = !c0 && b.yy >= b.zz;
-  const Eigen::Vector3f v = b.times(b.column(c0 ? 0 : c1 ? 1 : 2));
-  // Accept u when it is an eigenvector (residual |Au − ru| < kResidual·|u|, r = uᵀAu/uᵀu) of
+  const M c0 = (b.xx >= b.yy) & (b.xx >= b.zz);
+  const M c1 = lnot(c0) & (b.yy >= b.zz);
+  const Vec3<T> v = b.times(b.column(c0, c1));
+  // Accept w when it is an eigenvector (residual |Aw − rw| < kResidual·|w|, r = wᵀAw/wᵀw) of
   // the smallest eigenvalue: with trace 1 and p2 = λ1λ2 + λ1λ3 + λ2λ3 (adj's trace), the
   // other two eigenvalues a, b of an eigenvalue r satisfy a + b − 2r = 1 − 3r and
-  // (a − r)(b − r) = p2 − 2r + 3r²; both >= 0 iff r is the smallest. All multiplied by uᵀu.
-  const float p2 = b.xx + b.yy + b.zz;
-  const auto accept = [&](Eigen::Vector3f& w) {
-    const Eigen::Vector3f aw = a.times(w);
-    const float ww = w.squaredNorm(), waw = w.dot(aw);
-    const bool good = ww > 0 && std::isfinite(ww) &&
-                      aw.squaredNorm() * ww - waw * waw < kResidual * kResidual * ww * ww &&
-                      3.f * waw <= ww && p2 * ww * ww - 2.f * waw * ww + 3.f * waw * waw >= 0.f;
-    if (good) w /= std::sqrt(ww);
-    return good;
+  // (a − r)(b − r) = p2 − 2r + 3r²; both >= 0 iff r is the smallest. All multiplied by wᵀw.
+  const T p2 = b.xx + b.yy + b.zz;
+  const auto good = [&](const Vec3<T>& w, const T& ww) {
+    const Vec3<T> aw = a.times(w);
+    const T waw = dot3(w, aw);
+    return (ww > 0) & finite_(ww) &
+           (dot3(aw, aw) * ww - waw * waw < kResidual * kResidual * ww * ww) & (3.f * waw <= ww) &
+           (p2 * ww * ww - 2.f * waw * ww + 3.f * waw * waw >= 0.f);
   };
   // Shift by the Rayleigh quotient ρ of w (≈ λ1, error O(angle²)) and take the dominant
   // column of adj(A − ρI): a power step on the shifted adjugate, ratio (λ1−ρ)/(λ2−ρ) ≈ 0, so
   // the angle error drops from θ to O(θ³) (Rayleigh quotient iteration).
-  const auto rqi = [&](const Eigen::Vector3f& w, float ww) {
-    const float rho = w.dot(a.times(w)) / ww;
-    const Sym3 d = Sym3{a.xx - rho, a.xy, a.xz, a.yy - rho, a.yz, a.zz - rho}.adjugate();
-    const float e0 = std::abs(d.xx), e1 = std::abs(d.yy), e2 = std::abs(d.zz);
-    const bool s0 = e0 >= e1 && e0 >= e2, s1 = !s0 && e1 >= e2;
-    return d.column(s0 ? 0 : s1 ? 1 : 2);
+  const auto rqi = [&](const Vec3<T>& w, const T& ww) {
+    const T rho = dot3(w, a.times(w)) / ww;
+    const Sym3T<T> d = Sym3T<T>{a.xx - rho, a.xy, a.xz, a.yy - rho, a.yz, a.zz - rho}.adjugate();
+    const T e0 = fabs_(d.xx), e1 = fabs_(d.yy), e2 = fabs_(d.zz);
+    const M s0 = (e0 >= e1) & (e0 >= e2);
+    const M s1 = lnot(s0) & (e1 >= e2);
+    return d.column(s0, s1);
   };
-  const float vv = v.squaredNorm();
-  bool ok = vv > 0 && std::isfinite(vv);
-  Eigen::Vector3f u = v;
-  if (ok) {
-    u = rqi(v, vv);
-    ok = accept(u);
-    // Poorly separated (λ1/λ2 of a few tenths: range noise near the point spacing): up to
-    // two more RQI steps usually converge; computeDirect stays the last resort.
-    for (int step = 0; step < 2 && !ok; ++step) {
-      const float uu = u.squaredNorm();
-      if (!(uu > 0) || !std::isfinite(uu)) break;
-      u = rqi(u, uu);
-      ok = accept(u);
+  // Step 1 from v; then, where not accepted (poorly separated: λ1/λ2 of a few tenths, range
+  // noise near the point spacing), up to two more RQI steps, which usually converge.
+  // `live`: lanes still iterating (a step's input must be a non-zero finite vector).
+  Vec3<T> w = v;
+  T ww = dot3(v, v);
+  ok = ok & lnot(ok);  // all false
+  M live = (ww > 0) & finite_(ww);
+  T accepted_ww = ww;
+  for (int step = 0; step < 3; ++step) {
+    if constexpr (std::is_same_v<T, float>) {
+      if (!live) break;
+    } else {
+      if (!(live[0] | live[1] | live[2] | live[3])) break;  // every lane done
     }
+    const Vec3<T> nw = rqi(w, ww);
+    const T nww = dot3(nw, nw);
+    const M g = live & good(nw, nww);
+    w = {sel(live, nw.x, w.x), sel(live, nw.y, w.y), sel(live, nw.z, w.z)};
+    ww = sel(live, nww, ww);
+    accepted_ww = sel(g, nww, accepted_ww);
+    ok = ok | g;
+    live = live & lnot(g) & (ww > 0) & finite_(ww);
   }
-  Eigen::Vector3f& out = u;
-  if (!ok) {
-    if (fallbacks) ++*fallbacks;
-    Eigen::Matrix3f full;
-    full << a.xx, a.xy, a.xz, a.xy, a.yy, a.yz, a.xz, a.yz, a.zz;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-    es.computeDirect(full);
-    out = es.eigenvectors().col(0);
-    const float len = out.norm();
-    if (!(len > 0.5f) || !out.allFinite()) return false;
-    out /= len;
-  }
-  normal = out;
+  const T len = sqrt_(sel(ok, accepted_ww, T{} + 1.f));
+  u = {w.x / len, w.y / len, w.z / len};
+}
+
+/// Eigen's full solver on the trace-scaled matrix (the fallback); false when degenerate.
+inline bool full_normal(const Sym3& a, Eigen::Vector3f& out) {
+  Eigen::Matrix3f full;
+  full << a.xx, a.xy, a.xz, a.xy, a.yy, a.yz, a.xz, a.yz, a.zz;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
+  es.computeDirect(full);
+  out = es.eigenvectors().col(0);
+  const float len = out.norm();
+  if (!(len > 0.5f) || !out.allFinite()) return false;
+  out /= len;
   return true;
+}
+
+}  // namespace eigen3_detail
+
+/// Smallest-eigenvalue unit eigenvector of the symmetric positive semi-definite matrix given
+/// by its upper triangle. False when it is degenerate (zero trace or not finite);
+/// `fallbacks`, when given, counts the calls that needed the full solver.
+inline bool smallest_eigenvector(const Sym3& c, Eigen::Vector3f& normal, int* fallbacks = nullptr) {
+  using namespace eigen3_detail;
+  const float tr = c.xx + c.yy + c.zz;
+  if (!(tr > 0) || !std::isfinite(tr)) return false;
+  const float s = 1.f / tr;
+  const Sym3 a{c.xx * s, c.xy * s, c.xz * s, c.yy * s, c.yz * s, c.zz * s};
+  Vec3<float> u;
+  bool ok = false;
+  fast_normal(a, u, ok);
+  if (ok) {
+    normal = {u.x, u.y, u.z};
+    return true;
+  }
+  if (fallbacks) ++*fallbacks;
+  return full_normal(a, normal);
+}
+
+/// Eigen-matrix form (only the upper triangle is read).
+inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& normal,
+                                 int* fallbacks = nullptr) {
+  return smallest_eigenvector(Sym3{c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2)}, normal,
+                              fallbacks);
+}
+
+/// Four matrices at once (SIMD lanes): ok[q] and normal[q] exactly as
+/// smallest_eigenvector(c[q], normal[q], fallbacks) would give, bit for bit.
+inline void smallest_eigenvector4(const Sym3 c[4], Eigen::Vector3f normal[4], bool ok[4],
+                                  int* fallbacks = nullptr) {
+  using namespace eigen3_detail;
+  const Sym3T<F4> m{F4{c[0].xx, c[1].xx, c[2].xx, c[3].xx}, F4{c[0].xy, c[1].xy, c[2].xy, c[3].xy},
+                    F4{c[0].xz, c[1].xz, c[2].xz, c[3].xz}, F4{c[0].yy, c[1].yy, c[2].yy, c[3].yy},
+                    F4{c[0].yz, c[1].yz, c[2].yz, c[3].yz}, F4{c[0].zz, c[1].zz, c[2].zz, c[3].zz}};
+  const F4 tr = m.xx + m.yy + m.zz;
+  const M4 usable = (tr > 0) & finite_(tr);
+  const F4 one = F4{} + 1.f;
+  const F4 s = one / sel(usable, tr, one);
+  const Sym3T<F4> a{m.xx * s, m.xy * s, m.xz * s, m.yy * s, m.yz * s, m.zz * s};
+  Vec3<F4> u;
+  M4 fast = usable;
+  fast_normal(a, u, fast);
+  for (int q = 0; q < 4; ++q) {
+    ok[q] = false;
+    if (!usable[q]) continue;
+    if (fast[q]) {
+      normal[q] = {u.x[q], u.y[q], u.z[q]};
+      ok[q] = true;
+      continue;
+    }
+    if (fallbacks) ++*fallbacks;
+    ok[q] = full_normal(Sym3{a.xx[q], a.xy[q], a.xz[q], a.yy[q], a.yz[q], a.zz[q]}, normal[q]);
+  }
 }
 
 }  // namespace pitsense::cloud
