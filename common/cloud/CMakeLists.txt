@@ -16,6 +16,8 @@ pitsense_library(NAME cloud
 # nanoflann is header-only (/usr/include/nanoflann.hpp), used only in src/neighbours.cpp.
 # -fno-trapping-math: nothing here reads floating-point exception flags, and without it GCC may
 # not if-convert the branch-free kernel weights (exp_neg under a lane mask), so the
-# per-neighbour loops of the filters would stay scalar. Values are unchanged (no reassociation,
-# no FMA contraction beyond the default, no -ffast-math).
-target_compile_options(pitsense_cloud PRIVATE -O3 -fno-trapping-math)
+# per-neighbour loops of the filters would stay scalar. -fno-math-errno: nothing reads errno
+# either, and with it sqrt is one instruction (no errno branch) that loops can vectorise.
+# Values are unchanged (no reassociation, no FMA contraction beyond the default, no
+# -ffast-math).
+target_compile_options(pitsense_cloud PRIVATE -O3 -fno-trapping-math -fno-math-errno)

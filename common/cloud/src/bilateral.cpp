@@ -74,10 +74,12 @@ inline void moments(const Local& l, int upto, float out[10]) {
 inline Sym3 covariance(const Local& l, int upto) {
   float mo[10];
   moments(l, upto, mo);
-  const float m = 1.f + mo[0];  // p_i itself contributes d = 0 with weight 1
-  const float gx = mo[1] / m, gy = mo[2] / m, gz = mo[3] / m;  // p_g - p_i (eq. 7)
-  return {mo[4] / m - gx * gx, mo[5] / m - gx * gy, mo[6] / m - gx * gz,
-          mo[7] / m - gy * gy, mo[8] / m - gy * gz, mo[9] / m - gz * gz};
+  // p_i itself contributes d = 0 with weight 1. One division, then products: nine divisions
+  // per fit were a visible share of the filter (the covariance is only scaled by 1/m).
+  const float im = 1.f / (1.f + mo[0]);
+  const float gx = mo[1] * im, gy = mo[2] * im, gz = mo[3] * im;  // p_g - p_i (eq. 7)
+  return {mo[4] * im - gx * gx, mo[5] * im - gx * gy, mo[6] * im - gx * gz,
+          mo[7] * im - gy * gy, mo[8] * im - gy * gz, mo[9] * im - gz * gz};
 }
 
 /// Plane fits over {p_i} ∪ N(p_i) (eq. 7–9) for `lanes` <= 4 points at once (their eigen
