@@ -89,7 +89,7 @@ inline Sym3 covariance(const Local& l, int upto) {
 /// Wc · Wh(<p_j - p_i, n>) of a first plane fitted to the nearest half of the neighbours: a
 /// robust refit that drops the points across a depth step. With inv_2c2 = inv_2h2 = 0 this is
 /// eq. 8 as printed. valid[q] = 0 when degenerate (fewer than 2 neighbours, or the first fit
-/// failed; a failed refit keeps the first plane).
+/// failed; its normal is then zero); a failed refit keeps the first plane.
 inline void fit_normals(Local* l, float (*d2)[kMaxK], int lanes, float inv_2c2, float inv_2h2,
                         Eigen::Vector3f* normal, uint8_t* valid) {
   const bool robust = inv_2h2 > 0;
@@ -114,7 +114,7 @@ inline void fit_normals(Local* l, float (*d2)[kMaxK], int lanes, float inv_2c2, 
   smallest_eigenvector4(c, n, ok);  // eq. 9; a zero matrix (no fit) is refused
   for (int q = 0; q < lanes; ++q) {
     valid[q] = fit[q] && ok[q] ? 1 : 0;
-    if (valid[q]) normal[q] = n[q];
+    normal[q] = valid[q] ? n[q] : Eigen::Vector3f::Zero();  // zero: Ws's y is 1 (no normal)
   }
   if (!robust) return;
   for (int q = 0; q < 4; ++q) {
@@ -219,7 +219,8 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
         if (use_s) {
           for (int r = 0; r < l.cnt; ++r) {
             const uint32_t j = idx[r];
-            const float y = valid[j] ? 1.f - std::abs(ni.dot(normal[j])) : 1.f;
+            // An invalid neighbour's normal is zero (pass 1), so y = 1 without a branch.
+            const float y = 1.f - std::abs(ni.dot(normal[j]));
             ys[r] = y * y * inv_2s2;  // Ws (eq. 12) on the normal term of eq. 10
           }
         }
