@@ -17,27 +17,15 @@ struct Local {
   static constexpr int kCap = kMaxK;  // multiple of 4
   alignas(16) float x[kCap], y[kCap], z[kCap], wc[kCap], w[kCap];
   int cnt = 0, padded = 0;
+  /// Offsets of the n neighbours idx[] from p_i; with d2, also d2[r] = ||p_j - p_i||², the
+  /// same expression (so the same bits) as the neighbour search's distances.
   void gather(const std::vector<Eigen::Vector3f>& xyz, const Eigen::Vector3f& pi,
-              const uint32_t* idx, int n) {
+              const uint32_t* idx, int n, float* d2 = nullptr) {
     cnt = n;
     padded = (n + 3) & ~3;
     for (int r = 0; r < n; ++r) {
       const Eigen::Vector3f d = xyz[idx[r]] - pi;
-      x[r] = d.x();
-      y[r] = d.y();
-      z[r] = d.z();
-    }
-    for (int r = n; r < padded; ++r) x[r] = y[r] = z[r] = 0;
-  }
-  /// gather() that also returns d2[r] = ||p_j - p_i||², the same expression (so the same bits)
-  /// as the neighbour search's distances.
-  void gather(const std::vector<Eigen::Vector3f>& xyz, const Eigen::Vector3f& pi,
-              const uint32_t* idx, int n, float* d2) {
-    cnt = n;
-    padded = (n + 3) & ~3;
-    for (int r = 0; r < n; ++r) {
-      const Eigen::Vector3f d = xyz[idx[r]] - pi;
-      d2[r] = d.squaredNorm();
+      if (d2 != nullptr) d2[r] = d.squaredNorm();
       x[r] = d.x();
       y[r] = d.y();
       z[r] = d.z();

@@ -29,11 +29,11 @@ inline uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
   return v;
 }
 
-class Emitter {
+/// The input's point attributes summed into a cube (double sums in input order).
+class Source {
  public:
-  Emitter(const Cloud& in, Cloud& out)
+  explicit Source(const Cloud& in)
       : in_(in),
-        out_(out),
         intensity_(in.intensity.size() == in.size() ? in.intensity.data() : nullptr),
         time_(in.time_offset.size() == in.size() ? in.time_offset.data() : nullptr) {}
   void add(Accum& a, uint32_t i) const {
@@ -46,6 +46,18 @@ class Emitter {
     if (time_) a.t += time_[i];
     ++a.count;
   }
+
+ protected:
+  const Cloud& in_;
+
+ private:
+  const float* intensity_;
+  const float* time_;
+};
+
+class Emitter : public Source {
+ public:
+  Emitter(const Cloud& in, Cloud& out) : Source(in), out_(out) {}
   /// Appends acc[order[0]], acc[order[1]], ... (the fixed grid's output, written in place).
   void emit_all(const std::vector<Accum>& acc) const {
     const size_t base = out_.size(), count = acc.size();
@@ -87,10 +99,7 @@ class Emitter {
   }
 
  private:
-  const Cloud& in_;
   Cloud& out_;
-  const float* intensity_;
-  const float* time_;
 };
 
 // Groups the finite points by leaf_m cube, ids in order of first appearance. At small leaves
@@ -137,8 +146,7 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   g.keys.reserve(n / 2);
   g.acc.reserve(n / 2);
   if (want_cube_of) g.cube_of.assign(n, kNone);
-  const float* in_i = cloud.intensity.size() == n ? cloud.intensity.data() : nullptr;
-  const float* in_t = cloud.time_offset.size() == n ? cloud.time_offset.data() : nullptr;
+  const Source src(cloud);
   uint64_t last_key = kSkip, last_brick = kSkip;
   uint32_t last = 0, brick = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -158,19 +166,11 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
       if (id == kNone) {
         id = static_cast<uint32_t>(g.keys.size());
         g.keys.push_back(key);
-        g.acc.emplace_back();
-        g.acc.back().first = static_cast<uint32_t>(i);
+        g.acc.emplace_back();  // add() below sets its first point
       }
       last = id;
     }
-    Accum& a = g.acc[last];
-    const auto& q = cloud.xyz[i];
-    a.x += q.x();
-    a.y += q.y();
-    a.z += q.z();
-    if (in_i) a.i += in_i[i];
-    if (in_t) a.t += in_t[i];
-    ++a.count;
+    src.add(g.acc[last], static_cast<uint32_t>(i));
     if (want_cube_of) g.cube_of[i] = last;
   }
   return g;
