@@ -58,7 +58,7 @@ class Source {
 class Emitter : public Source {
  public:
   Emitter(const Cloud& in, Cloud& out) : Source(in), out_(out) {}
-  /// Appends acc[order[0]], acc[order[1]], ... (the fixed grid's output, written in place).
+  /// Appends one point per accumulator, in id order (the fixed grid's output, written in place).
   void emit_all(const std::vector<Accum>& acc) const {
     const size_t base = out_.size(), count = acc.size();
     out_.xyz.resize(base + count);
@@ -108,11 +108,11 @@ class Emitter : public Source {
 // cubes), then the brick's block of 8 cube ids, indexed directly. Consecutive points of a
 // scan line often stay in one brick (no hash lookup at all), blocks and accumulators are
 // appended in scan order (a new cube is written where the last one was), and the brick table
-// holds a half to a quarter of the keys a cube table would. Measured on the 1M-point bench
-// sweep: 33 against 53 ns/point at 20 mm, 22 against 38 at 100 mm (docs in common/cloud).
-// Tried and dropped: bricks of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse blocks),
-// ids stored inside the brick slot (slower: larger slots, costlier growth), a hash-partitioned
-// two-pass aggregation (34 ns at 20 mm, and it loses the first-appearance order).
+// holds about half the keys a cube table would (227k bricks for 433k cubes at 20 mm). Measured on
+// the 1M-point bench sweep: 33 against 53 ns/point at 20 mm, 22 against 38 at 100 mm (docs in
+// common/cloud). Tried and dropped: bricks of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse
+// blocks), ids stored inside the brick slot (slower: larger slots, costlier growth), a
+// hash-partitioned two-pass aggregation (34 ns at 20 mm, and it loses the first-appearance order).
 struct Grouping {
   std::vector<uint64_t> keys;     // per cube
   std::vector<Accum> acc;         // per cube

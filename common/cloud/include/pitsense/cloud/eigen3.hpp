@@ -12,8 +12,9 @@
 //     iteration: the error goes from θ to O(θ³));
 //  3. accept when the residual |Cv − (vᵀCv)v| (trace-scaled) is below `kResidual` — the angle
 //     error is at most residual / (λ2 − λ1) — and vᵀCv is provably the smallest eigenvalue
-//     (from the invariants), otherwise (edges, corners, isotropic blobs: λ1 ≈ λ2, where the
-//     normal is ill-defined anyway) fall back to computeDirect.
+//     (from the invariants); if not, up to two more RQI steps (a few-tenths λ1/λ2, noise near
+//     the point spacing, needs them), and only then (edges, corners, isotropic blobs: λ1 ≈ λ2,
+//     where the normal is ill-defined anyway) fall back to computeDirect.
 // Pure arithmetic in a fixed order: identical results on every thread and call. The fast path
 // is written once over a lane type: `float` for one matrix, a 4-float GCC vector for four
 // (smallest_eigenvector4, the bilateral filter's batches). Each lane runs the same IEEE
