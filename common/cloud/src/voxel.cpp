@@ -60,45 +60,32 @@ class Emitter : public Source {
   Emitter(const Cloud& in, Cloud& out) : Source(in), out_(out) {}
   /// Appends one point per accumulator, in id order (the fixed grid's output, written in place).
   void emit_all(const std::vector<Accum>& acc) const {
-    const size_t base = out_.size(), count = acc.size();
-    out_.xyz.resize(base + count);
-    out_.intensity.resize(base + count);
-    out_.lidar.resize(base + count);
-    out_.echo.resize(base + count);
-    out_.frame.resize(base + count);
-    out_.beam.resize(base + count);
-    out_.time_offset.resize(base + count);
-    const auto pick = [&](const auto& v, uint32_t i) {
-      using T = std::decay_t<decltype(v[0])>;
-      return v.size() <= i ? T{} : v[i];
-    };
-    for (size_t k = 0; k < count; ++k) {
-      const Accum& a = acc[k];
-      const double m = a.count;  // divide (not multiply by 1/m): the same bits as the definition
-      const size_t o = base + k;
-      out_.xyz[o] = Eigen::Vector3f(static_cast<float>(a.x / m), static_cast<float>(a.y / m),
-                                    static_cast<float>(a.z / m));
-      out_.intensity[o] = static_cast<float>(a.i / m);
-      out_.time_offset[o] = static_cast<float>(a.t / m);
-      out_.lidar[o] = pick(in_.lidar, a.first);
-      out_.echo[o] = pick(in_.echo, a.first);
-      out_.frame[o] = pick(in_.frame, a.first);
-      out_.beam[o] = pick(in_.beam, a.first);
-    }
+    const size_t base = out_.size();
+    out_.resize(base + acc.size());
+    for (size_t k = 0; k < acc.size(); ++k) write(base + k, acc[k]);
   }
   void emit(const Accum& a) const {
-    const double m = a.count;
+    out_.resize(out_.size() + 1);
+    write(out_.size() - 1, a);
+  }
+
+ private:
+  /// Output point o := the centroid and means of a, the attributes of its first point.
+  void write(size_t o, const Accum& a) const {
+    const double m = a.count;  // divide (not multiply by 1/m): the same bits as the definition
     const auto pick = [&](const auto& v) {
       using T = std::decay_t<decltype(v[0])>;
       return v.size() <= a.first ? T{} : v[a.first];
     };
-    out_.push_back(Eigen::Vector3f(static_cast<float>(a.x / m), static_cast<float>(a.y / m),
-                                   static_cast<float>(a.z / m)),
-                   static_cast<float>(a.i / m), pick(in_.lidar), pick(in_.echo), pick(in_.frame),
-                   pick(in_.beam), static_cast<float>(a.t / m));
+    out_.xyz[o] = Eigen::Vector3f(static_cast<float>(a.x / m), static_cast<float>(a.y / m),
+                                  static_cast<float>(a.z / m));
+    out_.intensity[o] = static_cast<float>(a.i / m);
+    out_.time_offset[o] = static_cast<float>(a.t / m);
+    out_.lidar[o] = pick(in_.lidar);
+    out_.echo[o] = pick(in_.echo);
+    out_.frame[o] = pick(in_.frame);
+    out_.beam[o] = pick(in_.beam);
   }
-
- private:
   Cloud& out_;
 };
 

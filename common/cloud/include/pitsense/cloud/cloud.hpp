@@ -33,6 +33,16 @@ struct Cloud {
     beam.reserve(n);
     time_offset.reserve(n);
   }
+  /// Every attribute array to n entries (new entries value-initialised).
+  void resize(size_t n) {
+    xyz.resize(n);
+    intensity.resize(n);
+    lidar.resize(n);
+    echo.resize(n);
+    frame.resize(n);
+    beam.resize(n);
+    time_offset.resize(n);
+  }
   void push_back(const Eigen::Vector3f& p, float i, uint8_t l, uint8_t e, uint32_t f, uint16_t b,
                  float t) {
     xyz.push_back(p);
