@@ -1,6 +1,9 @@
 // Normal-based bilateral filter (paper eq. 6–12) and the isotropic Gaussian reference.
 #include "pitsense/cloud/bilateral.hpp"
 
+#include <emmintrin.h>
+
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -11,115 +14,125 @@
 namespace pitsense::cloud {
 namespace {
 
-/// One point's neighbourhood as offsets from p_i, structure of arrays padded with zeros to a
-/// multiple of 4, so the per-neighbour loops below vectorise (4 lanes, plain SSE2).
-struct Local {
-  static constexpr int kCap = kMaxK;  // multiple of 4
-  alignas(16) float x[kCap], y[kCap], z[kCap], wc[kCap], w[kCap];
-  int cnt = 0, padded = 0;
-  /// Offsets of the n neighbours idx[] from p_i; with d2, also d2[r] = ||p_j - p_i||², the
-  /// same expression (so the same bits) as the neighbour search's distances.
-  void gather(const std::vector<Eigen::Vector3f>& xyz, const Eigen::Vector3f& pi,
-              const uint32_t* idx, int n, float* d2 = nullptr) {
-    cnt = n;
-    padded = (n + 3) & ~3;
-    for (int r = 0; r < n; ++r) {
-      const Eigen::Vector3f d = xyz[idx[r]] - pi;
-      if (d2 != nullptr) d2[r] = d.squaredNorm();
-      x[r] = d.x();
-      y[r] = d.y();
-      z[r] = d.z();
-    }
-    for (int r = n; r < padded; ++r) x[r] = y[r] = z[r] = 0;
+using eigen3_detail::F4;
+using eigen3_detail::M4;
+using V4 = eigen3_detail::Vec3<F4>;
+
+// The filter works on four points at once, one per SIMD lane (plain SSE2), looping over their
+// neighbours r: every per-neighbour step (offset, weights, moments) is then a full-width vector
+// operation with no horizontal sums, and the four covariances land in the lanes the eigen solver
+// takes. Each lane's arithmetic is the same whichever batch a point falls in (lanes never mix),
+// so the output bits do not depend on the thread count or range boundaries.
+
+/// p[j[q]] for the four lanes q, transposed into x, y, z vectors. Reads exactly 12 bytes per
+/// point (x, y as one 8-byte load, then z), never past a point.
+inline V4 load4(const Eigen::Vector3f* p, const uint32_t j[4]) {
+  const auto xy = [&](int q) {
+    return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p[j[q]].data())));
+  };
+  const auto z = [&](int q) { return _mm_load_ss(p[j[q]].data() + 2); };
+  const __m128 xy01 = _mm_unpacklo_ps(xy(0), xy(1));  // x0 x1 y0 y1
+  const __m128 xy23 = _mm_unpacklo_ps(xy(2), xy(3));
+  const __m128 z01 = _mm_unpacklo_ps(z(0), z(1));
+  const __m128 z23 = _mm_unpacklo_ps(z(2), z(3));
+  return {F4(_mm_movelh_ps(xy01, xy23)), F4(_mm_movehl_ps(xy23, xy01)),
+          F4(_mm_movelh_ps(z01, z23))};
+}
+
+inline F4 dot(const V4& a, const V4& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+/// Weighted first and second moments of offsets d, lane by lane, summed in neighbour order:
+/// {Σw, Σwx, Σwy, Σwz, Σwxx, Σwxy, Σwxz, Σwyy, Σwyz, Σwzz}.
+struct Moments {
+  F4 m[10] = {};
+  void add(F4 w, const V4& d) {
+    const F4 wx = w * d.x, wy = w * d.y, wz = w * d.z;
+    m[0] += w;
+    m[1] += wx;
+    m[2] += wy;
+    m[3] += wz;
+    m[4] += wx * d.x;
+    m[5] += wx * d.y;
+    m[6] += wx * d.z;
+    m[7] += wy * d.y;
+    m[8] += wy * d.z;
+    m[9] += wz * d.z;
+  }
+  /// Covariance of {p_i} ∪ neighbours about their weighted centroid (eq. 7–8, normalised);
+  /// p_i itself is the offset 0 with weight 1. One division: the covariance is only scaled.
+  [[nodiscard]] Sym3T<F4> covariance() const {
+    const F4 im = 1.f / (1.f + m[0]);
+    const F4 gx = m[1] * im, gy = m[2] * im, gz = m[3] * im;  // p_g - p_i (eq. 7)
+    return {m[4] * im - gx * gx, m[5] * im - gx * gy, m[6] * im - gx * gz,
+            m[7] * im - gy * gy, m[8] * im - gy * gz, m[9] * im - gz * gz};
   }
 };
 
-/// Weighted first and second moments of the offsets r < upto (a multiple of 4; later weights
-/// must be 0): {Σw, Σwx, Σwy, Σwz, Σwxx, Σwxy, Σwxz,
-/// Σwyy, Σwyz, Σwzz}, as 4 lane-wise partial sums added in a fixed order (deterministic).
-inline void moments(const Local& l, int upto, float out[10]) {
-  float acc[10][4] = {};
-  for (int r = 0; r < upto; r += 4) {
-    for (int q = 0; q < 4; ++q) {
-      const float w = l.w[r + q], x = l.x[r + q], y = l.y[r + q], z = l.z[r + q];
-      const float wx = w * x, wy = w * y, wz = w * z;
-      acc[0][q] += w;
-      acc[1][q] += wx;
-      acc[2][q] += wy;
-      acc[3][q] += wz;
-      acc[4][q] += wx * x;
-      acc[5][q] += wx * y;
-      acc[6][q] += wx * z;
-      acc[7][q] += wy * y;
-      acc[8][q] += wy * z;
-      acc[9][q] += wz * z;
-    }
+/// Four points (lanes) and their neighbour lists: lane q is point self[q] with c[q] neighbours
+/// row[q][0..c[q]). Lanes past the end of a range are copies of lane 0 with c = 0.
+struct Batch {
+  uint32_t self[4];
+  const uint32_t* row[4];
+  int c[4];
+  int cmax = 0;
+  M4 cnt;
+  /// Neighbour r of each lane (the lane's own point where r >= c[q]: offset 0, weight 0).
+  void neighbour(int r, uint32_t j[4]) const {
+    for (int q = 0; q < 4; ++q) j[q] = r < c[q] ? row[q][r] : self[q];
   }
-  for (int m = 0; m < 10; ++m) out[m] = (acc[m][0] + acc[m][1]) + (acc[m][2] + acc[m][3]);
-}
+  void finish() {
+    cmax = std::max(std::max(c[0], c[1]), std::max(c[2], c[3]));
+    cnt = M4{c[0], c[1], c[2], c[3]};
+  }
+};
 
-/// Plane weights and covariance of one fit (eq. 7–8, normalised), offsets relative to p_i.
-inline Sym3 covariance(const Local& l, int upto) {
-  float mo[10];
-  moments(l, upto, mo);
-  // p_i itself contributes d = 0 with weight 1. One division, then products: nine divisions
-  // per fit were a visible share of the filter (the covariance is only scaled by 1/m).
-  const float im = 1.f / (1.f + mo[0]);
-  const float gx = mo[1] * im, gy = mo[2] * im, gz = mo[3] * im;  // p_g - p_i (eq. 7)
-  return {mo[4] * im - gx * gx, mo[5] * im - gx * gy, mo[6] * im - gx * gz,
-          mo[7] * im - gy * gy, mo[8] * im - gy * gz, mo[9] * im - gz * gz};
-}
-
-/// Plane fits over {p_i} ∪ N(p_i) (eq. 7–9) for `lanes` <= 4 points at once (their eigen
-/// solves share SIMD lanes; every point gets the bits a fit on its own would give).
+/// Plane fits over {p_i} ∪ N(p_i) (eq. 7–9) for the batch's four points.
 /// Each neighbour is weighted by Wc(||p_j - p_i||) (weight 1 for p_i), so that far points do not
 /// tilt the plane; when Wh is on (inv_2h2 > 0) the fit is repeated once with the weights
 /// Wc · Wh(<p_j - p_i, n>) of a first plane fitted to the nearest half of the neighbours: a
 /// robust refit that drops the points across a depth step. With inv_2c2 = inv_2h2 = 0 this is
-/// eq. 8 as printed. valid[q] = 0 when degenerate (fewer than 2 neighbours, or the first fit
-/// failed; its normal is then zero); a failed refit keeps the first plane.
-inline void fit_normals(Local* l, float (*d2)[kMaxK], int lanes, float inv_2c2, float inv_2h2,
-                        Eigen::Vector3f* normal, uint8_t* valid) {
+/// eq. 8 as printed. A lane is invalid (normal zero) with fewer than 2 neighbours or when the
+/// first fit fails; a failed refit keeps the first plane.
+inline void fit_normals(const Batch& bt, const Eigen::Vector3f* xyz, float inv_2c2, float inv_2h2,
+                        V4& normal, M4& valid) {
   const bool robust = inv_2h2 > 0;
-  Sym3 c[4] = {};
-  bool fit[4] = {false, false, false, false};
-  for (int q = 0; q < lanes; ++q) {
-    Local& L = l[q];
-    const int cnt = L.cnt;
-    if (cnt < 2) continue;
-    fit[q] = true;
-    for (int r = 0; r < L.padded; ++r)
-      L.wc[r] = r < cnt ? detail::exp_neg(d2[q][r] * inv_2c2) : 0.f;
-    // Robust mode: the first plane comes from the nearest half only (neighbours are sorted by
-    // distance), which near a step lie on p_i's side.
-    const int use = robust ? std::min(cnt, std::max(3, cnt / 2)) : cnt;
-    const int upto = (use + 3) & ~3;
-    for (int r = 0; r < upto; ++r) L.w[r] = r < use ? L.wc[r] : 0.f;
-    c[q] = covariance(L, upto);
-  }
-  Eigen::Vector3f n[4];
-  bool ok[4];
-  smallest_eigenvector4(c, n, ok);  // eq. 9; a zero matrix (no fit) is refused
-  for (int q = 0; q < lanes; ++q) {
-    valid[q] = fit[q] && ok[q] ? 1 : 0;
-    normal[q] = valid[q] ? n[q] : Eigen::Vector3f::Zero();  // zero: Ws's y is 1 (no normal)
-  }
-  if (!robust) return;
+  alignas(16) V4 d[kMaxK];
+  alignas(16) F4 wc[kMaxK];
+  // Robust mode: the first plane comes from the nearest half only (neighbours are sorted by
+  // distance), which near a step lie on p_i's side.
+  int use[4];
   for (int q = 0; q < 4; ++q) {
-    c[q] = {};
-    if (q >= lanes || !valid[q]) continue;
-    Local& L = l[q];
-    const float nx = normal[q].x(), ny = normal[q].y(), nz = normal[q].z();
-    for (int r = 0; r < L.padded; ++r) {
-      const float h = L.x[r] * nx + L.y[r] * ny + L.z[r] * nz;
-      L.w[r] = L.wc[r] * detail::exp_neg(h * h * inv_2h2);
-    }
-    c[q] = covariance(L, L.padded);
+    const int c = bt.c[q];
+    use[q] = c < 2 ? 0 : robust ? std::min(c, std::max(3, c / 2)) : c;
   }
-  smallest_eigenvector4(c, n, ok);
-  for (int q = 0; q < lanes; ++q) {
-    if (valid[q] && ok[q]) normal[q] = n[q];
+  const M4 usev{use[0], use[1], use[2], use[3]};
+  const int umax = std::max(std::max(use[0], use[1]), std::max(use[2], use[3]));
+  const V4 pi = load4(xyz, bt.self);
+  Moments first;
+  uint32_t j[4];
+  for (int r = 0; r < bt.cmax; ++r) {
+    bt.neighbour(r, j);
+    const V4 p = load4(xyz, j);
+    const V4 o{p.x - pi.x, p.y - pi.y, p.z - pi.z};
+    d[r] = o;
+    const F4 w = r < bt.cnt ? detail::exp_neg(dot(o, o) * inv_2c2) : F4{};
+    wc[r] = w;
+    if (r < umax) first.add(r < usev ? w : F4{}, o);
   }
+  // eq. 9; a zero matrix (fewer than 2 neighbours, all coincident) is refused
+  smallest_eigenvector4(first.covariance(), normal, valid);
+  normal = {valid ? normal.x : F4{}, valid ? normal.y : F4{}, valid ? normal.z : F4{}};
+  if (!robust) return;
+  Moments refit;
+  for (int r = 0; r < bt.cmax; ++r) {
+    const F4 h = dot(d[r], normal);
+    refit.add(wc[r] * detail::exp_neg(h * h * inv_2h2), d[r]);
+  }
+  V4 n2;
+  M4 ok2;
+  smallest_eigenvector4(refit.covariance(), n2, ok2);
+  const M4 take = valid & ok2;
+  normal = {take ? n2.x : normal.x, take ? n2.y : normal.y, take ? n2.z : normal.z};
 }
 
 Status check(int k, double sigma_c_m, int iterations) {
@@ -170,66 +183,80 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
   NeighbourSearch search(cloud, nopt);
   for (int it = 0; it < p.iterations; ++it) {
     if (it > 0) search.rebind(cloud);
-    const auto& xyz = cloud.xyz;
+    const Eigen::Vector3f* xyz = cloud.xyz.data();
+    // The batch of points i0 .. i0+lanes, lanes <= 4, with their rows of the neighbour table.
+    const auto batch = [&](size_t i0, int lanes, Batch& bt) {
+      for (int q = 0; q < 4; ++q) {
+        const size_t i = i0 + static_cast<size_t>(q < lanes ? q : 0);
+        bt.self[q] = static_cast<uint32_t>(i);
+        bt.row[q] = nb.data() + i * static_cast<size_t>(k);
+        bt.c[q] = q < lanes ? cnt[i] : 0;
+      }
+    };
     // Pass 1: neighbourhoods and normals.
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
-      float d2[4][kMaxK];
-      Local l[4];
+      float d2[kMaxK];
+      Batch bt;
       for (size_t i0 = b; i0 < e; i0 += 4) {
         const int lanes = static_cast<int>(std::min<size_t>(4, e - i0));
         for (int q = 0; q < lanes; ++q) {
           const size_t i = i0 + static_cast<size_t>(q);
-          uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
-          if (handed && cnt[i] != NeighbourTable::kStale) {
-            l[q].gather(xyz, xyz[i], idx, cnt[i], d2[q]);
-          } else {
-            const int got = search.knn(static_cast<uint32_t>(i), k, idx, d2[q]);
-            cnt[i] = static_cast<uint8_t>(got);
-            l[q].gather(xyz, xyz[i], idx, got);
+          if (!handed || cnt[i] == NeighbourTable::kStale) {
+            uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
+            cnt[i] = static_cast<uint8_t>(search.knn(static_cast<uint32_t>(i), k, idx, d2));
           }
         }
-        fit_normals(l, d2, lanes, inv_2c2, inv_2h2, normal.data() + i0, valid.data() + i0);
+        batch(i0, lanes, bt);
+        bt.finish();
+        V4 nv;
+        M4 ok;
+        fit_normals(bt, xyz, inv_2c2, inv_2h2, nv, ok);
+        for (int q = 0; q < lanes; ++q) {
+          normal[i0 + q] = {nv.x[q], nv.y[q], nv.z[q]};  // zero when invalid: Ws's y is 1
+          valid[i0 + q] = ok[q] ? 1 : 0;
+        }
       }
     });
     handed = false;  // later iterations query the moved points
     // Pass 2: bilateral factor alpha (eq. 10–12) and displacement along the normal (eq. 6).
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
-      Local l;
-      alignas(16) float ys[Local::kCap];
-      for (size_t i = b; i < e; ++i) {
-        next[i] = xyz[i];
-        shift[i] = 0;
-        if (!valid[i]) continue;
-        const Eigen::Vector3f pi = xyz[i], ni = normal[i];
-        const uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
-        l.gather(xyz, pi, idx, cnt[i]);
-        for (int r = 0; r < l.padded; ++r) ys[r] = 0;
-        if (use_s) {
-          for (int r = 0; r < l.cnt; ++r) {
-            const uint32_t j = idx[r];
-            // An invalid neighbour's normal is zero (pass 1), so y = 1 without a branch.
-            const float y = 1.f - std::abs(ni.dot(normal[j]));
-            ys[r] = y * y * inv_2s2;  // Ws (eq. 12) on the normal term of eq. 10
-          }
+      Batch bt;
+      uint32_t j[4];
+      for (size_t i0 = b; i0 < e; i0 += 4) {
+        const int lanes = static_cast<int>(std::min<size_t>(4, e - i0));
+        batch(i0, lanes, bt);
+        for (int q = 0; q < 4; ++q) {
+          if (!valid[bt.self[q]]) bt.c[q] = 0;  // an invalid point stays where it is
         }
-        const float nx = ni.x(), ny = ni.y(), nz = ni.z();
-        float num[4] = {}, den[4] = {};
-        for (int r = 0; r < l.padded; r += 4) {
-          for (int q = 0; q < 4; ++q) {
-            const float x = l.x[r + q], y = l.y[r + q], z = l.z[r + q];
-            const float h = x * nx + y * ny + z * nz;
-            // Wc (eq. 11) + Ws + Wh; padding lanes get weight 0.
-            const float arg = (x * x + y * y + z * z) * inv_2c2 + ys[r + q] + h * h * inv_2h2;
-            const float w = r + q < l.cnt ? detail::exp_neg(arg) : 0.f;
-            num[q] += w * h;
-            den[q] += w;
+        bt.finish();
+        const V4 pi = load4(xyz, bt.self);
+        const V4 ni = load4(normal.data(), bt.self);
+        F4 num{}, den{};
+        for (int r = 0; r < bt.cmax; ++r) {
+          bt.neighbour(r, j);
+          const V4 pj = load4(xyz, j);
+          const V4 o{pj.x - pi.x, pj.y - pi.y, pj.z - pi.z};
+          const F4 h = dot(o, ni);
+          F4 arg = dot(o, o) * inv_2c2 + h * h * inv_2h2;  // Wc (eq. 11) and Wh
+          if (use_s) {
+            // Ws (eq. 12) on the normal term of eq. 10. An invalid neighbour's normal is zero
+            // (pass 1), so its y is 1 without a branch.
+            const F4 y = 1.f - eigen3_detail::fabs_(dot(ni, load4(normal.data(), j)));
+            arg += y * y * inv_2s2;
           }
+          const F4 w = r < bt.cnt ? detail::exp_neg(arg) : F4{};
+          num += w * h;
+          den += w;
         }
-        const float nsum = (num[0] + num[1]) + (num[2] + num[3]);
-        const float dsum = (den[0] + den[1]) + (den[2] + den[3]);
-        const float alpha = dsum > 0 ? nsum / dsum : 0.f;
-        next[i] = pi + alpha * ni;  // eq. 6
-        shift[i] = std::abs(alpha);
+        const F4 alpha = den > 0 ? num / (den > 0 ? den : 1.f) : F4{};
+        for (int q = 0; q < lanes; ++q) {
+          const size_t i = i0 + static_cast<size_t>(q);
+          next[i] = xyz[i];
+          shift[i] = 0;
+          if (!valid[i]) continue;
+          next[i] = xyz[i] + alpha[q] * normal[i];  // eq. 6
+          shift[i] = std::abs(alpha[q]);
+        }
       }
     });
     cloud.xyz.swap(next);

@@ -7,6 +7,9 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+
+#include "pitsense/cloud/eigen3.hpp"  // the F4 / M4 lane types
 
 namespace pitsense::cloud::detail {
 
@@ -25,6 +28,26 @@ inline float exp_neg(float x) {
   const int32_t e = static_cast<int32_t>(fi) + 127;  // >= 1 for t > -126
   const float r = p * std::bit_cast<float>(static_cast<uint32_t>(e) << 23);
   return in ? r : 0.f;
+}
+
+/// Four lanes of exp_neg: the same operations lane by lane, so the same bits as the scalar form.
+inline eigen3_detail::F4 exp_neg(eigen3_detail::F4 x) {
+  using eigen3_detail::F4;
+  using eigen3_detail::M4;
+  const M4 in = x < 87.f;
+  const F4 t = (in ? x : F4{}) * -1.44269504f;
+  const F4 tt = __builtin_convertvector(__builtin_convertvector(t, M4), F4);
+  const F4 fi = tt > t ? tt - 1.f : tt;
+  const F4 f = t - fi;
+  const F4 p =
+      1.0f +
+      f * (0.693147182f +
+           f * (0.240226507f + f * (0.0555041087f + f * (0.00961812911f + f * 0.00133335581f))));
+  const M4 e = (__builtin_convertvector(fi, M4) + 127) << 23;
+  F4 scale;
+  std::memcpy(&scale, &e, sizeof scale);
+  const F4 r = p * scale;
+  return in ? r : F4{};
 }
 
 }  // namespace pitsense::cloud::detail

@@ -201,6 +201,36 @@ inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& norm
                               fallbacks);
 }
 
+/// Four matrices in SIMD lanes (lane q of every entry is matrix q): for each lane, ok[q] = -1
+/// and normal lane q exactly as smallest_eigenvector would give for that matrix, bit for bit;
+/// ok[q] = 0 (normal lane unspecified) where it would return false.
+inline void smallest_eigenvector4(const Sym3T<eigen3_detail::F4>& m,
+                                  eigen3_detail::Vec3<eigen3_detail::F4>& normal,
+                                  eigen3_detail::M4& ok, int* fallbacks = nullptr) {
+  using namespace eigen3_detail;
+  const F4 tr = m.xx + m.yy + m.zz;
+  const M4 usable = (tr > 0) & finite_(tr);
+  const F4 one = F4{} + 1.f;
+  const F4 s = one / sel(usable, tr, one);
+  const Sym3T<F4> a{m.xx * s, m.xy * s, m.xz * s, m.yy * s, m.yz * s, m.zz * s};
+  M4 fast{};
+  fast_normal(a, normal, fast);
+  ok = fast & usable;
+  const M4 slow = usable & ~fast;
+  if ((slow[0] | slow[1] | slow[2] | slow[3]) == 0) return;
+  for (int q = 0; q < 4; ++q) {
+    if (!slow[q]) continue;
+    if (fallbacks) ++*fallbacks;
+    Eigen::Vector3f v;
+    if (full_normal(Sym3{a.xx[q], a.xy[q], a.xz[q], a.yy[q], a.yz[q], a.zz[q]}, v)) {
+      normal.x[q] = v.x();
+      normal.y[q] = v.y();
+      normal.z[q] = v.z();
+      ok[q] = -1;
+    }
+  }
+}
+
 /// Four matrices at once (SIMD lanes): ok[q] and normal[q] exactly as
 /// smallest_eigenvector(c[q], normal[q], fallbacks) would give, bit for bit.
 inline void smallest_eigenvector4(const Sym3 c[4], Eigen::Vector3f normal[4], bool ok[4],
@@ -209,24 +239,12 @@ inline void smallest_eigenvector4(const Sym3 c[4], Eigen::Vector3f normal[4], bo
   const Sym3T<F4> m{F4{c[0].xx, c[1].xx, c[2].xx, c[3].xx}, F4{c[0].xy, c[1].xy, c[2].xy, c[3].xy},
                     F4{c[0].xz, c[1].xz, c[2].xz, c[3].xz}, F4{c[0].yy, c[1].yy, c[2].yy, c[3].yy},
                     F4{c[0].yz, c[1].yz, c[2].yz, c[3].yz}, F4{c[0].zz, c[1].zz, c[2].zz, c[3].zz}};
-  const F4 tr = m.xx + m.yy + m.zz;
-  const M4 usable = (tr > 0) & finite_(tr);
-  const F4 one = F4{} + 1.f;
-  const F4 s = one / sel(usable, tr, one);
-  const Sym3T<F4> a{m.xx * s, m.xy * s, m.xz * s, m.yy * s, m.yz * s, m.zz * s};
   Vec3<F4> u;
-  M4 fast = usable;
-  fast_normal(a, u, fast);
+  M4 good;
+  smallest_eigenvector4(m, u, good, fallbacks);
   for (int q = 0; q < 4; ++q) {
-    ok[q] = false;
-    if (!usable[q]) continue;
-    if (fast[q]) {
-      normal[q] = {u.x[q], u.y[q], u.z[q]};
-      ok[q] = true;
-      continue;
-    }
-    if (fallbacks) ++*fallbacks;
-    ok[q] = full_normal(Sym3{a.xx[q], a.xy[q], a.xz[q], a.yy[q], a.yz[q], a.zz[q]}, normal[q]);
+    ok[q] = good[q] != 0;
+    if (ok[q]) normal[q] = {u.x[q], u.y[q], u.z[q]};
   }
 }
 
