@@ -96,8 +96,6 @@ struct Batch {
 inline void fit_normals(const Batch& bt, const Eigen::Vector3f* xyz, float inv_2c2, float inv_2h2,
                         V4& normal, M4& valid) {
   const bool robust = inv_2h2 > 0;
-  alignas(16) V4 d[kMaxK];
-  alignas(16) F4 wc[kMaxK];
   // Robust mode: the first plane comes from the nearest half only (neighbours are sorted by
   // distance), which near a step lie on p_i's side.
   int use[4];
@@ -108,26 +106,34 @@ inline void fit_normals(const Batch& bt, const Eigen::Vector3f* xyz, float inv_2
   const M4 usev{use[0], use[1], use[2], use[3]};
   const int umax = std::max(std::max(use[0], use[1]), std::max(use[2], use[3]));
   const V4 pi = load4(xyz, bt.self);
-  Moments first;
+  // Offsets d and Wc's exponent for every neighbour; weights are exp_neg(exponent), and an
+  // exponent of 100 (past a lane's count or its nearest half) gives exactly 0. The exponentials
+  // and the moments run in separate loops: together they need more than SSE's 16 registers.
+  constexpr float kNone = 100.f;
+  alignas(16) V4 d[kMaxK];
+  alignas(16) F4 ec[kMaxK], w[kMaxK];
   uint32_t j[4];
   for (int r = 0; r < bt.cmax; ++r) {
     bt.neighbour(r, j);
     const V4 p = load4(xyz, j);
     const V4 o{p.x - pi.x, p.y - pi.y, p.z - pi.z};
     d[r] = o;
-    const F4 w = r < bt.cnt ? detail::exp_neg(dot(o, o) * inv_2c2) : F4{};
-    wc[r] = w;
-    if (r < umax) first.add(r < usev ? w : F4{}, o);
+    ec[r] = r < bt.cnt ? dot(o, o) * inv_2c2 : F4{} + kNone;
   }
+  for (int r = 0; r < umax; ++r) w[r] = detail::exp_neg(r < usev ? ec[r] : F4{} + kNone);
+  Moments first;
+  for (int r = 0; r < umax; ++r) first.add(w[r], d[r]);
   // eq. 9; a zero matrix (fewer than 2 neighbours, all coincident) is refused
   smallest_eigenvector4(first.covariance(), normal, valid);
   normal = {valid ? normal.x : F4{}, valid ? normal.y : F4{}, valid ? normal.z : F4{}};
   if (!robust) return;
-  Moments refit;
+  // Refit: Wc · Wh as one exponential of the summed exponents.
   for (int r = 0; r < bt.cmax; ++r) {
     const F4 h = dot(d[r], normal);
-    refit.add(wc[r] * detail::exp_neg(h * h * inv_2h2), d[r]);
+    w[r] = detail::exp_neg(ec[r] + h * h * inv_2h2);
   }
+  Moments refit;
+  for (int r = 0; r < bt.cmax; ++r) refit.add(w[r], d[r]);
   V4 n2;
   M4 ok2;
   smallest_eigenvector4(refit.covariance(), n2, ok2);
@@ -222,6 +228,7 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
       Batch bt;
       uint32_t j[4];
+      alignas(16) F4 hs[kMaxK], es[kMaxK];
       for (size_t i0 = b; i0 < e; i0 += 4) {
         const int lanes = static_cast<int>(std::min<size_t>(4, e - i0));
         batch(i0, lanes, bt);
@@ -231,7 +238,8 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
         bt.finish();
         const V4 pi = load4(xyz, bt.self);
         const V4 ni = load4(normal.data(), bt.self);
-        F4 num{}, den{};
+        // Distances along the normal and the weights' exponents, then the weighted sums
+        // (separate loops: fewer registers live in each).
         for (int r = 0; r < bt.cmax; ++r) {
           bt.neighbour(r, j);
           const V4 pj = load4(xyz, j);
@@ -244,8 +252,13 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
             const F4 y = 1.f - eigen3_detail::fabs_(dot(ni, load4(normal.data(), j)));
             arg += y * y * inv_2s2;
           }
-          const F4 w = r < bt.cnt ? detail::exp_neg(arg) : F4{};
-          num += w * h;
+          hs[r] = h;
+          es[r] = r < bt.cnt ? arg : F4{} + 100.f;  // exp_neg(100) is exactly 0
+        }
+        F4 num{}, den{};
+        for (int r = 0; r < bt.cmax; ++r) {
+          const F4 w = detail::exp_neg(es[r]);
+          num += w * hs[r];
           den += w;
         }
         const F4 alpha = den > 0 ? num / (den > 0 ? den : 1.f) : F4{};

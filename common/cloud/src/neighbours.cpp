@@ -218,7 +218,11 @@ struct NeighbourSearch::Impl {
     // pattern orders like the value, so (bits, index) order is (d2, index) order. Indices are
     // < 2^31 (uint32 clouds), and d2 bits of a non-negative float are < 2^31, so both compare
     // as int32, which SSE2 vectorises (4 lanes) without any -march flag.
-    alignas(32) int32_t kd[kMaxCand] = {};  // initialised: the kernels read whole vectors
+    // Not zero-filled (a 192-byte `rep stos` per query): entries m .. (m+7)&~7, all the
+    // kernels read past m, are padded below. GCC cannot see that through the SIMD loads.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+    alignas(32) int32_t kd[kMaxCand];
     int32_t kj[kMaxCand];
     int m = 0;
     TopK top{k, 0, idx, d2};
@@ -249,6 +253,7 @@ struct NeighbourSearch::Impl {
     const int out = std::min(m, k);
     for (int r = m; r < ((m + 7) & ~7); ++r) kd[r] = INT32_MAX;  // never below a candidate
     rank_select(kd, kj, m, out, idx, d2);
+#pragma GCC diagnostic pop
     return out;
   }
 
