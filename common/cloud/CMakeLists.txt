@@ -11,6 +11,7 @@ pitsense_library(NAME cloud
     src/voxel.cpp
     src/chain.cpp
     src/coverage.cpp
+    src/simd.cpp
   PUBLIC_LIBS pitsense::core pitsense::msgs pitsense::config Eigen3::Eigen
   PRIVATE_LIBS Threads::Threads)
 # nanoflann is header-only (/usr/include/nanoflann.hpp), used only in src/neighbours.cpp.

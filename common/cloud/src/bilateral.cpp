@@ -1,6 +1,11 @@
 // Normal-based bilateral filter (paper eq. 6–12) and the isotropic Gaussian reference.
 #include "pitsense/cloud/bilateral.hpp"
 
+// 8-lane vectors pass by value between the inline helpers used below (here and in eigen3.hpp);
+// GCC notes that such calls would have a different ABI without AVX. Every one of them is
+// inlined into an AVX2 function (`flatten`, below), so no such call exists.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 #include <emmintrin.h>
 
 #include <algorithm>
@@ -10,23 +15,32 @@
 #include "fastexp.hpp"
 #include "parallel.hpp"
 #include "pitsense/cloud/eigen3.hpp"
+#include "pitsense/cloud/simd.hpp"
 
 namespace pitsense::cloud {
 namespace {
 
 using eigen3_detail::F4;
+using eigen3_detail::F8;
 using eigen3_detail::M4;
-using V4 = eigen3_detail::Vec3<F4>;
+template <class V>
+using Vec = eigen3_detail::Vec3<V>;
+template <class V>
+using Mask = decltype(V{} < V{});
+template <class V>
+constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(float));
 
-// The filter works on four points at once, one per SIMD lane (plain SSE2), looping over their
-// neighbours r: every per-neighbour step (offset, weights, moments) is then a full-width vector
-// operation with no horizontal sums, and the four covariances land in the lanes the eigen solver
-// takes. Each lane's arithmetic is the same whichever batch a point falls in (lanes never mix),
-// so the output bits do not depend on the thread count or range boundaries.
+// The filter works on W points at once, one per SIMD lane, looping over their neighbours r:
+// every per-neighbour step (offset, weights, moments) is then a full-width vector operation
+// with no horizontal sums, and the covariances land in the lanes the eigen solver takes. The
+// lanes are F4 (SSE2, the x86-64 baseline) or F8 (AVX2, chosen at run time, see
+// pitsense/cloud/simd.hpp). Either way each lane runs the same IEEE operations in the same order
+// (no FMA: the AVX2 code is compiled without it), lanes never mix, so a point's output bits depend
+// neither on the batch it falls in nor on the thread count nor on the lane width (tested).
 
-/// p[j[q]] for the four lanes q, transposed into x, y, z vectors. Reads exactly 12 bytes per
-/// point (x, y as one 8-byte load, then z), never past a point.
-inline V4 load4(const Eigen::Vector3f* p, const uint32_t j[4]) {
+/// p[j[q]] for four lanes q, transposed into x, y, z vectors. Reads exactly 12 bytes per point
+/// (x, y as one 8-byte load, then z), never past a point.
+inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
   const auto xy = [&](int q) {
     return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p[j[q]].data())));
   };
@@ -38,15 +52,30 @@ inline V4 load4(const Eigen::Vector3f* p, const uint32_t j[4]) {
   return {F4(_mm_movelh_ps(xy01, xy23)), F4(_mm_movehl_ps(xy23, xy01)),
           F4(_mm_movelh_ps(z01, z23))};
 }
+/// Eight lanes: two four-lane loads joined (AVX2 code only).
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2")))
+#endif
+inline Vec<F8>
+load(const Eigen::Vector3f* p, const uint32_t* j, F8 /*lanes*/) {
+  const Vec<F4> lo = load(p, j, F4{}), hi = load(p, j + 4, F4{});
+  return {__builtin_shufflevector(lo.x, hi.x, 0, 1, 2, 3, 4, 5, 6, 7),
+          __builtin_shufflevector(lo.y, hi.y, 0, 1, 2, 3, 4, 5, 6, 7),
+          __builtin_shufflevector(lo.z, hi.z, 0, 1, 2, 3, 4, 5, 6, 7)};
+}
 
-inline F4 dot(const V4& a, const V4& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+template <class V>
+inline V dot(const Vec<V>& a, const Vec<V>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 
 /// Weighted first and second moments of offsets d, lane by lane, summed in neighbour order:
 /// {Σw, Σwx, Σwy, Σwz, Σwxx, Σwxy, Σwxz, Σwyy, Σwyz, Σwzz}.
+template <class V>
 struct Moments {
-  F4 m[10] = {};
-  void add(F4 w, const V4& d) {
-    const F4 wx = w * d.x, wy = w * d.y, wz = w * d.z;
+  V m[10] = {};
+  void add(V w, const Vec<V>& d) {
+    const V wx = w * d.x, wy = w * d.y, wz = w * d.z;
     m[0] += w;
     m[1] += wx;
     m[2] += wy;
@@ -60,86 +89,216 @@ struct Moments {
   }
   /// Covariance of {p_i} ∪ neighbours about their weighted centroid (eq. 7–8, normalised);
   /// p_i itself is the offset 0 with weight 1. One division: the covariance is only scaled.
-  [[nodiscard]] Sym3T<F4> covariance() const {
-    const F4 im = 1.f / (1.f + m[0]);
-    const F4 gx = m[1] * im, gy = m[2] * im, gz = m[3] * im;  // p_g - p_i (eq. 7)
+  [[nodiscard]] Sym3T<V> covariance() const {
+    const V im = 1.f / (1.f + m[0]);
+    const V gx = m[1] * im, gy = m[2] * im, gz = m[3] * im;  // p_g - p_i (eq. 7)
     return {m[4] * im - gx * gx, m[5] * im - gx * gy, m[6] * im - gx * gz,
             m[7] * im - gy * gy, m[8] * im - gy * gz, m[9] * im - gz * gz};
   }
 };
 
-/// Four points (lanes) and their neighbour lists: lane q is point self[q] with c[q] neighbours
+/// W points (lanes) and their neighbour lists: lane q is point self[q] with c[q] neighbours
 /// row[q][0..c[q]). Lanes past the end of a range are copies of lane 0 with c = 0.
+template <class V>
 struct Batch {
-  uint32_t self[4];
-  const uint32_t* row[4];
-  int c[4];
+  static constexpr int W = kLanes<V>;
+  uint32_t self[W];
+  const uint32_t* row[W];
+  int c[W];
   int cmax = 0;
-  M4 cnt;
+  Mask<V> cnt{};
   /// Neighbour r of each lane (the lane's own point where r >= c[q]: offset 0, weight 0).
-  void neighbour(int r, uint32_t j[4]) const {
-    for (int q = 0; q < 4; ++q) j[q] = r < c[q] ? row[q][r] : self[q];
+  void neighbour(int r, uint32_t j[W]) const {
+    for (int q = 0; q < W; ++q) j[q] = r < c[q] ? row[q][r] : self[q];
   }
   void finish() {
-    cmax = std::max(std::max(c[0], c[1]), std::max(c[2], c[3]));
-    cnt = M4{c[0], c[1], c[2], c[3]};
+    cmax = 0;
+    for (int q = 0; q < W; ++q) {
+      cmax = std::max(cmax, c[q]);
+      cnt[q] = c[q];
+    }
   }
 };
 
-/// Plane fits over {p_i} ∪ N(p_i) (eq. 7–9) for the batch's four points.
-/// Each neighbour is weighted by Wc(||p_j - p_i||) (weight 1 for p_i), so that far points do not
-/// tilt the plane; when Wh is on (inv_2h2 > 0) the fit is repeated once with the weights
-/// Wc · Wh(<p_j - p_i, n>) of a first plane fitted to the nearest half of the neighbours: a
-/// robust refit that drops the points across a depth step. With inv_2c2 = inv_2h2 = 0 this is
-/// eq. 8 as printed. A lane is invalid (normal zero) with fewer than 2 neighbours or when the
-/// first fit fails; a failed refit keeps the first plane.
-inline void fit_normals(const Batch& bt, const Eigen::Vector3f* xyz, float inv_2c2, float inv_2h2,
-                        V4& normal, M4& valid) {
-  const bool robust = inv_2h2 > 0;
-  // Robust mode: the first plane comes from the nearest half only (neighbours are sorted by
-  // distance), which near a step lie on p_i's side.
-  int use[4];
-  for (int q = 0; q < 4; ++q) {
-    const int c = bt.c[q];
-    use[q] = c < 2 ? 0 : robust ? std::min(c, std::max(3, c / 2)) : c;
+/// Everything one iteration's two passes read and write.
+struct Pass {
+  const Eigen::Vector3f* xyz;
+  uint32_t* nb;  // n × k neighbour table
+  uint8_t* cnt;
+  int k;
+  bool handed;  // rows of nb hold lists from the previous stage (kStale: query again)
+  const NeighbourSearch* search;
+  float inv_2c2, inv_2s2, inv_2h2;
+  bool use_s;
+  Eigen::Vector3f* normal;
+  uint8_t* valid;
+  Eigen::Vector3f* next;
+  float* shift;
+
+  /// Batch of points i0 .. i0+lanes with their rows of the neighbour table.
+  template <class V>
+  void batch(size_t i0, int lanes, Batch<V>& bt) const {
+    for (int q = 0; q < Batch<V>::W; ++q) {
+      const size_t i = i0 + static_cast<size_t>(q < lanes ? q : 0);
+      bt.self[q] = static_cast<uint32_t>(i);
+      bt.row[q] = nb + i * static_cast<size_t>(k);
+      bt.c[q] = q < lanes ? cnt[i] : 0;
+    }
   }
-  const M4 usev{use[0], use[1], use[2], use[3]};
-  const int umax = std::max(std::max(use[0], use[1]), std::max(use[2], use[3]));
-  const V4 pi = load4(xyz, bt.self);
-  // Offsets d and Wc's exponent for every neighbour; weights are exp_neg(exponent), and an
-  // exponent of 100 (past a lane's count or its nearest half) gives exactly 0. The exponentials
-  // and the moments run in separate loops: together they need more than SSE's 16 registers.
-  constexpr float kNone = 100.f;
-  alignas(16) V4 d[kMaxK];
-  alignas(16) F4 ec[kMaxK], w[kMaxK];
-  uint32_t j[4];
-  for (int r = 0; r < bt.cmax; ++r) {
-    bt.neighbour(r, j);
-    const V4 p = load4(xyz, j);
-    const V4 o{p.x - pi.x, p.y - pi.y, p.z - pi.z};
-    d[r] = o;
-    ec[r] = r < bt.cnt ? dot(o, o) * inv_2c2 : F4{} + kNone;
+
+  /// Plane fits over {p_i} ∪ N(p_i) (eq. 7–9) for a batch's points.
+  /// Each neighbour is weighted by Wc(||p_j - p_i||) (weight 1 for p_i), so that far points do
+  /// not tilt the plane; when Wh is on (inv_2h2 > 0) the fit is repeated once with the weights
+  /// Wc · Wh(<p_j - p_i, n>) of a first plane fitted to the nearest half of the neighbours: a
+  /// robust refit that drops the points across a depth step. With inv_2c2 = inv_2h2 = 0 this
+  /// is eq. 8 as printed. A lane is invalid (normal zero) with fewer than 2 neighbours or when
+  /// the first fit fails; a failed refit keeps the first plane.
+  template <class V>
+  void fit_normals(const Batch<V>& bt, Vec<V>& nrm, Mask<V>& ok) const {
+    constexpr int W = Batch<V>::W;
+    const bool robust = inv_2h2 > 0;
+    // Robust mode: the first plane comes from the nearest half only (neighbours are sorted by
+    // distance), which near a step lie on p_i's side.
+    Mask<V> usev;
+    int umax = 0;
+    for (int q = 0; q < W; ++q) {
+      const int c = bt.c[q];
+      usev[q] = c < 2 ? 0 : robust ? std::min(c, std::max(3, c / 2)) : c;
+      umax = std::max<int>(umax, usev[q]);
+    }
+    const Vec<V> pi = load(xyz, bt.self, V{});
+    // Offsets d and Wc's exponent for every neighbour; weights are exp_neg(exponent), and an
+    // exponent of 100 (past a lane's count or its nearest half) gives exactly 0. The
+    // exponentials and the moments run in separate loops: together they need more registers
+    // than there are.
+    constexpr float kNone = 100.f;
+    Vec<V> d[kMaxK];
+    V ec[kMaxK], w[kMaxK];
+    uint32_t j[W];
+    for (int r = 0; r < bt.cmax; ++r) {
+      bt.neighbour(r, j);
+      const Vec<V> p = load(xyz, j, V{});
+      const Vec<V> o{p.x - pi.x, p.y - pi.y, p.z - pi.z};
+      d[r] = o;
+      ec[r] = r < bt.cnt ? dot(o, o) * inv_2c2 : V{} + kNone;
+    }
+    for (int r = 0; r < umax; ++r) w[r] = detail::exp_neg(r < usev ? ec[r] : V{} + kNone);
+    Moments<V> first;
+    for (int r = 0; r < umax; ++r) first.add(w[r], d[r]);
+    // eq. 9; a zero matrix (fewer than 2 neighbours, all coincident) is refused
+    smallest_eigenvectors(first.covariance(), nrm, ok);
+    nrm = {ok ? nrm.x : V{}, ok ? nrm.y : V{}, ok ? nrm.z : V{}};
+    if (!robust) return;
+    // Refit: Wc · Wh as one exponential of the summed exponents.
+    for (int r = 0; r < bt.cmax; ++r) {
+      const V h = dot(d[r], nrm);
+      w[r] = detail::exp_neg(ec[r] + h * h * inv_2h2);
+    }
+    Moments<V> refit;
+    for (int r = 0; r < bt.cmax; ++r) refit.add(w[r], d[r]);
+    Vec<V> n2;
+    Mask<V> ok2;
+    smallest_eigenvectors(refit.covariance(), n2, ok2);
+    const Mask<V> take = ok & ok2;
+    nrm = {take ? n2.x : nrm.x, take ? n2.y : nrm.y, take ? n2.z : nrm.z};
   }
-  for (int r = 0; r < umax; ++r) w[r] = detail::exp_neg(r < usev ? ec[r] : F4{} + kNone);
-  Moments first;
-  for (int r = 0; r < umax; ++r) first.add(w[r], d[r]);
-  // eq. 9; a zero matrix (fewer than 2 neighbours, all coincident) is refused
-  smallest_eigenvector4(first.covariance(), normal, valid);
-  normal = {valid ? normal.x : F4{}, valid ? normal.y : F4{}, valid ? normal.z : F4{}};
-  if (!robust) return;
-  // Refit: Wc · Wh as one exponential of the summed exponents.
-  for (int r = 0; r < bt.cmax; ++r) {
-    const F4 h = dot(d[r], normal);
-    w[r] = detail::exp_neg(ec[r] + h * h * inv_2h2);
+
+  /// Pass 1 over points [b, e): neighbourhoods and normals.
+  template <class V>
+  void normals(size_t b, size_t e) const {
+    constexpr int W = Batch<V>::W;
+    float d2[kMaxK];
+    Batch<V> bt;
+    for (size_t i0 = b; i0 < e; i0 += W) {
+      const int lanes = static_cast<int>(std::min<size_t>(W, e - i0));
+      for (int q = 0; q < lanes; ++q) {
+        const size_t i = i0 + static_cast<size_t>(q);
+        if (!handed || cnt[i] == NeighbourTable::kStale) {
+          uint32_t* idx = nb + i * static_cast<size_t>(k);
+          cnt[i] = static_cast<uint8_t>(search->knn(static_cast<uint32_t>(i), k, idx, d2));
+        }
+      }
+      batch(i0, lanes, bt);
+      bt.finish();
+      Vec<V> nv;
+      Mask<V> ok;
+      fit_normals(bt, nv, ok);
+      for (int q = 0; q < lanes; ++q) {
+        normal[i0 + q] = {nv.x[q], nv.y[q], nv.z[q]};  // zero when invalid: Ws's y is 1
+        valid[i0 + q] = ok[q] ? 1 : 0;
+      }
+    }
   }
-  Moments refit;
-  for (int r = 0; r < bt.cmax; ++r) refit.add(w[r], d[r]);
-  V4 n2;
-  M4 ok2;
-  smallest_eigenvector4(refit.covariance(), n2, ok2);
-  const M4 take = valid & ok2;
-  normal = {take ? n2.x : normal.x, take ? n2.y : normal.y, take ? n2.z : normal.z};
+
+  /// Pass 2 over points [b, e): bilateral factor alpha (eq. 10–12) and the displacement along
+  /// the normal (eq. 6).
+  template <class V>
+  void displace(size_t b, size_t e) const {
+    constexpr int W = Batch<V>::W;
+    Batch<V> bt;
+    uint32_t j[W];
+    V hs[kMaxK], es[kMaxK];
+    for (size_t i0 = b; i0 < e; i0 += W) {
+      const int lanes = static_cast<int>(std::min<size_t>(W, e - i0));
+      batch(i0, lanes, bt);
+      for (int q = 0; q < W; ++q) {
+        if (!valid[bt.self[q]]) bt.c[q] = 0;  // an invalid point stays where it is
+      }
+      bt.finish();
+      const Vec<V> pi = load(xyz, bt.self, V{});
+      const Vec<V> ni = load(normal, bt.self, V{});
+      // Distances along the normal and the weights' exponents, then the weighted sums
+      // (separate loops: fewer registers live in each).
+      for (int r = 0; r < bt.cmax; ++r) {
+        bt.neighbour(r, j);
+        const Vec<V> pj = load(xyz, j, V{});
+        const Vec<V> o{pj.x - pi.x, pj.y - pi.y, pj.z - pi.z};
+        const V h = dot(o, ni);
+        V arg = dot(o, o) * inv_2c2 + h * h * inv_2h2;  // Wc (eq. 11) and Wh
+        if (use_s) {
+          // Ws (eq. 12) on the normal term of eq. 10. An invalid neighbour's normal is zero
+          // (pass 1), so its y is 1 without a branch.
+          const V y = 1.f - eigen3_detail::fabs_(dot(ni, load(normal, j, V{})));
+          arg += y * y * inv_2s2;
+        }
+        hs[r] = h;
+        es[r] = r < bt.cnt ? arg : V{} + 100.f;  // exp_neg(100) is exactly 0
+      }
+      V num{}, den{};
+      for (int r = 0; r < bt.cmax; ++r) {
+        const V w = detail::exp_neg(es[r]);
+        num += w * hs[r];
+        den += w;
+      }
+      const V alpha = den > 0 ? num / (den > 0 ? den : V{} + 1.f) : V{};
+      for (int q = 0; q < lanes; ++q) {
+        const size_t i = i0 + static_cast<size_t>(q);
+        next[i] = xyz[i];
+        shift[i] = 0;
+        if (!valid[i]) continue;
+        next[i] = xyz[i] + alpha[q] * normal[i];  // eq. 6
+        shift[i] = std::abs(alpha[q]);
+      }
+    }
+  }
+};
+
+// The two lane widths. `flatten` inlines everything the wide passes call, so all of it is
+// compiled for AVX2 (an out-of-line call would fall back to the baseline code, and pass 8-lane
+// vectors through memory).
+void normals_sse2(const Pass& ps, size_t b, size_t e) { ps.normals<F4>(b, e); }
+void displace_sse2(const Pass& ps, size_t b, size_t e) { ps.displace<F4>(b, e); }
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"), flatten)) void normals_avx2(const Pass& ps, size_t b, size_t e) {
+  ps.normals<F8>(b, e);
 }
+__attribute__((target("avx2"), flatten)) void displace_avx2(const Pass& ps, size_t b, size_t e) {
+  ps.displace<F8>(b, e);
+}
+#else
+void normals_avx2(const Pass& ps, size_t b, size_t e) { normals_sse2(ps, b, e); }
+void displace_avx2(const Pass& ps, size_t b, size_t e) { displace_sse2(ps, b, e); }
+#endif
 
 Status check(int k, double sigma_c_m, int iterations) {
   if (k < 2 || k > kMaxK) {
@@ -187,90 +346,18 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
   std::vector<float> shift(n);
   std::vector<Eigen::Vector3f> next(n);
   NeighbourSearch search(cloud, nopt);
+  const bool wide = detail::have_avx2();
   for (int it = 0; it < p.iterations; ++it) {
     if (it > 0) search.rebind(cloud);
-    const Eigen::Vector3f* xyz = cloud.xyz.data();
-    // The batch of points i0 .. i0+lanes, lanes <= 4, with their rows of the neighbour table.
-    const auto batch = [&](size_t i0, int lanes, Batch& bt) {
-      for (int q = 0; q < 4; ++q) {
-        const size_t i = i0 + static_cast<size_t>(q < lanes ? q : 0);
-        bt.self[q] = static_cast<uint32_t>(i);
-        bt.row[q] = nb.data() + i * static_cast<size_t>(k);
-        bt.c[q] = q < lanes ? cnt[i] : 0;
-      }
-    };
-    // Pass 1: neighbourhoods and normals.
+    const Pass ps{cloud.xyz.data(), nb.data(),    cnt.data(),  k,           handed,
+                  &search,          inv_2c2,      inv_2s2,     inv_2h2,     use_s,
+                  normal.data(),    valid.data(), next.data(), shift.data()};
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
-      float d2[kMaxK];
-      Batch bt;
-      for (size_t i0 = b; i0 < e; i0 += 4) {
-        const int lanes = static_cast<int>(std::min<size_t>(4, e - i0));
-        for (int q = 0; q < lanes; ++q) {
-          const size_t i = i0 + static_cast<size_t>(q);
-          if (!handed || cnt[i] == NeighbourTable::kStale) {
-            uint32_t* idx = nb.data() + i * static_cast<size_t>(k);
-            cnt[i] = static_cast<uint8_t>(search.knn(static_cast<uint32_t>(i), k, idx, d2));
-          }
-        }
-        batch(i0, lanes, bt);
-        bt.finish();
-        V4 nv;
-        M4 ok;
-        fit_normals(bt, xyz, inv_2c2, inv_2h2, nv, ok);
-        for (int q = 0; q < lanes; ++q) {
-          normal[i0 + q] = {nv.x[q], nv.y[q], nv.z[q]};  // zero when invalid: Ws's y is 1
-          valid[i0 + q] = ok[q] ? 1 : 0;
-        }
-      }
+      wide ? normals_avx2(ps, b, e) : normals_sse2(ps, b, e);
     });
     handed = false;  // later iterations query the moved points
-    // Pass 2: bilateral factor alpha (eq. 10–12) and displacement along the normal (eq. 6).
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
-      Batch bt;
-      uint32_t j[4];
-      alignas(16) F4 hs[kMaxK], es[kMaxK];
-      for (size_t i0 = b; i0 < e; i0 += 4) {
-        const int lanes = static_cast<int>(std::min<size_t>(4, e - i0));
-        batch(i0, lanes, bt);
-        for (int q = 0; q < 4; ++q) {
-          if (!valid[bt.self[q]]) bt.c[q] = 0;  // an invalid point stays where it is
-        }
-        bt.finish();
-        const V4 pi = load4(xyz, bt.self);
-        const V4 ni = load4(normal.data(), bt.self);
-        // Distances along the normal and the weights' exponents, then the weighted sums
-        // (separate loops: fewer registers live in each).
-        for (int r = 0; r < bt.cmax; ++r) {
-          bt.neighbour(r, j);
-          const V4 pj = load4(xyz, j);
-          const V4 o{pj.x - pi.x, pj.y - pi.y, pj.z - pi.z};
-          const F4 h = dot(o, ni);
-          F4 arg = dot(o, o) * inv_2c2 + h * h * inv_2h2;  // Wc (eq. 11) and Wh
-          if (use_s) {
-            // Ws (eq. 12) on the normal term of eq. 10. An invalid neighbour's normal is zero
-            // (pass 1), so its y is 1 without a branch.
-            const F4 y = 1.f - eigen3_detail::fabs_(dot(ni, load4(normal.data(), j)));
-            arg += y * y * inv_2s2;
-          }
-          hs[r] = h;
-          es[r] = r < bt.cnt ? arg : F4{} + 100.f;  // exp_neg(100) is exactly 0
-        }
-        F4 num{}, den{};
-        for (int r = 0; r < bt.cmax; ++r) {
-          const F4 w = detail::exp_neg(es[r]);
-          num += w * hs[r];
-          den += w;
-        }
-        const F4 alpha = den > 0 ? num / (den > 0 ? den : 1.f) : F4{};
-        for (int q = 0; q < lanes; ++q) {
-          const size_t i = i0 + static_cast<size_t>(q);
-          next[i] = xyz[i];
-          shift[i] = 0;
-          if (!valid[i]) continue;
-          next[i] = xyz[i] + alpha[q] * normal[i];  // eq. 6
-          shift[i] = std::abs(alpha[q]);
-        }
-      }
+      wide ? displace_avx2(ps, b, e) : displace_sse2(ps, b, e);
     });
     cloud.xyz.swap(next);
     double s = 0;

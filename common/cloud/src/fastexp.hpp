@@ -9,8 +9,6 @@
 #include <cstdint>
 #include <cstring>
 
-#include "pitsense/cloud/eigen3.hpp"  // the F4 / M4 lane types
-
 namespace pitsense::cloud::detail {
 
 inline float exp_neg(float x) {
@@ -30,24 +28,25 @@ inline float exp_neg(float x) {
   return in ? r : 0.f;
 }
 
-/// Four lanes of exp_neg: the same operations lane by lane, so the same bits as the scalar form.
-inline eigen3_detail::F4 exp_neg(eigen3_detail::F4 x) {
-  using eigen3_detail::F4;
-  using eigen3_detail::M4;
-  const M4 in = x < 87.f;
-  const F4 t = (in ? x : F4{}) * -1.44269504f;
-  const F4 tt = __builtin_convertvector(__builtin_convertvector(t, M4), F4);
-  const F4 fi = tt > t ? tt - 1.f : tt;
-  const F4 f = t - fi;
-  const F4 p =
+/// exp_neg lane by lane (V = eigen3_detail::F4 or F8): the same operations, so the same bits
+/// as the scalar form.
+template <class V>
+inline V exp_neg(V x) {
+  using M = decltype(x < x);
+  const M in = x < 87.f;
+  const V t = (in ? x : V{}) * -1.44269504f;
+  const V tt = __builtin_convertvector(__builtin_convertvector(t, M), V);
+  const V fi = tt > t ? tt - 1.f : tt;
+  const V f = t - fi;
+  const V p =
       1.0f +
       f * (0.693147182f +
            f * (0.240226507f + f * (0.0555041087f + f * (0.00961812911f + f * 0.00133335581f))));
-  const M4 e = (__builtin_convertvector(fi, M4) + 127) << 23;
-  F4 scale;
+  const M e = (__builtin_convertvector(fi, M) + 127) << 23;
+  V scale;
   std::memcpy(&scale, &e, sizeof scale);
-  const F4 r = p * scale;
-  return in ? r : F4{};
+  const V r = p * scale;
+  return in ? r : V{};
 }
 
 }  // namespace pitsense::cloud::detail

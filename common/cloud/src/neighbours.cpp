@@ -9,6 +9,8 @@
 #include <limits>
 #include <nanoflann.hpp>
 
+#include "pitsense/cloud/simd.hpp"
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -116,21 +118,15 @@ __attribute__((target("avx2"))) void value_ranks_avx2(const int32_t* kd, int m, 
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(rank + 8 * g), acc[g]);
   }
 }
-// __builtin_cpu_init first: this initialiser may run before libgcc's own CPU-detection
-// constructor (GCC documents the call for code that runs during static initialisation).
-const bool kHaveAvx2 = [] {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && std::getenv("PITSENSE_NO_AVX2") == nullptr;
-}();
 #else
 void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) { value_ranks_sse2(kd, m, rank); }
-constexpr bool kHaveAvx2 = false;
 #endif
 
 /// kd, kj: m candidates, kd padded with INT32_MAX to a multiple of 8 (room: kMaxCand).
-void rank_select(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx, float* d2) {
+void rank_select(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx, float* d2,
+                 bool avx2) {
   alignas(32) int32_t rank[kMaxCand];
-  if (kHaveAvx2) {
+  if (avx2) {
     value_ranks_avx2(kd, m, rank);
   } else {
     value_ranks_sse2(kd, m, rank);
@@ -156,6 +152,7 @@ struct NeighbourSearch::Impl {
   const Cloud* cloud = nullptr;
   bool organized = false;
   int wf = 2, wb = 2;
+  bool avx2 = detail::have_avx2();  // the rank kernel (fixed for the search's lifetime)
   // organized index
   struct Lidar {
     bool present = false;
@@ -252,7 +249,7 @@ struct NeighbourSearch::Impl {
     if (overflow) return top.n;
     const int out = std::min(m, k);
     for (int r = m; r < ((m + 7) & ~7); ++r) kd[r] = INT32_MAX;  // never below a candidate
-    rank_select(kd, kj, m, out, idx, d2);
+    rank_select(kd, kj, m, out, idx, d2, avx2);
 #pragma GCC diagnostic pop
     return out;
   }

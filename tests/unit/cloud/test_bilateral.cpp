@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "pitsense/cloud/bilateral.hpp"
+#include "pitsense/cloud/simd.hpp"
 #include "synthetic.hpp"
 
 namespace pc = pitsense::cloud;
@@ -43,7 +44,8 @@ double rise_width(const pc::Cloud& c, const Truth& t) {
   const auto crossing = [&](double level) {
     for (int k = 0; k + 1 < kCols; ++k) {
       const double z0 = sum[k] / cnt[k], z1 = sum[k + 1] / cnt[k + 1];
-      if (z0 < level && z1 >= level) return (k - kCols / 2 + 0.5 + (level - z0) / (z1 - z0)) * kSpacing;
+      if (z0 < level && z1 >= level)
+        return (k - kCols / 2 + 0.5 + (level - z0) / (z1 - z0)) * kSpacing;
     }
     return 1e9;
   };
@@ -115,6 +117,32 @@ TEST(CloudBilateral, SameBytesForOneAndTwoThreads) {
   ASSERT_TRUE(pc::bilateral_filter(b, params(), {}, 2).ok());
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(0, std::memcmp(a.xyz.data(), b.xyz.data(), a.size() * sizeof(Eigen::Vector3f)));
+}
+
+TEST(CloudBilateral, SameBytesWithAvx2AndBaselineLanes) {
+  // 8 lanes (AVX2) or 4 (SSE2): each point's arithmetic is the same, so are the bytes. An odd
+  // point count and three threads leave partial batches at every range's end; a duplicated
+  // point and a lone far point exercise the degenerate fits.
+  const pc::SimdLevel before = pc::simd_level();
+  if (!pc::set_simd_level(pc::SimdLevel::kAvx2)) GTEST_SKIP() << "no AVX2 on this CPU";
+  pc::Cloud base = grid_surface(121, 99, kSpacing, kSigma, kStepFn, 7);
+  base.push_back(base.xyz[500], 0, 0, 0, 0, 0, 0);
+  base.push_back(Eigen::Vector3f(50, 50, 50), 0, 0, 0, 0, 0, 0);
+  for (const bool organized : {true, false}) {
+    pc::NeighbourOptions o;
+    o.mode = organized ? pc::NeighbourOptions::Mode::kAuto : pc::NeighbourOptions::Mode::kKdTree;
+    pc::Cloud wide = base, narrow = base;
+    ASSERT_TRUE(pc::set_simd_level(pc::SimdLevel::kAvx2));
+    ASSERT_TRUE(pc::bilateral_filter(wide, params(), o, 3).ok());
+    ASSERT_TRUE(pc::set_simd_level(pc::SimdLevel::kBaseline));
+    ASSERT_TRUE(pc::bilateral_filter(narrow, params(), o, 3).ok());
+    ASSERT_EQ(wide.size(), narrow.size());
+    EXPECT_EQ(
+        0, std::memcmp(wide.xyz.data(), narrow.xyz.data(), wide.size() * sizeof(Eigen::Vector3f)))
+        << "organized " << organized;
+    EXPECT_NE(0, std::memcmp(wide.xyz.data(), base.xyz.data(), 64));  // it did filter
+  }
+  pc::set_simd_level(before);
 }
 
 TEST(CloudBilateral, KdTreeFallbackAlsoFlattensThePlane) {

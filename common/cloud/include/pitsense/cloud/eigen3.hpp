@@ -34,23 +34,44 @@ namespace eigen3_detail {
 
 using F4 = float __attribute__((vector_size(16)));
 using M4 = int32_t __attribute__((vector_size(16)));
+// Eight lanes: used only inside code compiled for AVX2 (the bilateral filter's wide batches);
+// elsewhere GCC would split them into SSE halves.
+using F8 = float __attribute__((vector_size(32)));
+using M8 = int32_t __attribute__((vector_size(32)));
 
-// Lane helpers with one spelling for float (mask: bool) and F4 (mask: M4, lanes 0 / -1).
+// Lane helpers with one spelling for float (mask: bool) and the vectors (mask: int32 lanes
+// 0 / -1).
 inline float sel(bool m, float a, float b) { return m ? a : b; }
-inline F4 sel(M4 m, F4 a, F4 b) { return m ? a : b; }
+template <class M, class V>
+inline V sel(M m, V a, V b) {
+  return m ? a : b;
+}
 inline bool lnot(bool m) { return !m; }
-inline M4 lnot(M4 m) { return ~m; }
+template <class M>
+inline M lnot(M m) {
+  return ~m;
+}
+inline bool any_(bool m) { return m; }
+template <class M>
+inline bool any_(M m) {
+  int32_t acc = 0;
+  for (size_t q = 0; q < sizeof(M) / sizeof(int32_t); ++q) acc |= m[q];
+  return acc != 0;
+}
 inline float fabs_(float x) { return std::abs(x); }
-inline F4 fabs_(F4 x) {
-  M4 bits;
+template <class V>
+inline V fabs_(V x) {
+  using M = decltype(x < x);
+  M bits;
   std::memcpy(&bits, &x, sizeof bits);
   bits &= 0x7fffffff;
   std::memcpy(&x, &bits, sizeof x);
   return x;
 }
 inline float sqrt_(float x) { return std::sqrt(x); }
-inline F4 sqrt_(F4 x) {
-  for (int q = 0; q < 4; ++q) x[q] = std::sqrt(x[q]);
+template <class V>
+inline V sqrt_(V x) {
+  for (size_t q = 0; q < sizeof(V) / sizeof(float); ++q) x[q] = std::sqrt(x[q]);
   return x;
 }
 template <class T>
@@ -141,11 +162,7 @@ inline void fast_normal(const Sym3T<T>& a, Vec3<T>& u, M& ok) {
   M live = (ww > 0) & finite_(ww);
   T accepted_ww = ww;
   for (int step = 0; step < 3; ++step) {
-    if constexpr (std::is_same_v<T, float>) {
-      if (!live) break;
-    } else {
-      if (!(live[0] | live[1] | live[2] | live[3])) break;  // every lane done
-    }
+    if (!any_(live)) break;  // every lane done
     const Vec3<T> nw = rqi(w, ww);
     const T nww = dot3(nw, nw);
     const M g = live & good(nw, nww);
@@ -201,24 +218,24 @@ inline bool smallest_eigenvector(const Eigen::Matrix3f& c, Eigen::Vector3f& norm
                               fallbacks);
 }
 
-/// Four matrices in SIMD lanes (lane q of every entry is matrix q): for each lane, ok[q] = -1
-/// and normal lane q exactly as smallest_eigenvector would give for that matrix, bit for bit;
-/// ok[q] = 0 (normal lane unspecified) where it would return false.
-inline void smallest_eigenvector4(const Sym3T<eigen3_detail::F4>& m,
-                                  eigen3_detail::Vec3<eigen3_detail::F4>& normal,
-                                  eigen3_detail::M4& ok, int* fallbacks = nullptr) {
+/// Matrices in SIMD lanes (V = F4 or F8, M its mask; lane q of every entry is matrix q): for
+/// each lane, ok[q] = -1 and normal lane q exactly as smallest_eigenvector would give for that
+/// matrix, bit for bit; ok[q] = 0 (normal lane unspecified) where it would return false.
+template <class V, class M>
+inline void smallest_eigenvectors(const Sym3T<V>& m, eigen3_detail::Vec3<V>& normal, M& ok,
+                                  int* fallbacks = nullptr) {
   using namespace eigen3_detail;
-  const F4 tr = m.xx + m.yy + m.zz;
-  const M4 usable = (tr > 0) & finite_(tr);
-  const F4 one = F4{} + 1.f;
-  const F4 s = one / sel(usable, tr, one);
-  const Sym3T<F4> a{m.xx * s, m.xy * s, m.xz * s, m.yy * s, m.yz * s, m.zz * s};
-  M4 fast{};
+  const V tr = m.xx + m.yy + m.zz;
+  const M usable = (tr > 0) & finite_(tr);
+  const V one = V{} + 1.f;
+  const V s = one / sel(usable, tr, one);
+  const Sym3T<V> a{m.xx * s, m.xy * s, m.xz * s, m.yy * s, m.yz * s, m.zz * s};
+  M fast{};
   fast_normal(a, normal, fast);
   ok = fast & usable;
-  const M4 slow = usable & ~fast;
-  if ((slow[0] | slow[1] | slow[2] | slow[3]) == 0) return;
-  for (int q = 0; q < 4; ++q) {
+  const M slow = usable & ~fast;
+  if (!any_(slow)) return;
+  for (size_t q = 0; q < sizeof(V) / sizeof(float); ++q) {
     if (!slow[q]) continue;
     if (fallbacks) ++*fallbacks;
     Eigen::Vector3f v;
@@ -241,7 +258,7 @@ inline void smallest_eigenvector4(const Sym3 c[4], Eigen::Vector3f normal[4], bo
                     F4{c[0].yz, c[1].yz, c[2].yz, c[3].yz}, F4{c[0].zz, c[1].zz, c[2].zz, c[3].zz}};
   Vec3<F4> u;
   M4 good;
-  smallest_eigenvector4(m, u, good, fallbacks);
+  smallest_eigenvectors(m, u, good, fallbacks);
   for (int q = 0; q < 4; ++q) {
     ok[q] = good[q] != 0;
     if (ok[q]) normal[q] = {u.x[q], u.y[q], u.z[q]};

@@ -1,0 +1,24 @@
+// Which SIMD kernels the cloud library uses. It is built for the x86-64 baseline (SSE2), so
+// one binary runs on every x86-64 machine; the hot loops that have an AVX2 variant (the window
+// k-NN's rank kernel, the bilateral filter's 8-lane batches) pick it at run time when the CPU
+// has AVX2. Both variants give the same output bits (the AVX2 code uses no FMA; tested).
+// PITSENSE_NO_AVX2=1 in the environment forces the baseline.
+#pragma once
+
+namespace pitsense::cloud {
+
+enum class SimdLevel { kBaseline, kAvx2 };
+
+/// The level in use: kAvx2 when the CPU has AVX2 and PITSENSE_NO_AVX2 is unset (detected
+/// once), unless set_simd_level chose otherwise.
+SimdLevel simd_level();
+
+/// For tests and benchmarks: use `level` from now on (kAvx2 on a CPU without AVX2 is refused
+/// and returns false). Not meant to be called while a filter runs on another thread.
+bool set_simd_level(SimdLevel level);
+
+namespace detail {
+inline bool have_avx2() { return simd_level() == SimdLevel::kAvx2; }
+}  // namespace detail
+
+}  // namespace pitsense::cloud
