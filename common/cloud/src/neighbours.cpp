@@ -75,20 +75,52 @@ void pair_ranks(const int32_t* kd, const int32_t* kj, int m, int32_t* rank) {
 
 /// rank[a] = #{b < m : kd[b] < kd[a]} for a < m; kd padded to a multiple of 8 with INT32_MAX.
 #if defined(__x86_64__)
-void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {
-  const int groups = (m + 3) / 4;
-  __m128i acc[kMaxCand / 4];
-  __m128i va[kMaxCand / 4];
-  for (int g = 0; g < groups; ++g) {
+// G vector groups as a template argument: the accumulators then live in registers (with a
+// run-time group count they were stack arrays, loaded and stored on every candidate).
+template <int G>
+void value_ranks_sse2_g(const int32_t* kd, int m, int32_t* rank) {
+  __m128i acc[G];
+  __m128i va[G];
+  for (int g = 0; g < G; ++g) {
     va[g] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(kd + 4 * g));
     acc[g] = _mm_setzero_si128();
   }
   for (int b = 0; b < m; ++b) {
     const __m128i vb = _mm_set1_epi32(kd[b]);
-    for (int g = 0; g < groups; ++g) acc[g] = _mm_sub_epi32(acc[g], _mm_cmpgt_epi32(va[g], vb));
+    for (int g = 0; g < G; ++g) acc[g] = _mm_sub_epi32(acc[g], _mm_cmpgt_epi32(va[g], vb));
   }
-  for (int g = 0; g < groups; ++g)
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(rank + 4 * g), acc[g]);
+  for (int g = 0; g < G; ++g) _mm_storeu_si128(reinterpret_cast<__m128i*>(rank + 4 * g), acc[g]);
+}
+
+void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {
+  switch ((m + 3) / 4) {
+    case 0:
+      return;
+    case 1:
+      return value_ranks_sse2_g<1>(kd, m, rank);
+    case 2:
+      return value_ranks_sse2_g<2>(kd, m, rank);
+    case 3:
+      return value_ranks_sse2_g<3>(kd, m, rank);
+    case 4:
+      return value_ranks_sse2_g<4>(kd, m, rank);
+    case 5:
+      return value_ranks_sse2_g<5>(kd, m, rank);
+    case 6:
+      return value_ranks_sse2_g<6>(kd, m, rank);
+    case 7:
+      return value_ranks_sse2_g<7>(kd, m, rank);
+    case 8:
+      return value_ranks_sse2_g<8>(kd, m, rank);
+    case 9:
+      return value_ranks_sse2_g<9>(kd, m, rank);
+    case 10:
+      return value_ranks_sse2_g<10>(kd, m, rank);
+    case 11:
+      return value_ranks_sse2_g<11>(kd, m, rank);
+    default:
+      return value_ranks_sse2_g<12>(kd, m, rank);
+  }
 }
 #else
 void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {  // portable: same definition
@@ -101,21 +133,39 @@ void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {  // portable: s
 #endif
 
 #if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target("avx2"))) void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) {
-  const int groups = (m + 7) / 8;
-  __m256i acc[kMaxCand / 8];
-  __m256i va[kMaxCand / 8];
-  for (int g = 0; g < groups; ++g) {
+template <int G>
+__attribute__((target("avx2"))) void value_ranks_avx2_g(const int32_t* kd, int m, int32_t* rank) {
+  __m256i acc[G];
+  __m256i va[G];
+  for (int g = 0; g < G; ++g) {
     va[g] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kd + 8 * g));
     acc[g] = _mm256_setzero_si256();
   }
   for (int b = 0; b < m; ++b) {
     const __m256i vb = _mm256_set1_epi32(kd[b]);
-    for (int g = 0; g < groups; ++g)
-      acc[g] = _mm256_sub_epi32(acc[g], _mm256_cmpgt_epi32(va[g], vb));
+    for (int g = 0; g < G; ++g) acc[g] = _mm256_sub_epi32(acc[g], _mm256_cmpgt_epi32(va[g], vb));
   }
-  for (int g = 0; g < groups; ++g) {
+  for (int g = 0; g < G; ++g) {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(rank + 8 * g), acc[g]);
+  }
+}
+
+__attribute__((target("avx2"))) void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) {
+  switch ((m + 7) / 8) {
+    case 0:
+      return;
+    case 1:
+      return value_ranks_avx2_g<1>(kd, m, rank);
+    case 2:
+      return value_ranks_avx2_g<2>(kd, m, rank);
+    case 3:
+      return value_ranks_avx2_g<3>(kd, m, rank);
+    case 4:
+      return value_ranks_avx2_g<4>(kd, m, rank);
+    case 5:
+      return value_ranks_avx2_g<5>(kd, m, rank);
+    default:
+      return value_ranks_avx2_g<6>(kd, m, rank);
   }
 }
 #else
@@ -146,6 +196,81 @@ void rank_select(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t*
   }
 }
 
+// Range-image gather (AVX2): the window's candidates of one query read as 8-lane rows of a
+// dense image of the cloud (x, y, z and point index per cell, single-echo cells only), instead
+// of one point at a time through the cell lists. Each row's valid lanes are packed to the
+// front with a permutation from a 256-entry table, so kd/kj end up exactly as the scalar
+// gather leaves them: the same candidates, the same distance bits, the same order.
+constexpr int32_t kEmptyCell = -1;
+constexpr int32_t kMultiCell = -2;  // two or more points: the scalar gather handles these
+
+struct PackTable {
+  alignas(32) int32_t lane[256][8];
+  constexpr PackTable() : lane{} {
+    for (int m = 0; m < 256; ++m) {
+      int w = 0;
+      for (int l = 0; l < 8; ++l)
+        if ((m >> l) & 1) lane[m][w++] = l;
+    }
+  }
+};
+constexpr PackTable kPack;
+
+struct ImageRows {
+  const float *x, *y, *z;
+  const int32_t* idx;
+  size_t start;    // first cell of the window's first row
+  int64_t stride;  // cells per image row
+  int rows, cols;  // window: 2wf+1 rows of 2wb+1 (<= 8) cells
+};
+
+#if defined(__x86_64__) && defined(__GNUC__)
+/// Candidates of point `self` at q into kd (d2 bits) / kj (index), room m + 8; returns m, or
+/// -1 when a window cell holds several points.
+__attribute__((target("avx2,popcnt"))) int gather_image(const ImageRows& w, uint32_t self,
+                                                        const Eigen::Vector3f& q, int32_t* kd,
+                                                        int32_t* kj) {
+  const __m256i in_window =
+      _mm256_cmpgt_epi32(_mm256_set1_epi32(w.cols), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+  const __m256i me = _mm256_set1_epi32(static_cast<int32_t>(self));
+  const __m256i multi = _mm256_set1_epi32(kMultiCell);
+  const __m256i none = _mm256_set1_epi32(-1);
+  const __m256 qx = _mm256_set1_ps(q.x()), qy = _mm256_set1_ps(q.y()), qz = _mm256_set1_ps(q.z());
+  // Locals: kd/kj stores could alias w's fields, which would be reloaded every row.
+  const float *const px = w.x + w.start, *const py = w.y + w.start, *const pz = w.z + w.start;
+  const int32_t* const pi = w.idx + w.start;
+  const size_t stride = static_cast<size_t>(w.stride);
+  const int rows = w.rows;
+  int m = 0;
+  for (int r = 0; r < rows; ++r) {
+    const size_t o = static_cast<size_t>(r) * stride;
+    const __m256i id = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + o));
+    const __m256i many = _mm256_and_si256(_mm256_cmpeq_epi32(id, multi), in_window);
+    if (!_mm256_testz_si256(many, many)) return -1;
+    const __m256i ok = _mm256_andnot_si256(
+        _mm256_cmpeq_epi32(id, me), _mm256_and_si256(_mm256_cmpgt_epi32(id, none), in_window));
+    const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(px + o), qx);
+    const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(py + o), qy);
+    const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(pz + o), qz);
+    // dx² + (dy² + dz²): the order of Eigen's squaredNorm for a 3-vector, which the scalar
+    // gather, the kd-tree path and the tests use (no FMA: the same bits).
+    const __m256 d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx),
+                                    _mm256_add_ps(_mm256_mul_ps(dy, dy), _mm256_mul_ps(dz, dz)));
+    const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
+    const __m256i perm = _mm256_load_si256(reinterpret_cast<const __m256i*>(kPack.lane[mask]));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(kd + m),
+                        _mm256_permutevar8x32_epi32(_mm256_castps_si256(d2), perm));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(kj + m), _mm256_permutevar8x32_epi32(id, perm));
+    m += __builtin_popcount(static_cast<unsigned>(mask));
+  }
+  return m;
+}
+#else
+int gather_image(const ImageRows&, uint32_t, const Eigen::Vector3f&, int32_t*, int32_t*) {
+  return -1;
+}
+#endif
+
 }  // namespace
 
 struct NeighbourSearch::Impl {
@@ -157,12 +282,19 @@ struct NeighbourSearch::Impl {
   struct Lidar {
     bool present = false;
     uint32_t fmin = UINT32_MAX, fmax = 0;
-    uint32_t nb = 0;  // beams per frame (max beam + 1)
-    size_t base = 0;  // first cell
+    uint32_t nb = 0;     // beams per frame (max beam + 1)
+    size_t base = 0;     // first cell
+    size_t image = 0;    // first cell of its padded range image
+    int64_t stride = 0;  // image cells per row: nb + 2 wb + 8 (slack for 8-lane loads)
   };
   std::array<Lidar, 256> lidars{};
   std::vector<uint32_t> cell_start;  // CSR over cells
   std::vector<uint32_t> cell_points;
+  // Range image (AVX2 gather): per lidar (fmax - fmin + 1 + 2 wf) rows of `stride` cells;
+  // cell (f, b) at image + (f + wf) · stride + b + wb, the padding cells empty.
+  bool use_image = false;
+  std::vector<float, UninitAllocator<float>> img_x, img_y, img_z;
+  std::vector<int32_t, UninitAllocator<int32_t>> img_idx;
   // kd-tree
   XyzAdaptor adaptor{nullptr};
   std::unique_ptr<KdTree> tree;
@@ -194,7 +326,64 @@ struct NeighbourSearch::Impl {
     for (size_t k = 0; k < cells; ++k) cell_start[k + 1] += cell_start[k];
     std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (size_t i = 0; i < n; ++i) cell_points[fill[cell_of(i)]++] = static_cast<uint32_t>(i);
+    use_image = avx2 && 2 * wb + 1 <= 8 && (2 * wf + 1) * (2 * wb + 1) - 1 <= kMaxCand &&
+                n < (size_t{1} << 31);
+    if (use_image) build_image(c);
     return true;
+  }
+
+  void build_image(const Cloud& c) {
+    size_t total = 0;
+    for (Lidar& L : lidars) {
+      if (!L.present) continue;
+      L.stride = static_cast<int64_t>(L.nb) + 2 * wb + 8;
+      L.image = total;
+      total += static_cast<size_t>(L.fmax - L.fmin + 1 + 2 * wf) * static_cast<size_t>(L.stride);
+    }
+    // One pass writes every cell, padding included (no zero-fill first).
+    img_idx.resize(total);
+    img_x.resize(total);
+    img_y.resize(total);
+    img_z.resize(total);
+    for (const Lidar& L : lidars) {
+      if (!L.present) continue;
+      const int64_t nf = static_cast<int64_t>(L.fmax - L.fmin) + 1, nb = L.nb;
+      for (int64_t pr = 0; pr < nf + 2 * wf; ++pr) {
+        const int64_t f = pr - wf;
+        for (int64_t pc = 0; pc < L.stride; ++pc) {
+          const int64_t b = pc - wb;
+          const size_t at = L.image + static_cast<size_t>(pr * L.stride + pc);
+          int32_t id = kEmptyCell;
+          Eigen::Vector3f p = Eigen::Vector3f::Zero();
+          if (f >= 0 && f < nf && b >= 0 && b < nb) {
+            const size_t cell = L.base + static_cast<size_t>(f * nb + b);
+            const uint32_t s0 = cell_start[cell], s1 = cell_start[cell + 1];
+            if (s1 - s0 == 1) {
+              id = static_cast<int32_t>(cell_points[s0]);
+              p = c.xyz[cell_points[s0]];
+            } else if (s1 - s0 > 1) {
+              id = kMultiCell;
+            }
+          }
+          img_idx[at] = id;
+          img_x[at] = p.x();
+          img_y[at] = p.y();
+          img_z[at] = p.z();
+        }
+      }
+    }
+  }
+
+  /// The image's coordinates from the cloud (after build, and when the points moved).
+  void refresh_image(const Cloud& c) {
+    for (size_t at = 0; at < img_idx.size(); ++at) {
+      const int32_t j = img_idx[at];
+      if (j < 0) continue;
+      const Eigen::Vector3f& p = c.xyz[static_cast<size_t>(j)];
+      img_x[at] = p.x();
+      img_y[at] = p.y();
+      img_z[at] = p.z();
+    }
   }
 
   void build_tree(const Cloud& c) {
@@ -211,6 +400,25 @@ struct NeighbourSearch::Impl {
     const int64_t f0 = std::max<int64_t>(0, f - wf), f1 = std::min<int64_t>(nf - 1, f + wf);
     const int64_t b0 = std::max<int64_t>(0, b - wb), b1 = std::min<int64_t>(nb - 1, b + wb);
     const Eigen::Vector3f q = c.xyz[i];
+    if (use_image) {
+      alignas(32) int32_t kd[kMaxCand + 8];
+      alignas(32) int32_t kj[kMaxCand + 8];
+      const ImageRows rows{img_x.data(),
+                           img_y.data(),
+                           img_z.data(),
+                           img_idx.data(),
+                           L.image + static_cast<size_t>(f * L.stride + b),
+                           L.stride,
+                           2 * wf + 1,
+                           2 * wb + 1};
+      const int m = gather_image(rows, i, q, kd, kj);
+      if (m >= 0) {
+        const int out = std::min(m, k);
+        for (int r = m; r < ((m + 7) & ~7); ++r) kd[r] = INT32_MAX;
+        rank_select(kd, kj, m, out, idx, d2, avx2);
+        return out;
+      }
+    }
     // Gather the window's candidates as (d2 bits, index) pairs: for d2 >= 0 the float bit
     // pattern orders like the value, so (bits, index) order is (d2, index) order. Indices are
     // < 2^31 (uint32 clouds), and d2 bits of a non-negative float are < 2^31, so both compare
@@ -352,7 +560,11 @@ bool NeighbourSearch::organized() const { return impl_->organized; }
 
 void NeighbourSearch::rebind(const Cloud& cloud) {
   impl_->cloud = &cloud;
-  if (!impl_->organized) impl_->build_tree(cloud);
+  if (!impl_->organized) {
+    impl_->build_tree(cloud);
+  } else if (impl_->use_image) {
+    impl_->refresh_image(cloud);
+  }
 }
 
 }  // namespace pitsense::cloud

@@ -91,6 +91,39 @@ TEST(CloudNeighbours, WindowReturnsTheKNearestOfItsCandidatesInOrder) {
   }
 }
 
+TEST(CloudNeighbours, WindowWithEmptyAndDoubledCellsMatchesBruteForce) {
+  // Single-echo windows take the range-image gather (AVX2); a window touching a cell with two
+  // points takes the cell-list gather. Mixed here: every 5th point dropped (empty cells), a
+  // second echo at every 13th kept point, planted ties, windows of up to 7 columns reaching
+  // into the image's padding at the borders.
+  for (const auto& [wf, wb] :
+       {std::pair{2, 2}, std::pair{1, 3}, std::pair{3, 3}, std::pair{0, 1}}) {
+    const pc::Cloud full = organized(2, 9, 11, 1, 7, 5);
+    pc::Cloud c;
+    c.organized = true;
+    for (size_t i = 0; i < full.size(); ++i) {
+      if (i % 5 == 4) continue;
+      c.push_back(full.xyz[i], 0, full.lidar[i], 0, full.frame[i], full.beam[i], 0);
+      if (c.size() % 13 == 0) {
+        c.push_back(full.xyz[i] + Eigen::Vector3f(0.001f, 0, 0.2f), 0, full.lidar[i], 1,
+                    full.frame[i], full.beam[i], 0);
+      }
+    }
+    pc::NeighbourOptions o;
+    o.mode = pc::NeighbourOptions::Mode::kOrganized;
+    o.window_frames = wf;
+    o.window_beams = wb;
+    const pc::NeighbourSearch s(c, o);
+    ASSERT_TRUE(s.organized());
+    for (int k : {1, 7, 16, 40}) {
+      for (uint32_t i = 0; i < c.size(); ++i) {
+        ASSERT_EQ(query(s, i, k), brute_window(c, i, k, wf, wb))
+            << "window " << wf << "x" << wb << " k " << k << " point " << i;
+      }
+    }
+  }
+}
+
 TEST(CloudNeighbours, KdTreeIsExact) {
   pc::Cloud c = organized(1, 12, 10, 1, 9, 6);
   c.organized = false;
