@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <mutex>
 #include <nanoflann.hpp>
 
 #include "pitsense/cloud/simd.hpp"
@@ -293,8 +294,8 @@ struct NeighbourSearch::Impl {
   // Range image (AVX2 gather): per lidar (fmax - fmin + 1 + 2 wf) rows of `stride` cells;
   // cell (f, b) at image + (f + wf) · stride + b + wb, the padding cells empty.
   bool use_image = false;
-  std::vector<float, UninitAllocator<float>> img_x, img_y, img_z;
-  std::vector<int32_t, UninitAllocator<int32_t>> img_idx;
+  std::vector<float> img_x, img_y, img_z;
+  std::vector<int32_t> img_idx;
   // kd-tree
   XyzAdaptor adaptor{nullptr};
   std::unique_ptr<KdTree> tree;
@@ -316,22 +317,41 @@ struct NeighbourSearch::Impl {
       cells += static_cast<size_t>(L.fmax - L.fmin + 1) * L.nb;
       if (cells > 8 * n + 65536) return false;  // too sparse to be a range image
     }
-    cell_start.assign(cells + 1, 0);
+    cells_ = cells;
+    use_image = avx2 && 2 * wb + 1 <= 8 && (2 * wf + 1) * (2 * wb + 1) - 1 <= kMaxCand &&
+                n < (size_t{1} << 31);
+    if (use_image) {
+      build_image(c);  // the cell lists follow only if a query needs them
+    } else {
+      build_cells(c);
+    }
+    return true;
+  }
+
+  size_t cells_ = 0;
+  std::once_flag cells_once;
+
+  /// The cell lists (CSR) the scalar gather reads. With a range image they are built on the
+  /// first query whose window holds a multi-point cell (real multi-echo data), not up front.
+  void build_cells(const Cloud& c) {
+    const size_t n = c.size();
+    cell_start.assign(cells_ + 1, 0);
     cell_points.resize(n);
     const auto cell_of = [&](size_t i) {
       const Lidar& L = lidars[c.lidar[i]];
       return L.base + static_cast<size_t>(c.frame[i] - L.fmin) * L.nb + c.beam[i];
     };
     for (size_t i = 0; i < n; ++i) ++cell_start[cell_of(i) + 1];
-    for (size_t k = 0; k < cells; ++k) cell_start[k + 1] += cell_start[k];
+    for (size_t k = 0; k < cells_; ++k) cell_start[k + 1] += cell_start[k];
     std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (size_t i = 0; i < n; ++i) cell_points[fill[cell_of(i)]++] = static_cast<uint32_t>(i);
-    use_image = avx2 && 2 * wb + 1 <= 8 && (2 * wf + 1) * (2 * wb + 1) - 1 <= kMaxCand &&
-                n < (size_t{1} << 31);
-    if (use_image) build_image(c);
-    return true;
+  }
+  void ensure_cells() {
+    if (use_image) std::call_once(cells_once, [this] { build_cells(*cloud); });
   }
 
+  /// The range image straight from the points: every cell empty, then each point written
+  /// into its cell (a second point marks the cell multi).
   void build_image(const Cloud& c) {
     size_t total = 0;
     for (Lidar& L : lidars) {
@@ -340,37 +360,24 @@ struct NeighbourSearch::Impl {
       L.image = total;
       total += static_cast<size_t>(L.fmax - L.fmin + 1 + 2 * wf) * static_cast<size_t>(L.stride);
     }
-    // One pass writes every cell, padding included (no zero-fill first).
-    img_idx.resize(total);
-    img_x.resize(total);
-    img_y.resize(total);
-    img_z.resize(total);
-    for (const Lidar& L : lidars) {
-      if (!L.present) continue;
-      const int64_t nf = static_cast<int64_t>(L.fmax - L.fmin) + 1, nb = L.nb;
-      for (int64_t pr = 0; pr < nf + 2 * wf; ++pr) {
-        const int64_t f = pr - wf;
-        for (int64_t pc = 0; pc < L.stride; ++pc) {
-          const int64_t b = pc - wb;
-          const size_t at = L.image + static_cast<size_t>(pr * L.stride + pc);
-          int32_t id = kEmptyCell;
-          Eigen::Vector3f p = Eigen::Vector3f::Zero();
-          if (f >= 0 && f < nf && b >= 0 && b < nb) {
-            const size_t cell = L.base + static_cast<size_t>(f * nb + b);
-            const uint32_t s0 = cell_start[cell], s1 = cell_start[cell + 1];
-            if (s1 - s0 == 1) {
-              id = static_cast<int32_t>(cell_points[s0]);
-              p = c.xyz[cell_points[s0]];
-            } else if (s1 - s0 > 1) {
-              id = kMultiCell;
-            }
-          }
-          img_idx[at] = id;
-          img_x[at] = p.x();
-          img_y[at] = p.y();
-          img_z[at] = p.z();
-        }
+    img_idx.assign(total, kEmptyCell);
+    img_x.assign(total, 0.f);
+    img_y.assign(total, 0.f);
+    img_z.assign(total, 0.f);
+    for (size_t i = 0; i < c.size(); ++i) {
+      const Lidar& L = lidars[c.lidar[i]];
+      const size_t at = L.image +
+                        static_cast<size_t>(c.frame[i] - L.fmin + static_cast<uint32_t>(wf)) *
+                            static_cast<size_t>(L.stride) +
+                        c.beam[i] + static_cast<size_t>(wb);
+      if (img_idx[at] != kEmptyCell) {
+        img_idx[at] = kMultiCell;
+        continue;
       }
+      img_idx[at] = static_cast<int32_t>(i);
+      img_x[at] = c.xyz[i].x();
+      img_y[at] = c.xyz[i].y();
+      img_z[at] = c.xyz[i].z();
     }
   }
 
@@ -392,7 +399,7 @@ struct NeighbourSearch::Impl {
     tree->buildIndex();
   }
 
-  int knn_organized(uint32_t i, int k, uint32_t* idx, float* d2) const {
+  int knn_organized(uint32_t i, int k, uint32_t* idx, float* d2) {
     const Cloud& c = *cloud;
     const Lidar& L = lidars[c.lidar[i]];
     const int64_t f = static_cast<int64_t>(c.frame[i] - L.fmin), b = c.beam[i];
@@ -419,6 +426,7 @@ struct NeighbourSearch::Impl {
         return out;
       }
     }
+    ensure_cells();
     // Gather the window's candidates as (d2 bits, index) pairs: for d2 >= 0 the float bit
     // pattern orders like the value, so (bits, index) order is (d2, index) order. Indices are
     // < 2^31 (uint32 clouds), and d2 bits of a non-negative float are < 2^31, so both compare
