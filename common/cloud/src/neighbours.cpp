@@ -532,6 +532,29 @@ int NeighbourSearch::knn(uint32_t i, int k, uint32_t* idx, float* d2) const {
   return impl_->organized ? impl_->knn_organized(i, k, idx, d2) : impl_->knn_tree(i, k, idx, d2);
 }
 
+namespace {
+#if defined(__x86_64__) && defined(__GNUC__)
+/// The usual row (no listed neighbour removed among the first ko, ko a multiple of 8 <= kMaxK):
+/// dst[0..ko) = renum[src[0..ko)] by 8-lane gathers, true; false (nothing written) when one of
+/// them was removed.
+__attribute__((target("avx2"))) bool renumber_row_avx2(const uint32_t* src, const uint32_t* renum,
+                                                       int ko, uint32_t* dst) {
+  __m256i v[kMaxK / 8];
+  const __m256i removed = _mm256_set1_epi32(-1);  // UINT32_MAX
+  for (int g = 0; g < ko / 8; ++g) {
+    const __m256i at = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + 8 * g));
+    v[g] = _mm256_i32gather_epi32(reinterpret_cast<const int*>(renum), at, 4);
+    if (!_mm256_testz_si256(_mm256_cmpeq_epi32(v[g], removed), removed)) return false;
+  }
+  for (int g = 0; g < ko / 8; ++g)
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + 8 * g), v[g]);
+  return true;
+}
+#else
+bool renumber_row_avx2(const uint32_t*, const uint32_t*, int, uint32_t*) { return false; }
+#endif
+}  // namespace
+
 NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_out) {
   NeighbourTable out;
   const size_t n = t.cnt.size();
@@ -544,6 +567,7 @@ NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_
   // In place: row ni (stride k_out) starts at or before row i (stride t.k) since ni <= i and
   // k_out <= t.k, and a row is read before any later row overwrites it.
   const size_t kin = static_cast<size_t>(t.k), ko = static_cast<size_t>(k_out);
+  const bool wide = detail::have_avx2() && k_out % 8 == 0 && n < (size_t{1} << 31);
   for (size_t i = 0; i < n; ++i) {
     if (!keep[i]) continue;
     const size_t ni = renum[i];
@@ -551,6 +575,8 @@ NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_
     uint32_t* dst = t.idx.data() + ni * ko;
     const int c = t.cnt[i];
     int got = 0;
+    // Point indices are < 2^31 here (the gather's indices are signed).
+    if (wide && c >= k_out && renumber_row_avx2(src, renum.data(), k_out, dst)) got = k_out;
     for (int r = 0; r < c && got < k_out; ++r) {
       const uint32_t j = renum[src[r]];
       if (j != UINT32_MAX) dst[got++] = j;  // dst never passes src: got <= r

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <random>
 #include <tuple>
 
 #include "pitsense/cloud/chain.hpp"
@@ -141,6 +142,55 @@ TEST(CloudChain, NeighbourHandOverFromSorToBilateralChangesNoByte) {
     const pitsense::msg::Header h{};
     EXPECT_EQ(pc::to_pointcloud2(a->cloud, h).data, pc::to_pointcloud2(b->cloud, h).data)
         << "sor k " << sor_k << " bilateral k " << bil_k << " organized " << cloud->organized;
+  }
+}
+
+TEST(CloudChain, CompactOfWideRowsMatchesTheDefinition) {
+  // Rows of 20 cut to 16 or 8 (the AVX2 gather path where the CPU has it), random removals:
+  // every row must equal the first k_out survivors, renumbered, or be marked stale.
+  std::mt19937 rng(11);
+  const size_t n = 3000;
+  for (const int k_out : {16, 8}) {
+    pc::NeighbourTable t;
+    t.k = 20;
+    t.idx.resize(n * 20);
+    t.cnt.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      t.cnt[i] = static_cast<uint8_t>(i % 7 == 0 ? 10 + i % 11 : 20);  // some short rows
+      for (size_t r = 0; r < 20; ++r) t.idx[i * 20 + r] = static_cast<uint32_t>(rng() % n);
+    }
+    std::vector<bool> keep(n);
+    for (size_t i = 0; i < n; ++i) keep[i] = rng() % 50 != 0;
+    std::vector<uint32_t> renum(n, UINT32_MAX);
+    uint32_t m = 0;
+    for (size_t i = 0; i < n; ++i)
+      if (keep[i]) renum[i] = m++;
+    pc::NeighbourTable want;
+    for (size_t i = 0; i < n; ++i) {
+      if (!keep[i]) continue;
+      int got = 0;
+      std::vector<uint32_t> row;
+      for (int r = 0; r < t.cnt[i] && got < k_out; ++r) {
+        const uint32_t j = renum[t.idx[i * 20 + static_cast<size_t>(r)]];
+        if (j == UINT32_MAX) continue;
+        row.push_back(j);
+        ++got;
+      }
+      const bool complete = got == k_out || t.cnt[i] < 20;
+      want.cnt.push_back(complete ? static_cast<uint8_t>(got) : pc::NeighbourTable::kStale);
+      row.resize(static_cast<size_t>(k_out), 0);
+      want.idx.insert(want.idx.end(), row.begin(), row.end());
+    }
+    const pc::NeighbourTable c = pc::compact(std::move(t), keep, k_out);
+    ASSERT_EQ(c.cnt, want.cnt) << k_out;
+    for (size_t i = 0; i < c.cnt.size(); ++i) {
+      const int valid = c.cnt[i] == pc::NeighbourTable::kStale ? 0 : c.cnt[i];
+      for (int r = 0; r < valid; ++r) {
+        ASSERT_EQ(c.idx[i * static_cast<size_t>(k_out) + static_cast<size_t>(r)],
+                  want.idx[i * static_cast<size_t>(k_out) + static_cast<size_t>(r)])
+            << "k_out " << k_out << " row " << i << " entry " << r;
+      }
+    }
   }
 }
 
