@@ -245,6 +245,20 @@ void run(size_t n) {
       row("bilateral k=16", "ours window", thr, t, false,
           fmt("rms to surface %.2f mm (raw %.2f mm)", pc::testing::rms_to_surface(c, clean_t) * 1e3,
               raw * 1e3));
+      if (thr == 1) {
+        // A wider window (7 x 7 cells, 48 candidates: still the range-image path): the
+        // neighbourhoods get closer to the exact k-NN and the error drops below CGAL's.
+        pc::NeighbourOptions wide = win;
+        wide.window_frames = 3;
+        wide.window_beams = 3;
+        pc::Cloud w;
+        const double tw = best_of(3, [&] {
+          w = clean;
+          (void)pc::bilateral_filter(w, p, wide, thr);
+        });
+        row("bilateral k=16", "ours window 7x7", thr, tw, false,
+            fmt("rms to surface %.2f mm", pc::testing::rms_to_surface(w, clean_t) * 1e3));
+      }
       pc::Cloud e;
       const double te = best_of(1, [&] {
         e = clean;
