@@ -6,7 +6,9 @@
 // inlined into an AVX2 function (`flatten`, below), so no such call exists.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
+#if defined(__x86_64__)
 #include <emmintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -40,6 +42,7 @@ constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(float));
 
 /// p[j[q]] for four lanes q, transposed into x, y, z vectors. Reads exactly 12 bytes per point
 /// (x, y as one 8-byte load, then z), never past a point.
+#if defined(__x86_64__)
 inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
   const auto xy = [&](int q) {
     return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p[j[q]].data())));
@@ -52,6 +55,13 @@ inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
   return {F4(_mm_movelh_ps(xy01, xy23)), F4(_mm_movehl_ps(xy23, xy01)),
           F4(_mm_movelh_ps(z01, z23))};
 }
+#else
+inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {  // portable
+  const Eigen::Vector3f &a = p[j[0]], &b = p[j[1]], &c = p[j[2]], &d = p[j[3]];
+  return {F4{a.x(), b.x(), c.x(), d.x()}, F4{a.y(), b.y(), c.y(), d.y()},
+          F4{a.z(), b.z(), c.z(), d.z()}};
+}
+#endif
 /// Eight lanes: two four-lane loads joined (AVX2 code only).
 #if defined(__x86_64__) && defined(__GNUC__)
 __attribute__((target("avx2")))

@@ -9,6 +9,7 @@
 #include <limits>
 #include <mutex>
 #include <nanoflann.hpp>
+#include <utility>
 
 #include "pitsense/cloud/simd.hpp"
 
@@ -93,35 +94,16 @@ void value_ranks_sse2_g(const int32_t* kd, int m, int32_t* rank) {
   for (int g = 0; g < G; ++g) _mm_storeu_si128(reinterpret_cast<__m128i*>(rank + 4 * g), acc[g]);
 }
 
+using RankKernel = void (*)(const int32_t*, int, int32_t*);
+/// kernels[g - 1] handles g groups.
+template <int... G>
+constexpr std::array<RankKernel, sizeof...(G)> sse2_kernels(std::integer_sequence<int, G...>) {
+  return {&value_ranks_sse2_g<G + 1>...};
+}
+constexpr auto kSse2Ranks = sse2_kernels(std::make_integer_sequence<int, kMaxCand / 4>{});
+
 void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {
-  switch ((m + 3) / 4) {
-    case 0:
-      return;
-    case 1:
-      return value_ranks_sse2_g<1>(kd, m, rank);
-    case 2:
-      return value_ranks_sse2_g<2>(kd, m, rank);
-    case 3:
-      return value_ranks_sse2_g<3>(kd, m, rank);
-    case 4:
-      return value_ranks_sse2_g<4>(kd, m, rank);
-    case 5:
-      return value_ranks_sse2_g<5>(kd, m, rank);
-    case 6:
-      return value_ranks_sse2_g<6>(kd, m, rank);
-    case 7:
-      return value_ranks_sse2_g<7>(kd, m, rank);
-    case 8:
-      return value_ranks_sse2_g<8>(kd, m, rank);
-    case 9:
-      return value_ranks_sse2_g<9>(kd, m, rank);
-    case 10:
-      return value_ranks_sse2_g<10>(kd, m, rank);
-    case 11:
-      return value_ranks_sse2_g<11>(kd, m, rank);
-    default:
-      return value_ranks_sse2_g<12>(kd, m, rank);
-  }
+  if (m > 0) kSse2Ranks[static_cast<size_t>((m + 3) / 4 - 1)](kd, m, rank);
 }
 #else
 void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {  // portable: same definition
@@ -151,23 +133,14 @@ __attribute__((target("avx2"))) void value_ranks_avx2_g(const int32_t* kd, int m
   }
 }
 
-__attribute__((target("avx2"))) void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) {
-  switch ((m + 7) / 8) {
-    case 0:
-      return;
-    case 1:
-      return value_ranks_avx2_g<1>(kd, m, rank);
-    case 2:
-      return value_ranks_avx2_g<2>(kd, m, rank);
-    case 3:
-      return value_ranks_avx2_g<3>(kd, m, rank);
-    case 4:
-      return value_ranks_avx2_g<4>(kd, m, rank);
-    case 5:
-      return value_ranks_avx2_g<5>(kd, m, rank);
-    default:
-      return value_ranks_avx2_g<6>(kd, m, rank);
-  }
+template <int... G>
+constexpr std::array<RankKernel, sizeof...(G)> avx2_kernels(std::integer_sequence<int, G...>) {
+  return {&value_ranks_avx2_g<G + 1>...};
+}
+constexpr auto kAvx2Ranks = avx2_kernels(std::make_integer_sequence<int, kMaxCand / 8>{});
+
+void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) {
+  if (m > 0) kAvx2Ranks[static_cast<size_t>((m + 7) / 8 - 1)](kd, m, rank);
 }
 #else
 void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) { value_ranks_sse2(kd, m, rank); }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <random>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -68,6 +69,23 @@ std::vector<Hit> query(const pc::NeighbourSearch& s, uint32_t i, int k) {
   return out;
 }
 
+/// Every point's window k-NN equals the brute-force answer, for each k.
+void expect_window_is_exact(const pc::Cloud& c, int wf, int wb, std::initializer_list<int> ks,
+                            const std::string& label) {
+  pc::NeighbourOptions o;
+  o.mode = pc::NeighbourOptions::Mode::kOrganized;
+  o.window_frames = wf;
+  o.window_beams = wb;
+  const pc::NeighbourSearch s(c, o);
+  ASSERT_TRUE(s.organized()) << label;
+  for (int k : ks) {
+    for (uint32_t i = 0; i < c.size(); ++i) {
+      ASSERT_EQ(query(s, i, k), brute_window(c, i, k, wf, wb))
+          << label << " window " << wf << "x" << wb << " k " << k << " point " << i;
+    }
+  }
+}
+
 }  // namespace
 
 TEST(CloudNeighbours, WindowReturnsTheKNearestOfItsCandidatesInOrder) {
@@ -75,19 +93,8 @@ TEST(CloudNeighbours, WindowReturnsTheKNearestOfItsCandidatesInOrder) {
   // candidates: the bounded insertion list), with planted exact ties.
   for (const auto& [echoes, wf, wb] :
        {std::tuple{1, 2, 2}, std::tuple{1, 1, 3}, std::tuple{3, 2, 2}, std::tuple{2, 0, 1}}) {
-    const pc::Cloud c = organized(2, 9, 11, echoes, 7, 5);
-    pc::NeighbourOptions o;
-    o.mode = pc::NeighbourOptions::Mode::kOrganized;
-    o.window_frames = wf;
-    o.window_beams = wb;
-    const pc::NeighbourSearch s(c, o);
-    ASSERT_TRUE(s.organized());
-    for (int k : {1, 5, 16, 40}) {
-      for (uint32_t i = 0; i < c.size(); ++i) {
-        ASSERT_EQ(query(s, i, k), brute_window(c, i, k, wf, wb))
-            << "echoes " << echoes << " window " << wf << "x" << wb << " k " << k << " point " << i;
-      }
-    }
+    expect_window_is_exact(organized(2, 9, 11, echoes, 7, 5), wf, wb, {1, 5, 16, 40},
+                           "echoes " + std::to_string(echoes));
   }
 }
 
@@ -109,18 +116,7 @@ TEST(CloudNeighbours, WindowWithEmptyAndDoubledCellsMatchesBruteForce) {
                     full.frame[i], full.beam[i], 0);
       }
     }
-    pc::NeighbourOptions o;
-    o.mode = pc::NeighbourOptions::Mode::kOrganized;
-    o.window_frames = wf;
-    o.window_beams = wb;
-    const pc::NeighbourSearch s(c, o);
-    ASSERT_TRUE(s.organized());
-    for (int k : {1, 7, 16, 40}) {
-      for (uint32_t i = 0; i < c.size(); ++i) {
-        ASSERT_EQ(query(s, i, k), brute_window(c, i, k, wf, wb))
-            << "window " << wf << "x" << wb << " k " << k << " point " << i;
-      }
-    }
+    expect_window_is_exact(c, wf, wb, {1, 7, 16, 40}, "gaps and doubled cells");
   }
 }
 
