@@ -291,8 +291,17 @@ struct NeighbourSearch::Impl {
       if (cells > 8 * n + 65536) return false;  // too sparse to be a range image
     }
     cells_ = cells;
+    // The image pads every row by 2 wb + 8 cells and every lidar by 2 wf rows: with very few
+    // beams (or frames) per lidar that would be many times the cells, so such clouds keep the
+    // cell lists only.
+    size_t padded = 0;
+    for (const Lidar& L : lidars) {
+      if (!L.present) continue;
+      padded += static_cast<size_t>(L.fmax - L.fmin + 1 + 2 * wf) *
+                (static_cast<size_t>(L.nb) + 2 * static_cast<size_t>(wb) + 8);
+    }
     use_image = avx2 && 2 * wb + 1 <= 8 && (2 * wf + 1) * (2 * wb + 1) - 1 <= kMaxCand &&
-                n < (size_t{1} << 31);
+                n < (size_t{1} << 31) && padded <= 2 * cells + 65536;
     if (use_image) {
       build_image(c);  // the cell lists follow only if a query needs them
     } else {
