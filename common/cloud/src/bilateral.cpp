@@ -24,7 +24,6 @@ namespace {
 
 using eigen3_detail::F4;
 using eigen3_detail::F8;
-using eigen3_detail::M4;
 template <class V>
 using Vec = eigen3_detail::Vec3<V>;
 template <class V>

@@ -146,9 +146,12 @@ void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) {
 void value_ranks_avx2(const int32_t* kd, int m, int32_t* rank) { value_ranks_sse2(kd, m, rank); }
 #endif
 
-/// kd, kj: m candidates, kd padded with INT32_MAX to a multiple of 8 (room: kMaxCand).
-void rank_select(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t* idx, float* d2,
-                 bool avx2) {
+/// The min(m, k) nearest of the m candidates kd (d2 bits), kj (index) into idx/d2, ascending
+/// (d2, index); returns that count. kd is padded here with INT32_MAX to a multiple of 8 (room:
+/// kMaxCand), the kernels read whole vectors.
+int rank_select(int32_t* kd, const int32_t* kj, int m, int k, uint32_t* idx, float* d2, bool avx2) {
+  const int out = std::min(m, k);
+  for (int r = m; r < ((m + 7) & ~7); ++r) kd[r] = INT32_MAX;  // never below a candidate
   alignas(32) int32_t rank[kMaxCand];
   if (avx2) {
     value_ranks_avx2(kd, m, rank);
@@ -168,6 +171,7 @@ void rank_select(const int32_t* kd, const int32_t* kj, int m, int out, uint32_t*
     idx[r] = si[r];
     d2[r] = std::bit_cast<float>(sd[r]);
   }
+  return out;
 }
 
 // Range-image gather (AVX2): the window's candidates of one query read as 8-lane rows of a
@@ -251,7 +255,7 @@ struct NeighbourSearch::Impl {
   const Cloud* cloud = nullptr;
   bool organized = false;
   int wf = 2, wb = 2;
-  bool avx2 = detail::have_avx2();  // the rank kernel (fixed for the search's lifetime)
+  bool avx2 = detail::have_avx2();  // AVX2 kernels (fixed for the search's lifetime)
   // organized index
   struct Lidar {
     bool present = false;
@@ -262,11 +266,14 @@ struct NeighbourSearch::Impl {
     int64_t stride = 0;  // image cells per row: nb + 2 wb + 8 (slack for 8-lane loads)
   };
   std::array<Lidar, 256> lidars{};
-  std::vector<uint32_t> cell_start;  // CSR over cells
+  size_t cells_ = 0;                 // frames × beams over all lidars
+  std::vector<uint32_t> cell_start;  // CSR over cells (built on demand with an image)
   std::vector<uint32_t> cell_points;
+  std::once_flag cells_once;
   // Range image (AVX2 gather): per lidar (fmax - fmin + 1 + 2 wf) rows of `stride` cells;
   // cell (f, b) at image + (f + wf) · stride + b + wb, the padding cells empty.
   bool use_image = false;
+  size_t image_cells_ = 0;
   std::vector<float> img_x, img_y, img_z;
   std::vector<int32_t> img_idx;
   // kd-tree
@@ -291,17 +298,19 @@ struct NeighbourSearch::Impl {
       if (cells > 8 * n + 65536) return false;  // too sparse to be a range image
     }
     cells_ = cells;
-    // The image pads every row by 2 wb + 8 cells and every lidar by 2 wf rows: with very few
-    // beams (or frames) per lidar that would be many times the cells, so such clouds keep the
-    // cell lists only.
-    size_t padded = 0;
-    for (const Lidar& L : lidars) {
+    // The image's layout. It pads every row by 2 wb + 8 cells and every lidar by 2 wf rows:
+    // with very few beams (or frames) per lidar that would be many times the cells, so such
+    // clouds keep the cell lists only.
+    image_cells_ = 0;
+    for (Lidar& L : lidars) {
       if (!L.present) continue;
-      padded += static_cast<size_t>(L.fmax - L.fmin + 1 + 2 * wf) *
-                (static_cast<size_t>(L.nb) + 2 * static_cast<size_t>(wb) + 8);
+      L.stride = static_cast<int64_t>(L.nb) + 2 * wb + 8;
+      L.image = image_cells_;
+      image_cells_ +=
+          static_cast<size_t>(L.fmax - L.fmin + 1 + 2 * wf) * static_cast<size_t>(L.stride);
     }
     use_image = avx2 && 2 * wb + 1 <= 8 && (2 * wf + 1) * (2 * wb + 1) - 1 <= kMaxCand &&
-                n < (size_t{1} << 31) && padded <= 2 * cells + 65536;
+                n < (size_t{1} << 31) && image_cells_ <= 2 * cells + 65536;
     if (use_image) {
       build_image(c);  // the cell lists follow only if a query needs them
     } else {
@@ -309,9 +318,6 @@ struct NeighbourSearch::Impl {
     }
     return true;
   }
-
-  size_t cells_ = 0;
-  std::once_flag cells_once;
 
   /// The cell lists (CSR) the scalar gather reads. With a range image they are built on the
   /// first query whose window holds a multi-point cell (real multi-echo data), not up front.
@@ -335,17 +341,10 @@ struct NeighbourSearch::Impl {
   /// The range image straight from the points: every cell empty, then each point written
   /// into its cell (a second point marks the cell multi).
   void build_image(const Cloud& c) {
-    size_t total = 0;
-    for (Lidar& L : lidars) {
-      if (!L.present) continue;
-      L.stride = static_cast<int64_t>(L.nb) + 2 * wb + 8;
-      L.image = total;
-      total += static_cast<size_t>(L.fmax - L.fmin + 1 + 2 * wf) * static_cast<size_t>(L.stride);
-    }
-    img_idx.assign(total, kEmptyCell);
-    img_x.assign(total, 0.f);
-    img_y.assign(total, 0.f);
-    img_z.assign(total, 0.f);
+    img_idx.assign(image_cells_, kEmptyCell);
+    img_x.assign(image_cells_, 0.f);
+    img_y.assign(image_cells_, 0.f);
+    img_z.assign(image_cells_, 0.f);
     for (size_t i = 0; i < c.size(); ++i) {
       const Lidar& L = lidars[c.lidar[i]];
       const size_t at = L.image +
@@ -401,12 +400,7 @@ struct NeighbourSearch::Impl {
                            2 * wf + 1,
                            2 * wb + 1};
       const int m = gather_image(rows, i, q, kd, kj);
-      if (m >= 0) {
-        const int out = std::min(m, k);
-        for (int r = m; r < ((m + 7) & ~7); ++r) kd[r] = INT32_MAX;
-        rank_select(kd, kj, m, out, idx, d2, avx2);
-        return out;
-      }
+      if (m >= 0) return rank_select(kd, kj, m, k, idx, d2, avx2);
     }
     ensure_cells();
     // Gather the window's candidates as (d2 bits, index) pairs: for d2 >= 0 the float bit
@@ -414,7 +408,8 @@ struct NeighbourSearch::Impl {
     // < 2^31 (uint32 clouds), and d2 bits of a non-negative float are < 2^31, so both compare
     // as int32, which SSE2 vectorises (4 lanes) without any -march flag.
     // Not zero-filled (a 192-byte `rep stos` per query): entries m .. (m+7)&~7, all the
-    // kernels read past m, are padded below. GCC cannot see that through the SIMD loads.
+    // kernels read past m, are padded by rank_select. GCC cannot see that through the SIMD
+    // loads.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
     alignas(32) int32_t kd[kMaxCand];
@@ -445,11 +440,8 @@ struct NeighbourSearch::Impl {
       }
     }
     if (overflow) return top.n;
-    const int out = std::min(m, k);
-    for (int r = m; r < ((m + 7) & ~7); ++r) kd[r] = INT32_MAX;  // never below a candidate
-    rank_select(kd, kj, m, out, idx, d2, avx2);
+    return rank_select(kd, kj, m, k, idx, d2, avx2);
 #pragma GCC diagnostic pop
-    return out;
   }
 
   int knn_tree(uint32_t i, int k, uint32_t* idx, float* d2) const {

@@ -16,9 +16,10 @@
 //     the point spacing, needs them), and only then (edges, corners, isotropic blobs: λ1 ≈ λ2,
 //     where the normal is ill-defined anyway) fall back to computeDirect.
 // Pure arithmetic in a fixed order: identical results on every thread and call. The fast path
-// is written once over a lane type: `float` for one matrix, a 4-float GCC vector for four
-// (smallest_eigenvector4, the bilateral filter's batches). Each lane runs the same IEEE
-// operations in the same order, so a matrix gets the same bits either way (tested).
+// is written once over a lane type: `float` for one matrix, a 4- or 8-float GCC vector for four
+// or eight (smallest_eigenvectors, the bilateral filter's batches; smallest_eigenvector4 for
+// four separate matrices). Each lane runs the same IEEE operations in the same order, so a
+// matrix gets the same bits either way (tested).
 #pragma once
 
 #include <Eigen/Core>
