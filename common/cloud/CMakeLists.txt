@@ -9,6 +9,7 @@ pitsense_library(NAME cloud
     src/outliers.cpp
     src/bilateral.cpp
     src/voxel.cpp
+    src/cells.cpp
     src/chain.cpp
     src/coverage.cpp
     src/simd.cpp

@@ -4,10 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <algorithm>
-#include <cmath>
 #include <cstdint>
-#include <limits>
 #include <span>
 
 namespace pitsense::cloud::detail {
@@ -39,30 +36,13 @@ struct CellGrid {
     return pack(c[0], c[1], c[2]);
   }
 
+  /// Keys of xyz[0..n) into out[0..n), each equal to key(xyz[i]). Returns false when a key is
+  /// kOutside. AVX2 (4 points per step) when the run-time level allows it.
+  bool keys(std::span<const Eigen::Vector3f> xyz, uint64_t* out) const;
+
   /// The grid of side `cell` over the finite points of xyz. False when a coordinate lies 2^52
   /// cells or more from 0 (no exact 64-bit cell index).
-  [[nodiscard]] static bool make(std::span<const Eigen::Vector3f> xyz, double cell, CellGrid& g) {
-    g.inv = 1.0 / cell;
-    double lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::numeric_limits<double>::infinity();
-      hi[a] = -lo[a];
-    }
-    for (const auto& q : xyz) {
-      if (!q.allFinite()) continue;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], static_cast<double>(q[a]));
-        hi[a] = std::max(hi[a], static_cast<double>(q[a]));
-      }
-    }
-    g.any = std::isfinite(lo[0]);
-    if (!g.any) return true;
-    for (int a = 0; a < 3; ++a) {
-      if (!(std::max(std::abs(lo[a]), std::abs(hi[a])) * g.inv < 0x1p52)) return false;
-      g.origin[a] = static_cast<int64_t>(std::floor(lo[a] * g.inv));
-    }
-    return true;
-  }
+  [[nodiscard]] static bool make(std::span<const Eigen::Vector3f> xyz, double cell, CellGrid& g);
 };
 
 }  // namespace pitsense::cloud::detail

@@ -64,13 +64,15 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   std::vector<uint32_t> cell_points;
   uint64_t last_key = detail::KeyIndex::kEmpty;
   uint32_t last_cell = kNone;
+  constexpr size_t kChunk = 512;  // keys computed a chunk at a time (AVX2), kept in L1
+  uint64_t chunk[kChunk];
   for (size_t i = 0; i < n; ++i) {
-    const uint64_t key = grid.key(xyz[i]);
-    if (key == detail::kNoKey) continue;
-    if (key == detail::kOutside) {
+    if (i % kChunk == 0 && !grid.keys(xyz.subspan(i, std::min(kChunk, n - i)), chunk)) {
       return make_error("grid_too_large", "more than 2^21 cells along an axis at cell_m = " +
                                               std::to_string(p.cell_m));
     }
+    const uint64_t key = chunk[i % kChunk];
+    if (key == detail::kNoKey) continue;
     if (key != last_key) {
       last_key = key;
       last_cell = index.insert(key);

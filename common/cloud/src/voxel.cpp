@@ -112,12 +112,9 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   Grouping g;
   constexpr uint64_t kSkip = detail::kNoKey;
   std::vector<uint64_t> point_key(n);
-  for (size_t i = 0; i < n; ++i) {
-    point_key[i] = grid.key(cloud.xyz[i]);
-    if (point_key[i] == detail::kOutside) {
-      return make_error("grid_too_large", "more than 2^21 voxels along an axis at leaf_m = " +
-                                              std::to_string(leaf_m));
-    }
+  if (!grid.keys(cloud.xyz, point_key.data())) {
+    return make_error("grid_too_large", "more than 2^21 voxels along an axis at leaf_m = " +
+                                            std::to_string(leaf_m));
   }
   // Brick key: the cube key with the low bit of each axis cleared; local index: those 3 bits.
   constexpr uint64_t kLow = 1 | (uint64_t{1} << 21) | (uint64_t{1} << 42);

@@ -6,11 +6,11 @@ pitsense_gtest(NAME cloud_unit_tests
   LABELS unit cloud)
 target_include_directories(cloud_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(cloud_unit_tests PRIVATE -O2)
-# The window k-NN (rank kernel, range-image gather), compact() and the bilateral filter have
-# AVX2 variants chosen at run time; run their tests on the SSE2 baseline too (on a CPU without
-# AVX2 both entries test the baseline).
+# The window k-NN (rank kernel, range-image gather), compact(), the bilateral filter and the cell
+# grid's bounds and keys (voxel and grid stages) have AVX2 variants chosen at run time; run their
+# tests on the SSE2 baseline too (on a CPU without AVX2 both entries test the baseline).
 add_test(NAME CloudNeighbours.BaselineKernel
-  COMMAND cloud_unit_tests --gtest_filter=CloudNeighbours.*:CloudChain.*:CloudBilateral.*)
+  COMMAND cloud_unit_tests --gtest_filter=CloudNeighbours.*:CloudChain.*:CloudBilateral.*:CloudVoxel.*:CloudGridOutliers.*)
 set_tests_properties(CloudNeighbours.BaselineKernel PROPERTIES
   ENVIRONMENT PITSENSE_NO_AVX2=1 LABELS "unit;cloud" TIMEOUT 120)
 

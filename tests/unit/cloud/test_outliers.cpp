@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -159,4 +160,38 @@ TEST(CloudGridOutliers, RejectsBadParametersAndHugeGrids) {
   EXPECT_EQ(pc::grid_outliers(p, {0.0, 26, 0}).error().code, "bad_parameter");
   EXPECT_EQ(pc::grid_outliers(p, {0.1, 8, 0}).error().code, "bad_parameter");
   EXPECT_EQ(pc::grid_outliers(p, {0.01, 26, 0}).error().code, "grid_too_large");
+}
+
+TEST(CloudGridOutliers, NonFinitePointsAreRemovedAndDoNotWidenTheGrid) {
+  // 2000 plane points with points planted that have one NaN or infinite coordinate and 1e30 in
+  // another (which, if counted, would make the 5 cm grid too large), across the key chunks.
+  pc::Cloud body = pc::testing::grid_surface(50, 40, 0.05, 0.0, [](double, double) { return 0.0; }, 1);
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
+  std::vector<Eigen::Vector3f> p;
+  std::vector<bool> planted;
+  for (size_t k = 0; k < body.size(); ++k) {
+    if (k % 97 == 3) {
+      p.push_back(k % 2 ? Eigen::Vector3f(nan, 1e30f, 0) : Eigen::Vector3f(-1e30f, 0, inf));
+      planted.push_back(true);
+    }
+    p.push_back(body.xyz[k]);
+    planted.push_back(false);
+  }
+  auto r = pc::grid_outliers(p, {0.05, 26, 0});
+  auto ref = pc::grid_outliers(body.xyz, {0.05, 26, 0});
+  ASSERT_TRUE(r.ok() && ref.ok()) << r.error().to_string();
+  EXPECT_EQ(r->cells, ref->cells);
+  size_t b = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (planted[i]) {
+      EXPECT_FALSE(r->keep[i]) << i;
+    } else {
+      EXPECT_EQ(r->keep[i], ref->keep[b++]) << i;
+    }
+  }
+  EXPECT_EQ(r->removed, ref->removed + (p.size() - body.size()));
+  // A finite point 2^21 cells away, after the first key chunk, is refused.
+  p[1500] = Eigen::Vector3f(0, 2.2e5f, 0);
+  EXPECT_EQ(pc::grid_outliers(p, {0.05, 26, 0}).error().code, "grid_too_large");
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <tuple>
@@ -153,5 +154,37 @@ TEST(CloudVoxel, PointsOnAndAroundCellFacesFollowFloor) {
     auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0});
     ASSERT_TRUE(r.ok()) << r.error().to_string();
     expect_identical(*r, brute_force(c, leaf));
+  }
+}
+
+TEST(CloudVoxel, NonFiniteCoordinatesDropThePointWhole) {
+  // A point with one NaN or infinite coordinate is dropped whole, however large its other
+  // coordinates: they neither widen the grid (1e30 would make it too large) nor form a cube.
+  // Planted at every position within the 4- and 8-point SIMD steps, and in the tail.
+  pc::testing::SweepParams sp;
+  sp.target_points = 3000;
+  const pc::Cloud base = pc::testing::sweep(sp);
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
+  const Eigen::Vector3f bad[] = {{nan, 1e30f, 0}, {1e30f, -inf, 0}, {-1e30f, 0, inf}, {nan, nan, nan}};
+  const auto check = [&](const pc::Cloud& c) {
+    ASSERT_GT(c.size(), base.size() + 200);
+    for (double leaf : {0.02, 0.1}) {
+      auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0});
+      ASSERT_TRUE(r.ok()) << r.error().to_string();
+      auto ref = pc::voxel_compress(base, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0});
+      ASSERT_TRUE(ref.ok());
+      EXPECT_EQ(r->xyz, ref->xyz);
+      EXPECT_EQ(r->xyz, brute_force(base, leaf).xyz);
+    }
+  };
+  for (bool in_tail : {false, true}) {
+    pc::Cloud c;
+    for (size_t k = 0; k < base.size(); ++k) {
+      if (k % 13 == 5 || (in_tail && k + 3 >= base.size())) c.push_back(bad[k % 4], 1, 0, 0, 0, 0, 0);
+      c.push_back(base.xyz[k], base.intensity[k], base.lidar[k], base.echo[k], base.frame[k],
+                  base.beam[k], base.time_offset[k]);
+    }
+    check(c);
   }
 }
