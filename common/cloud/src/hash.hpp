@@ -51,7 +51,7 @@ class KeyIndex {
   [[nodiscard]] size_t size() const { return size_; }
   /// Hints the CPU to fetch key's first probe slot (a lookup a few iterations ahead then finds
   /// it in cache; harmless if the table grows meanwhile).
-  void prefetch(uint64_t key) const { __builtin_prefetch(&slots_[slot(key)], 1, 1); }
+  void prefetch(uint64_t key) const { __builtin_prefetch(&slots_[slot(key)], 1, 3); }
 
  private:
   struct Slot {

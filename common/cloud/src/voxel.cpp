@@ -100,6 +100,10 @@ class Emitter : public Source {
 // common/cloud). Tried and dropped: bricks of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse
 // blocks), ids stored inside the brick slot (slower: larger slots, costlier growth), a
 // hash-partitioned two-pass aggregation (34 ns at 20 mm, and it loses the first-appearance order).
+// In front of both levels, a cache of recent cubes (session 6: 100 mm 15.5 -> 12.5 ns/point,
+// 50 mm 19 -> 16, 20 mm 27 -> 24; it replaced the check against the previous point's cube, which
+// adding back made it slower). Also tried: accumulating in a second pass over per-point ids
+// (the id pass alone cost 19 of 23 ns at 20 mm), prefetching only on a predicted cache miss.
 struct Grouping {
   std::vector<uint64_t> keys;     // per cube
   std::vector<Accum> acc;         // per cube
@@ -113,8 +117,8 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   constexpr uint64_t kSkip = detail::kNoKey;
   std::vector<uint64_t> point_key(n);
   if (!grid.keys(cloud.xyz, point_key.data())) {
-    return make_error("grid_too_large", "more than 2^21 voxels along an axis at leaf_m = " +
-                                            std::to_string(leaf_m));
+    return make_error("grid_too_large",
+                      "more than 2^21 voxels along an axis at leaf_m = " + std::to_string(leaf_m));
   }
   // Brick key: the cube key with the low bit of each axis cleared; local index: those 3 bits.
   constexpr uint64_t kLow = 1 | (uint64_t{1} << 21) | (uint64_t{1} << 42);
@@ -124,22 +128,31 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   };
   constexpr uint32_t kNone = UINT32_MAX;
   constexpr size_t kAhead = 16;
-  detail::KeyIndex bricks(n / kBlock);
-  std::vector<uint32_t> block;  // kBlock cube ids per brick (kNone: no point yet)
+  detail::KeyIndex bricks(n / 4);  // sized for ~n/4 bricks (20 mm on the bench: 227k of 1M)
+  std::vector<uint32_t> block;     // kBlock cube ids per brick (kNone: no point yet)
   block.reserve(n);
   g.keys.reserve(n / 2);
   g.acc.reserve(n / 2);
   if (want_cube_of) g.cube_of.assign(n, kNone);
   const Source src(cloud);
-  uint64_t last_key = kSkip, last_brick = kSkip;
-  uint32_t last = 0, brick = 0;
+  // Recent cubes: a direct-mapped cache (4096 slots, 64 KB) of key -> id in front of the
+  // bricks. A sweep revisits a cube within a frame or two (the next beam, the same beam one
+  // frame on), so most points resolve here without the brick table and block.
+  constexpr int kRecentBits = 12;
+  struct Recent {
+    uint64_t key;
+    uint32_t id;
+  };
+  std::vector<Recent> recent(size_t{1} << kRecentBits, Recent{kSkip, 0});
+  uint64_t last_brick = kSkip;
+  uint32_t brick = 0;
   for (size_t i = 0; i < n; ++i) {
     if (i + kAhead < n && point_key[i + kAhead] != kSkip)
       bricks.prefetch(point_key[i + kAhead] & ~kLow);
     const uint64_t key = point_key[i];
     if (key == kSkip) continue;
-    if (key != last_key) {
-      last_key = key;
+    Recent& r = recent[(key * 0x9E3779B97F4A7C15ull) >> (64 - kRecentBits)];
+    if (r.key != key) {
       const uint64_t bk = key & ~kLow;
       if (bk != last_brick) {
         last_brick = bk;
@@ -152,8 +165,9 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
         g.keys.push_back(key);
         g.acc.emplace_back();  // add() below sets its first point
       }
-      last = id;
+      r = {key, id};
     }
+    const uint32_t last = r.id;
     src.add(g.acc[last], static_cast<uint32_t>(i));
     if (want_cube_of) g.cube_of[i] = last;
   }
