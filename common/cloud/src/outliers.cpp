@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <tuple>
@@ -58,7 +59,7 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   }
   if (!grid.any) return out;  // no finite point
   constexpr uint32_t kNone = UINT32_MAX;
-  std::vector<uint32_t> cell_of(n, kNone);
+  const auto cell_of = std::make_unique_for_overwrite<uint32_t[]>(n);  // all written below
   detail::KeyIndex index(n / 16);  // grows with the number of cells
   std::vector<uint64_t> cell_key;
   std::vector<uint32_t> cell_points;
@@ -72,7 +73,10 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
                                               std::to_string(p.cell_m));
     }
     const uint64_t key = chunk[i % kChunk];
-    if (key == detail::kNoKey) continue;
+    if (key == detail::kNoKey) {
+      cell_of[i] = kNone;
+      continue;
+    }
     if (key != last_key) {
       last_key = key;
       last_cell = index.insert(key);
@@ -168,8 +172,11 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
       if (store) table->cnt[i] = static_cast<uint8_t>(all);
       const int got = std::min(all, p.k);
       if (got == 0) continue;
+      // Square roots first (a loop GCC vectorises), then the double sum in PCL's order.
+      float dist_r[kMaxK];
+      for (int r = 0; r < got; ++r) dist_r[r] = std::sqrt(d2[r]);
       double sum = 0;
-      for (int r = 0; r < got; ++r) sum += std::sqrt(d2[r]);
+      for (int r = 0; r < got; ++r) sum += dist_r[r];
       dist[i] = static_cast<float>(sum / got);
     }
   });

@@ -115,8 +115,8 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   const size_t n = cloud.size();
   Grouping g;
   constexpr uint64_t kSkip = detail::kNoKey;
-  std::vector<uint64_t> point_key(n);
-  if (!grid.keys(cloud.xyz, point_key.data())) {
+  const auto point_key = std::make_unique_for_overwrite<uint64_t[]>(n);  // all written by keys()
+  if (!grid.keys(cloud.xyz, point_key.get())) {
     return make_error("grid_too_large",
                       "more than 2^21 voxels along an axis at leaf_m = " + std::to_string(leaf_m));
   }
