@@ -38,6 +38,10 @@ class Source {
         time_(in.time_offset.size() == in.size() ? in.time_offset.data() : nullptr) {}
   void add(Accum& a, uint32_t i) const {
     if (a.count == 0) a.first = i;
+    add_to_open(a, i);
+  }
+  /// add() to an accumulator whose first point is already set (no branch on the count).
+  void add_to_open(Accum& a, uint32_t i) const {
     const auto& q = in_.xyz[i];
     a.x += q.x();
     a.y += q.y();
@@ -91,19 +95,22 @@ class Emitter : public Source {
 
 // Groups the finite points by leaf_m cube, ids in order of first appearance. At small leaves
 // most points open a new cube, and one hash table over all cubes (16 MB at 1M points) costs
-// a cache miss per point. So cubes are found in two levels: a hash of bricks (2 x 2 x 2
-// cubes), then the brick's block of 8 cube ids, indexed directly. Consecutive points of a
-// scan line often stay in one brick (no hash lookup at all), blocks and accumulators are
-// appended in scan order (a new cube is written where the last one was), and the brick table
-// holds about half the keys a cube table would (227k bricks for 433k cubes at 20 mm). Measured on
-// the 1M-point bench sweep: 33 against 53 ns/point at 20 mm, 22 against 38 at 100 mm (docs in
-// common/cloud). Tried and dropped: bricks of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse
-// blocks), ids stored inside the brick slot (slower: larger slots, costlier growth), a
-// hash-partitioned two-pass aggregation (34 ns at 20 mm, and it loses the first-appearance order).
-// In front of both levels, a cache of recent cubes (session 6: 100 mm 15.5 -> 12.5 ns/point,
-// 50 mm 19 -> 16, 20 mm 27 -> 24; it replaced the check against the previous point's cube, which
-// adding back made it slower). Also tried: accumulating in a second pass over per-point ids
-// (the id pass alone cost 19 of 23 ns at 20 mm), prefetching only on a predicted cache miss.
+// a cache miss per point. So cubes are found in three steps:
+//  1. a direct-mapped cache of recent cubes (4096 slots, 64 KB, key -> id): a sweep revisits a
+//     cube within a frame or two (the next beam, the same beam one frame on), so most points
+//     end here;
+//  2. on a miss, a hash of bricks (2 x 2 x 2 cubes): about half the keys a cube table would
+//     hold (227k bricks for 433k cubes at 20 mm), its slot prefetched 16 points ahead;
+//  3. the brick's block of 8 cube ids, indexed directly.
+// Blocks and accumulators are appended in scan order (a new cube is written where the last
+// one was). Measured on the 1M-point bench sweep (docs in common/cloud): the two levels took
+// 20 mm from 53 to 33 ns/point and 100 mm from 38 to 22; the recent-cube cache then 100 mm
+// 15.5 -> 12.5 and 20 mm 27 -> 24 (session 6, after the AVX2 keys). Tried and dropped: bricks
+// of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse blocks), ids stored inside the brick
+// slot (slower: larger slots, costlier growth), a hash-partitioned two-pass aggregation (34 ns
+// at 20 mm, and it loses the first-appearance order), a check against the previous point's
+// cube (slower in front of the cache), accumulating in a second pass over per-point ids (the
+// id pass alone cost 19 of 23 ns at 20 mm), prefetching only on a predicted cache miss.
 struct Grouping {
   std::vector<uint64_t> keys;     // per cube
   std::vector<Accum> acc;         // per cube
@@ -135,17 +142,12 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   g.acc.reserve(n / 2);
   if (want_cube_of) g.cube_of.assign(n, kNone);
   const Source src(cloud);
-  // Recent cubes: a direct-mapped cache (4096 slots, 64 KB) of key -> id in front of the
-  // bricks. A sweep revisits a cube within a frame or two (the next beam, the same beam one
-  // frame on), so most points resolve here without the brick table and block.
   constexpr int kRecentBits = 12;
   struct Recent {
     uint64_t key;
     uint32_t id;
   };
   std::vector<Recent> recent(size_t{1} << kRecentBits, Recent{kSkip, 0});
-  uint64_t last_brick = kSkip;
-  uint32_t brick = 0;
   for (size_t i = 0; i < n; ++i) {
     if (i + kAhead < n && point_key[i + kAhead] != kSkip)
       bricks.prefetch(point_key[i + kAhead] & ~kLow);
@@ -154,21 +156,18 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
     Recent& r = recent[(key * 0x9E3779B97F4A7C15ull) >> (64 - kRecentBits)];
     if (r.key != key) {
       const uint64_t bk = key & ~kLow;
-      if (bk != last_brick) {
-        last_brick = bk;
-        brick = bricks.insert(bk);
-        if (size_t{brick} * kBlock == block.size()) block.resize(block.size() + kBlock, kNone);
-      }
+      const uint32_t brick = bricks.insert(bk);  // a recent brick's slot is in cache
+      if (size_t{brick} * kBlock == block.size()) block.resize(block.size() + kBlock, kNone);
       uint32_t& id = block[size_t{brick} * kBlock + local_of(key)];
       if (id == kNone) {
         id = static_cast<uint32_t>(g.keys.size());
         g.keys.push_back(key);
-        g.acc.emplace_back();  // add() below sets its first point
+        g.acc.push_back(Accum{0, 0, 0, 0, 0, 0, static_cast<uint32_t>(i)});
       }
       r = {key, id};
     }
     const uint32_t last = r.id;
-    src.add(g.acc[last], static_cast<uint32_t>(i));
+    src.add_to_open(g.acc[last], static_cast<uint32_t>(i));
     if (want_cube_of) g.cube_of[i] = last;
   }
   return g;
