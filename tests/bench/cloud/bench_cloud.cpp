@@ -347,9 +347,29 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a.rfind("--only=", 0) == 0) {
       g_only = a.substr(7);
+      const std::string known = ",knn,grid,sor,bilateral,voxel,chain,";
+      size_t from = 0;
+      while (from <= g_only.size()) {  // each name once: bounded by the string's length
+        const size_t to = std::min(g_only.find(',', from), g_only.size());
+        const std::string part = g_only.substr(from, to - from);
+        if (known.find("," + part + ",") == std::string::npos) {
+          std::fprintf(stderr, "cloud_bench: --only: unknown section '%s' (known: %s)\n",
+                       part.c_str(), known.substr(1, known.size() - 2).c_str());
+          return 2;
+        }
+        from = to + 1;
+      }
       continue;
     }
-    sizes.push_back(std::strtoull(argv[i], nullptr, 10));
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(a.c_str(), &end, 10);
+    if (a.empty() || *end != '\0' || v < 1000 || a[0] == '-') {
+      std::fprintf(stderr,
+                   "usage: cloud_bench [--only=knn,grid,sor,bilateral,voxel,chain] [N ...]\n"
+                   "  N: points per synthetic sweep, >= 1000 (default 100000 300000 1000000)\n");
+      return a == "--help" || a == "-h" ? 0 : 2;
+    }
+    sizes.push_back(v);
   }
   if (sizes.empty()) sizes = {100000, 300000, 1000000};
   // As in every service (pitsense/core/memory.hpp); the peers run in this process and get the
