@@ -64,7 +64,7 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   std::vector<uint64_t> cell_key;
   std::vector<uint32_t> cell_points;
   uint64_t last_key = detail::KeyIndex::kEmpty;
-  uint32_t last_cell = kNone;
+  uint32_t last_cell = kNone, run = 0;
   constexpr size_t kChunk = 512;  // keys computed a chunk at a time (AVX2), kept in L1
   uint64_t chunk[kChunk];
   for (size_t i = 0; i < n; ++i) {
@@ -78,6 +78,8 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
       continue;
     }
     if (key != last_key) {
+      if (last_cell != kNone) cell_points[last_cell] += run;  // counted per run of one cell
+      run = 0;
       last_key = key;
       last_cell = index.insert(key);
       if (last_cell == cell_key.size()) {
@@ -86,8 +88,9 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
       }
     }
     cell_of[i] = last_cell;
-    ++cell_points[last_cell];
+    ++run;
   }
+  if (last_cell != kNone) cell_points[last_cell] += run;
   const size_t cells = cell_key.size();
   UnionFind uf(cells);
   // Half of the neighbourhood offsets suffices: unite() is symmetric.
@@ -104,11 +107,19 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
     const uint64_t k = cell_key[cid];
     const int64_t x = static_cast<int64_t>(k & m21), y = static_cast<int64_t>((k >> 21) & m21),
                   z = static_cast<int64_t>(k >> 42);
+    // The (up to 13) neighbour keys first, their slots prefetched, then the lookups: the
+    // table (2 MB at 1M points) is mostly outside L2, and the misses then overlap.
+    uint64_t near[13];
+    int nn = 0;
     for (const auto& d : offsets) {
       const int64_t nx = x + d[0], ny = y + d[1], nz = z + d[2];
       if (nx < 0 || ny < 0 || nx >= kAxisCells || ny >= kAxisCells || nz >= kAxisCells) continue;
-      const uint32_t other = index.find(detail::pack(
-          static_cast<uint64_t>(nx), static_cast<uint64_t>(ny), static_cast<uint64_t>(nz)));
+      near[nn] = detail::pack(static_cast<uint64_t>(nx), static_cast<uint64_t>(ny),
+                              static_cast<uint64_t>(nz));
+      index.prefetch(near[nn++]);
+    }
+    for (int t = 0; t < nn; ++t) {
+      const uint32_t other = index.find(near[t]);
       if (other != UINT32_MAX) uf.unite(cid, other);
     }
   }
