@@ -15,8 +15,8 @@ chain:
                                   # cloud carries frame/beam, nanoflann kd-tree otherwise)
     window_frames: 2              # organized window: frames either side
     window_beams: 2               # organized window: beams either side
-  # Order of the stages (comma-separated, each at most once).
-  stages: grid_outliers, statistical_outliers, bilateral, voxel
+  # Order of the stages, each at most once (a list; one comma-separated string works too).
+  stages: [grid_outliers, statistical_outliers, bilateral, voxel]
   grid_outliers:                  # global outliers: largest connected region (Fig. 5b)
     cell_m: 0.5
     connectivity: 26              # 6 | 26

@@ -2,7 +2,6 @@
 #include "pitsense/cloud/chain.hpp"
 
 #include <algorithm>
-#include <sstream>
 
 namespace pitsense::cloud {
 
@@ -35,14 +34,9 @@ ChainConfig parse_chain_config(config::Node node) {
     nb.finish();
   }
   {
-    // A comma-separated list of stage names, run in this order (each at most once).
-    const std::string list = node.get<std::string>("stages");
-    std::stringstream ss(list);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
-      if (b == std::string::npos) continue;
-      item = item.substr(b, e - b + 1);
+    // Stage names, run in this order (each at most once): a YAML list, or one comma-separated
+    // string.
+    for (const std::string& item : node.get_string_list("stages")) {
       bool found = false;
       for (Stage s :
            {Stage::kGridOutliers, Stage::kStatisticalOutliers, Stage::kBilateral, Stage::kVoxel}) {

@@ -1,5 +1,6 @@
 #include "pitsense/config/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -165,6 +166,39 @@ std::string Node::get_enum(const std::string& key, const std::vector<std::string
     return allowed.empty() ? std::string() : allowed.front();
   }
   return get_enum_optional(key, allowed).value_or(allowed.empty() ? std::string() : allowed.front());
+}
+
+std::vector<std::string> Node::get_string_list(const std::string& key) {
+  std::vector<std::string> out;
+  const auto found = lookup(key, true);
+  if (!found) return out;
+  const YAML::Node n = *found;
+  const auto add = [&](const std::string& item) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+  };
+  if (n.IsScalar()) {
+    const std::string& text = n.Scalar();
+    size_t from = 0;
+    while (from <= text.size()) {  // one step per item: bounded by the text's length
+      const size_t to = std::min(text.find(',', from), text.size());
+      add(text.substr(from, to - from));
+      from = to + 1;
+    }
+    return out;
+  }
+  if (!n.IsSequence()) {
+    error(key, "expected a list of strings");
+    return out;
+  }
+  for (size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) {
+      reader_->add_error(key_path(key) + "[" + std::to_string(i) + "]", "expected a string");
+      continue;
+    }
+    add(n[i].Scalar());
+  }
+  return out;
 }
 
 Node Node::child(const std::string& key) {

@@ -50,6 +50,24 @@ TEST(CloudChain, ParsesEveryStageAndParameter) {
   EXPECT_DOUBLE_EQ(c.voxel.leaf_m, 0.1);
 }
 
+TEST(CloudChain, StagesAsAYamlListOrOneString) {
+  std::string list = kYaml;
+  list.replace(list.find("grid_outliers, statistical_outliers, bilateral, voxel"), 53,
+               "[voxel, bilateral]");
+  const auto c = parse(list);
+  ASSERT_EQ(c.stages.size(), 2u);
+  EXPECT_EQ(c.stages[0], pc::Stage::kVoxel);
+  EXPECT_EQ(c.stages[1], pc::Stage::kBilateral);
+  std::string twice = kYaml;
+  twice.replace(twice.find("grid_outliers, statistical_outliers, bilateral, voxel"), 53,
+                "[voxel, {x: 1}, voxel]");
+  std::vector<std::string> errors;
+  parse(twice, &errors);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_EQ(errors[0], "conditioner.yaml:chain.stages[1]: expected a string");
+  EXPECT_EQ(errors[1], "conditioner.yaml:chain.stages: stage 'voxel' listed twice");
+}
+
 TEST(CloudChain, TheShippedDefaultFileIsValid) {
   auto doc = cfg::load_file(std::string(PITSENSE_SOURCE_DIR) + "/deploy/config/conditioner.yaml");
   ASSERT_TRUE(doc.ok()) << doc.error().to_string();

@@ -45,6 +45,24 @@ TEST(Config, ReportsEveryProblemWithFileKeyAndReason) {
   EXPECT_EQ(r.errors()[4], "test.yaml:extra: unknown key");
 }
 
+TEST(Config, StringListsFromASequenceOrACommaSeparatedString) {
+  auto r =
+      reader("a: [x, ' y ', z]\nb: 'x, y,, z '\nc:\n  - x\n  - [1]\n  - z\nd: {x: 1}\ne: []\n");
+  auto n = r.root();
+  const std::vector<std::string> xyz = {"x", "y", "z"};
+  EXPECT_EQ(n.get_string_list("a"), xyz);
+  EXPECT_EQ(n.get_string_list("b"), xyz);
+  EXPECT_EQ(n.get_string_list("c"), (std::vector<std::string>{"x", "z"}));
+  EXPECT_TRUE(n.get_string_list("d").empty());
+  EXPECT_TRUE(n.get_string_list("e").empty());
+  EXPECT_TRUE(n.get_string_list("f").empty());
+  n.finish();
+  ASSERT_EQ(r.errors().size(), 3u);
+  EXPECT_EQ(r.errors()[0], "test.yaml:c[1]: expected a string");
+  EXPECT_EQ(r.errors()[1], "test.yaml:d: expected a list of strings");
+  EXPECT_EQ(r.errors()[2], "test.yaml:f: missing required key");
+}
+
 TEST(Config, NamesListElementsByIndex) {
   auto r = reader("lidars:\n  - {id: left, rate_hz: 50}\n  - {id: right, rate_hz: -1}\n");
   auto n = r.root();

@@ -62,6 +62,10 @@ class Node {
   std::string get_enum(const std::string& key, const std::vector<std::string>& allowed);
   std::optional<std::string> get_enum_optional(const std::string& key,
                                                const std::vector<std::string>& allowed);
+  /// A required list of strings: a YAML sequence (`[a, b]` or one `- a` per line), or one
+  /// comma-separated string (`a, b`); items trimmed, empty items skipped. A non-string element
+  /// is an error naming its index (key[i]).
+  std::vector<std::string> get_string_list(const std::string& key);
   bool has(const std::string& key) const;
   Node child(const std::string& key);            // required map
   std::optional<Node> child_optional(const std::string& key);
