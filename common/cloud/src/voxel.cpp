@@ -242,7 +242,11 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
       uint64_t code = 0;
       for (int a = 0; a < 3; ++a) {
         const double f = (static_cast<double>(q[a]) - base[a]) * inv * cells;
-        const uint64_t c = static_cast<uint64_t>(std::clamp(std::floor(f), 0.0, cells - 1));
+        // floor without a libm call (it was a fifth of this mode's time): truncate, then step
+        // down where that rounded up; |f| <= cells + 1 here, so the conversion is exact.
+        double fl = static_cast<double>(static_cast<int64_t>(f));
+        fl -= static_cast<double>(f < fl);
+        const uint64_t c = static_cast<uint64_t>(std::clamp(fl, 0.0, cells - 1));
         code |= spread3(c) << a;
       }
       local.emplace_back(code, pts[r]);
