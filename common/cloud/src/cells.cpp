@@ -17,6 +17,9 @@
 namespace pitsense::cloud::detail {
 namespace {
 
+// The AVX2 passes read the points as one float array.
+static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
+
 /// Bounds of the finite points, in double (the reference loop).
 void bounds_scalar(std::span<const Eigen::Vector3f> xyz, double lo[3], double hi[3]) {
   for (int a = 0; a < 3; ++a) {
@@ -39,7 +42,7 @@ void bounds_scalar(std::span<const Eigen::Vector3f> xyz, double lo[3], double hi
 __attribute__((target("avx2"))) bool bounds_avx2(std::span<const Eigen::Vector3f> xyz, double lo[3],
                                                  double hi[3]) {
   const size_t n = xyz.size(), n8 = n / 8 * 8;
-  const float* f = xyz.data()->data();
+  const float* f = reinterpret_cast<const float*>(xyz.data());  // 3 floats per point
   const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
   __m256 mn[3] = {inf, inf, inf}, mx[3], bad = _mm256_setzero_ps();
   for (auto& m : mx) m = _mm256_sub_ps(_mm256_setzero_ps(), inf);
@@ -83,7 +86,7 @@ __attribute__((target("avx2"))) bool keys_avx2(const CellGrid& g,
                                                std::span<const Eigen::Vector3f> xyz,
                                                uint64_t* out) {
   const size_t n = xyz.size(), n4 = n / 4 * 4;
-  const float* f = xyz.data()->data();
+  const float* f = reinterpret_cast<const float*>(xyz.data());  // 3 floats per point
   const __m256d inv = _mm256_set1_pd(g.inv), zero = _mm256_setzero_pd(),
                 top = _mm256_set1_pd(static_cast<double>(kAxisCells));
   const double o[3] = {static_cast<double>(g.origin[0]), static_cast<double>(g.origin[1]),
