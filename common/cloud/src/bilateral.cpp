@@ -43,8 +43,10 @@ constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(float));
 /// (x, y as one 8-byte load, then z), never past a point.
 #if defined(__x86_64__)
 inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
+  // movq through the unaligned vector type: a point is only 4-byte aligned, and a `double*`
+  // load of it would be undefined (UBSan flagged _mm_load_sd).
   const auto xy = [&](int q) {
-    return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p[j[q]].data())));
+    return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i_u*>(p[j[q]].data())));
   };
   const auto z = [&](int q) { return _mm_load_ss(p[j[q]].data() + 2); };
   const __m128 xy01 = _mm_unpacklo_ps(xy(0), xy(1));  // x0 x1 y0 y1
