@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "fastexp.hpp"
@@ -43,10 +44,12 @@ constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(float));
 /// (x, y as one 8-byte load, then z), never past a point.
 #if defined(__x86_64__)
 inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
-  // movq through the unaligned vector type: a point is only 4-byte aligned, and a `double*`
-  // load of it would be undefined (UBSan flagged _mm_load_sd).
+  // Through memcpy: a point is only 4-byte aligned, and a `double*` load of it would be
+  // undefined (UBSan flagged _mm_load_sd on the cast pointer). GCC still emits one movsd.
   const auto xy = [&](int q) {
-    return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i_u*>(p[j[q]].data())));
+    double v;
+    std::memcpy(&v, p[j[q]].data(), sizeof v);
+    return _mm_castpd_ps(_mm_set_sd(v));
   };
   const auto z = [&](int q) { return _mm_load_ss(p[j[q]].data() + 2); };
   const __m128 xy01 = _mm_unpacklo_ps(xy(0), xy(1));  // x0 x1 y0 y1
