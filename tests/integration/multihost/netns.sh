@@ -236,6 +236,24 @@ mh_wait_clouds() {
   echo "$last"
 }
 
+# mh_wait_match TAG REFTAG KIND QUIET_S MAX_S: until TAG holds as many KIND clouds as REFTAG
+# and neither got a new one for QUIET_S (bounded by MAX_S). A cloud still being repaired on a
+# lossy link then arrives before the publisher is stopped (which would end its repair).
+# Prints TAG's count.
+mh_wait_match() {
+  local dir="$MH_WORK/$1-rec" ref="$MH_WORK/$2-rec" kind="$3" quiet="$4" max="$5"
+  local last=-1 since t0 n r
+  t0=$(mh_now_ms); since=$t0
+  while (( $(mh_now_ms) - t0 < max * 1000 )); do
+    n=$(ls "$dir"/"$kind"-*.pcd 2>/dev/null | wc -l)
+    r=$(ls "$ref"/"$kind"-*.pcd 2>/dev/null | wc -l)
+    if [[ "$n.$r" != "$last" ]]; then last="$n.$r"; since=$(mh_now_ms); fi
+    (( n == r && $(mh_now_ms) - since >= quiet * 1000 )) && break
+    sleep 0.25
+  done
+  echo "${last%%.*}"
+}
+
 mh_pipeline_stop() {   # TAG: sensors first, then compute, then the consumer
   local svc
   for svc in timesync pose conditioner assembler; do mh_stop "$1-$svc"; done

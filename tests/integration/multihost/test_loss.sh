@@ -36,7 +36,9 @@ run() {   # TAG LOSS
   sleep 3
   mh_pipeline_sim "$tag" sensors || { echo "FAIL: simulator ($tag)"; fail=1; }
   mh_wait_clouds "$tag-local" "$MH_KIND" 3 30 > /dev/null
-  local n; n=$(mh_wait_clouds "$tag" "$MH_KIND" 4 60)
+  # Control must catch up with compute before anything stops: under load the last cloud can
+  # still be in repair on the lossy link after a few quiet seconds.
+  local n; n=$(mh_wait_match "$tag" "$tag-local" "$MH_KIND" 4 60)
   local drops; drops=$(mh_counters | sed -n '2,3p' | awk '{s += $3} END {print s + 0}')
   mh_pipeline_stop "$tag"; mh_stop "$tag-local"
   mh_loss control 0
