@@ -8,6 +8,10 @@ export PITSENSE_WERROR=ON
 if [[ "${PITSENSE_SANITIZE:-0}" == 1 || "${PITSENSE_SANITIZE:-}" == ON ]]; then
   export PITSENSE_SANITIZE=ON
   export PITSENSE_BUILD_DIR="${PITSENSE_BUILD_DIR:-$root/build-asan}"
+  # Debian's libfastrtps 2.9 deletes its statistics writers/readers through a base of another
+  # size (new-delete-type-mismatch inside the library, at every Fast DDS shutdown); every other
+  # ASan and UBSan check stays on.
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-new_delete_type_mismatch=0}"
 fi
 build="${PITSENSE_BUILD_DIR:-$root/build}"
 "$root/deploy/build.sh"

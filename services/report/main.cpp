@@ -3,6 +3,7 @@
 // DIR/report.json, DIR/report.md and the PNG plots (services/report/plots.py). Each figure is
 // computed here with the project's libraries, from files only: this tool holds no algorithm.
 #include <algorithm>
+#include <type_traits>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -114,8 +115,11 @@ struct Truth {
     return !t.empty();
   }
   [[nodiscard]] bool covers(int64_t ns) const { return !t.empty() && ns >= t.front() && ns <= t.back(); }
+  // Returns the value type itself, evaluated here: with `auto` an Eigen result would be an
+  // expression holding references to the two temporaries get() returned, read after they died
+  // (ASan: stack-use-after-scope in pos_at).
   template <class F>
-  [[nodiscard]] auto at(int64_t ns, F get) const {
+  [[nodiscard]] std::decay_t<std::invoke_result_t<F, size_t>> at(int64_t ns, F get) const {
     auto it = std::lower_bound(t.begin(), t.end(), ns);
     size_t i = static_cast<size_t>(std::clamp<long>(it - t.begin(), 1, static_cast<long>(t.size()) - 1));
     const double a = static_cast<double>(ns - t[i - 1]) / static_cast<double>(t[i] - t[i - 1]);
