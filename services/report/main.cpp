@@ -3,7 +3,6 @@
 // DIR/report.json, DIR/report.md and the PNG plots (services/report/plots.py). Each figure is
 // computed here with the project's libraries, from files only: this tool holds no algorithm.
 #include <algorithm>
-#include <type_traits>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +14,7 @@
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "pitsense/assembly/pose.hpp"
