@@ -31,6 +31,8 @@ template <class V>
 using Mask = decltype(V{} < V{});
 template <class V>
 constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(float));
+/// A weight exponent for "no neighbour here": exp_neg of it is exactly 0 (above its cut at 87).
+constexpr float kNoWeight = 100.f;
 
 // The filter works on W points at once, one per SIMD lane, looping over their neighbours r:
 // every per-neighbour step (offset, weights, moments) is then a full-width vector operation
@@ -45,7 +47,8 @@ constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(float));
 #if defined(__x86_64__)
 inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
   // Through memcpy: a point is only 4-byte aligned, and a `double*` load of it would be
-  // undefined (UBSan flagged _mm_load_sd on the cast pointer). GCC still emits one movsd.
+  // undefined (UBSan flagged _mm_load_sd on the cast pointer). GCC still emits one 8-byte
+  // load (movq).
   const auto xy = [&](int q) {
     double v;
     std::memcpy(&v, p[j[q]].data(), sizeof v);
@@ -181,11 +184,9 @@ struct Pass {
       umax = std::max<int>(umax, usev[q]);
     }
     const Vec<V> pi = load(xyz, bt.self, V{});
-    // Offsets d and Wc's exponent for every neighbour; weights are exp_neg(exponent), and an
-    // exponent of 100 (past a lane's count or its nearest half) gives exactly 0. The
-    // exponentials and the moments run in separate loops: together they need more registers
-    // than there are.
-    constexpr float kNone = 100.f;
+    // Offsets d and Wc's exponent for every neighbour; weights are exp_neg(exponent), and
+    // kNoWeight (past a lane's count or its nearest half) gives exactly 0. The exponentials and
+    // the moments run in separate loops: together they need more registers than there are.
     Vec<V> d[kMaxK];
     V ec[kMaxK], w[kMaxK];
     uint32_t j[W];
@@ -194,9 +195,9 @@ struct Pass {
       const Vec<V> p = load(xyz, j, V{});
       const Vec<V> o{p.x - pi.x, p.y - pi.y, p.z - pi.z};
       d[r] = o;
-      ec[r] = r < bt.cnt ? dot(o, o) * inv_2c2 : V{} + kNone;
+      ec[r] = r < bt.cnt ? dot(o, o) * inv_2c2 : V{} + kNoWeight;
     }
-    for (int r = 0; r < umax; ++r) w[r] = detail::exp_neg(r < usev ? ec[r] : V{} + kNone);
+    for (int r = 0; r < umax; ++r) w[r] = detail::exp_neg(r < usev ? ec[r] : V{} + kNoWeight);
     Moments<V> first;
     for (int r = 0; r < umax; ++r) first.add(w[r], d[r]);
     // eq. 9; a zero matrix (fewer than 2 neighbours, all coincident) is refused
@@ -276,7 +277,7 @@ struct Pass {
           arg += y * y * inv_2s2;
         }
         hs[r] = h;
-        es[r] = r < bt.cnt ? arg : V{} + 100.f;  // exp_neg(100) is exactly 0
+        es[r] = r < bt.cnt ? arg : V{} + kNoWeight;
       }
       V num{}, den{};
       for (int r = 0; r < bt.cmax; ++r) {

@@ -362,7 +362,7 @@ struct NeighbourSearch::Impl {
     }
   }
 
-  /// The image's coordinates from the cloud (after build, and when the points moved).
+  /// The image's coordinates again from the cloud, when its points moved (rebind).
   void refresh_image(const Cloud& c) {
     for (size_t at = 0; at < img_idx.size(); ++at) {
       const int32_t j = img_idx[at];
