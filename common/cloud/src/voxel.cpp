@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "cells.hpp"
 #include "hash.hpp"
@@ -13,10 +15,11 @@
 namespace pitsense::cloud {
 namespace {
 
+// A cube's sums. Plain data: the fixed grid's array of them is allocated without a fill.
 struct Accum {
-  double x = 0, y = 0, z = 0, i = 0, t = 0;
-  uint32_t count = 0;
-  uint32_t first = 0;
+  double x, y, z, i, t;
+  uint32_t count;
+  uint32_t first;  // index of the first input point
 };
 
 inline uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
@@ -38,10 +41,6 @@ class Source {
         time_(in.time_offset.size() == in.size() ? in.time_offset.data() : nullptr) {}
   void add(Accum& a, uint32_t i) const {
     if (a.count == 0) a.first = i;
-    add_to_open(a, i);
-  }
-  /// add() to an accumulator whose first point is already set (no branch on the count).
-  void add_to_open(Accum& a, uint32_t i) const {
     const auto& q = in_.xyz[i];
     a.x += q.x();
     a.y += q.y();
@@ -63,10 +62,10 @@ class Emitter : public Source {
  public:
   Emitter(const Cloud& in, Cloud& out) : Source(in), out_(out) {}
   /// Appends one point per accumulator, in id order (the fixed grid's output, written in place).
-  void emit_all(const std::vector<Accum>& acc) const {
+  void emit_all(const Accum* acc, size_t m) const {
     const size_t base = out_.size();
-    out_.resize(base + acc.size());
-    for (size_t k = 0; k < acc.size(); ++k) write(base + k, acc[k]);
+    out_.resize(base + m);
+    for (size_t k = 0; k < m; ++k) write(base + k, acc[k]);
   }
   void emit(const Accum& a) const {
     out_.resize(out_.size() + 1);
@@ -102,73 +101,117 @@ class Emitter : public Source {
 //  2. on a miss, a hash of bricks (2 x 2 x 2 cubes): about half the keys a cube table would
 //     hold (227k bricks for 433k cubes at 20 mm), its slot prefetched 16 points ahead;
 //  3. the brick's block of 8 cube ids, indexed directly.
-// Blocks and accumulators are appended in scan order (a new cube is written where the last
-// one was). Measured on the 1M-point bench sweep (docs in common/cloud): the two levels took
-// 20 mm from 53 to 33 ns/point and 100 mm from 38 to 22; the recent-cube cache then 100 mm
-// 15.5 -> 12.5 and 20 mm 27 -> 24 (session 6, after the AVX2 keys). Tried and dropped: bricks
-// of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse blocks), ids stored inside the brick
-// slot (slower: larger slots, costlier growth), a hash-partitioned two-pass aggregation (34 ns
-// at 20 mm, and it loses the first-appearance order), a check against the previous point's
-// cube (slower in front of the cache), accumulating in a second pass over per-point ids (the
-// id pass alone cost 19 of 23 ns at 20 mm), prefetching only on a predicted cache miss.
+// The miss path has no branch on whether the cube is new (at 20 mm that is 80 % of the misses,
+// too many to predict): the next cube's accumulator and the next brick's block are written
+// every time and kept only when used. Keys are made 1024 points at a time into an L1 buffer.
+// Measured on the 1M-point bench sweep (docs in common/cloud): the two levels took 20 mm from
+// 53 to 33 ns/point and 100 mm from 38 to 22; the recent-cube cache then 100 mm 15.5 -> 12.5
+// and 20 mm 27 -> 24 (session 6, after the AVX2 keys); the branch-free miss path, the loop
+// specialised on the attributes and the chunked keys 20 mm 23-24 -> 21-22 (session 7).
+// Tried and dropped: bricks of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse blocks), ids
+// stored inside the brick slot (slower: larger slots, costlier growth), a hash-partitioned
+// two-pass aggregation (34 ns at 20 mm, and it loses the first-appearance order), a check
+// against the previous point's cube (slower in front of the cache), accumulating in a second
+// pass over per-point ids (the id pass alone cost 19 of 23 ns at 20 mm), prefetching only on
+// a predicted cache miss, sums kept in registers over a run of one cube (slower: the run ends
+// are unpredictable), 4-key buckets probed with AVX2 (no faster), one cube table (no faster).
 struct Grouping {
-  std::vector<uint64_t> keys;     // per cube
-  std::vector<Accum> acc;         // per cube
+  std::unique_ptr<uint64_t[]> keys;  // per cube (adaptive only)
+  std::unique_ptr<Accum[]> acc;      // per cube
+  size_t cubes = 0;
   std::vector<uint32_t> cube_of;  // per point (adaptive only; UINT32_MAX: dropped)
 };
 
-Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, double leaf_m,
-                             bool want_cube_of) {
+// kAdaptive: also record each cube's key and each point's cube. kAttr: the cloud has intensity
+// and time_offset for every point (else each is summed where present). False when a key lies 2^21
+// cells or more from the lowest.
+template <bool kAdaptive, bool kAttr>
+bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, Grouping& g) {
   const size_t n = cloud.size();
-  Grouping g;
   constexpr uint64_t kSkip = detail::kNoKey;
-  const auto point_key = std::make_unique_for_overwrite<uint64_t[]>(n);  // all written by keys()
-  if (!grid.keys(cloud.xyz, point_key.get())) {
-    return make_error("grid_too_large",
-                      "more than 2^21 voxels along an axis at leaf_m = " + std::to_string(leaf_m));
-  }
   // Brick key: the cube key with the low bit of each axis cleared; local index: those 3 bits.
   constexpr uint64_t kLow = 1 | (uint64_t{1} << 21) | (uint64_t{1} << 42);
   constexpr size_t kBlock = 8;
-  const auto local_of = [](uint64_t key) {
-    return static_cast<uint32_t>((key & 1) | ((key >> 20) & 2) | ((key >> 40) & 4));
-  };
   constexpr uint32_t kNone = UINT32_MAX;
   constexpr size_t kAhead = 16;
   detail::KeyIndex bricks(n / 4);  // sized for ~n/4 bricks (20 mm on the bench: 227k of 1M)
-  std::vector<uint32_t> block;     // kBlock cube ids per brick (kNone: no point yet)
-  block.reserve(n);
-  g.keys.reserve(n / 2);
-  g.acc.reserve(n / 2);
-  if (want_cube_of) g.cube_of.assign(n, kNone);
-  const Source src(cloud);
+  // kBlock cube ids per brick (kNone: no point yet); block `bricks.size()` is always ready.
+  const auto block = std::make_unique_for_overwrite<uint32_t[]>(kBlock * (n + 1));
+  std::fill_n(block.get(), kBlock, kNone);
+  uint64_t* const keys = g.keys.get();
+  Accum* const acc = g.acc.get();
+  uint32_t* const cube_of = g.cube_of.data();
+  const Eigen::Vector3f* const xyz = cloud.xyz.data();
+  const float* const intensity = cloud.intensity.size() == n ? cloud.intensity.data() : nullptr;
+  const float* const time = cloud.time_offset.size() == n ? cloud.time_offset.data() : nullptr;
   constexpr int kRecentBits = 12;
   struct Recent {
     uint64_t key;
     uint32_t id;
   };
   std::vector<Recent> recent(size_t{1} << kRecentBits, Recent{kSkip, 0});
-  for (size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n && point_key[i + kAhead] != kSkip)
-      bricks.prefetch(point_key[i + kAhead] & ~kLow);
-    const uint64_t key = point_key[i];
-    if (key == kSkip) continue;
-    Recent& r = recent[(key * 0x9E3779B97F4A7C15ull) >> (64 - kRecentBits)];
-    if (r.key != key) {
-      const uint64_t bk = key & ~kLow;
-      const uint32_t brick = bricks.insert(bk);  // a recent brick's slot is in cache
-      if (size_t{brick} * kBlock == block.size()) block.resize(block.size() + kBlock, kNone);
-      uint32_t& id = block[size_t{brick} * kBlock + local_of(key)];
-      if (id == kNone) {
-        id = static_cast<uint32_t>(g.keys.size());
-        g.keys.push_back(key);
-        g.acc.push_back(Accum{0, 0, 0, 0, 0, 0, static_cast<uint32_t>(i)});
+  uint32_t cubes = 0;
+  constexpr size_t kChunk = 1024;
+  uint64_t buf[kChunk + kAhead];  // keys of points b .. b + kChunk + kAhead
+  for (size_t b = 0; b < n; b += kChunk) {
+    const size_t e = std::min(n, b + kChunk + kAhead);
+    if (!grid.keys(std::span(cloud.xyz).subspan(b, e - b), buf)) return false;
+    std::fill(buf + (e - b), buf + kChunk + kAhead, kSkip);
+    const uint64_t* const key_of = buf - b;
+    for (size_t i = b, ce = std::min(n, b + kChunk); i < ce; ++i) {
+      bricks.prefetch(key_of[i + kAhead] & ~kLow);  // a skipped key's slot is harmless
+      const uint64_t key = key_of[i];
+      if (key == kSkip) continue;
+      Recent& r = recent[(key * 0x9E3779B97F4A7C15ull) >> (64 - kRecentBits)];
+      if (r.key != key) {
+        const uint32_t brick = bricks.insert(key & ~kLow);  // a new brick takes the ready block
+        std::fill_n(&block[kBlock * bricks.size()], kBlock, kNone);
+        const auto local = static_cast<uint32_t>((key & 1) | ((key >> 20) & 2) | ((key >> 40) & 4));
+        uint32_t& slot = block[size_t{brick} * kBlock + local];
+        const bool fresh = slot == kNone;
+        slot = fresh ? cubes : slot;
+        if constexpr (kAdaptive) keys[cubes] = key;
+        acc[cubes] = Accum{0, 0, 0, 0, 0, 0, static_cast<uint32_t>(i)};  // kept when fresh
+        cubes += fresh;
+        r = {key, slot};
       }
-      r = {key, id};
+      Accum& a = acc[r.id];
+      a.x += xyz[i].x();
+      a.y += xyz[i].y();
+      a.z += xyz[i].z();
+      if constexpr (kAttr) {
+        a.i += intensity[i];
+        a.t += time[i];
+      } else {
+        if (intensity) a.i += intensity[i];
+        if (time) a.t += time[i];
+      }
+      ++a.count;
+      if constexpr (kAdaptive) cube_of[i] = r.id;
     }
-    const uint32_t last = r.id;
-    src.add_to_open(g.acc[last], static_cast<uint32_t>(i));
-    if (want_cube_of) g.cube_of[i] = last;
+  }
+  g.cubes = cubes;
+  return true;
+}
+
+Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, double leaf_m,
+                             bool adaptive) {
+  const size_t n = cloud.size();
+  Grouping g;
+  // One more than the cubes can number: the miss path writes the next accumulator.
+  g.acc = std::make_unique_for_overwrite<Accum[]>(n + 1);
+  const bool attr = cloud.intensity.size() == n && cloud.time_offset.size() == n;
+  bool ok;
+  if (adaptive) {
+    g.keys = std::make_unique_for_overwrite<uint64_t[]>(n + 1);
+    g.cube_of.assign(n, UINT32_MAX);
+    ok = attr ? group_loop<true, true>(cloud, grid, g) : group_loop<true, false>(cloud, grid, g);
+  } else {
+    ok = attr ? group_loop<false, true>(cloud, grid, g) : group_loop<false, false>(cloud, grid, g);
+  }
+  if (!ok) {
+    return make_error("grid_too_large",
+                      "more than 2^21 voxels along an axis at leaf_m = " + std::to_string(leaf_m));
   }
   return g;
 }
@@ -200,21 +243,22 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
   auto grouped = group_cubes(cloud, grid, p.leaf_m, adaptive);
   if (!grouped.ok()) return grouped.error();
   Grouping& g = *grouped;
-  const std::vector<uint64_t>& keys = g.keys;
-  const std::vector<Accum>& acc = g.acc;
+  const uint64_t* keys = g.keys.get();
+  const Accum* acc = g.acc.get();
+  const size_t cubes = g.cubes;
   const Emitter em(cloud, out);
-  out.reserve(keys.size());
+  out.reserve(cubes);
   if (!adaptive) {
-    em.emit_all(acc);
+    em.emit_all(acc, cubes);
     return out;
   }
   const std::vector<uint32_t>& vox_of = g.cube_of;
 
   // Adaptive: CSR of points per cube (input order), then octree split of crowded cubes.
-  std::vector<uint32_t> start(keys.size() + 1, 0), pts(n);
+  std::vector<uint32_t> start(cubes + 1, 0), pts(n);
   for (size_t i = 0; i < n; ++i)
     if (vox_of[i] != UINT32_MAX) ++start[vox_of[i] + 1];
-  for (size_t v = 0; v < keys.size(); ++v) start[v + 1] += start[v];
+  for (size_t v = 0; v < cubes; ++v) start[v + 1] += start[v];
   {
     std::vector<uint32_t> fill(start.begin(), start.end() - 1);
     for (size_t i = 0; i < n; ++i)
@@ -225,7 +269,7 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
   const double cells = std::ldexp(1.0, depth);
   const uint64_t m21 = (uint64_t{1} << 21) - 1;
   std::vector<std::pair<uint64_t, uint32_t>> local;
-  for (uint32_t v = 0; v < keys.size(); ++v) {
+  for (uint32_t v = 0; v < cubes; ++v) {
     const uint32_t b = start[v], e = start[v + 1];
     if (e - b <= p.max_points || depth == 0) {
       em.emit(acc[v]);
@@ -262,7 +306,7 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
       const Range r = stack.back();
       stack.pop_back();
       if (r.e - r.b <= p.max_points || r.level == depth) {
-        Accum a;
+        Accum a{};
         for (size_t t = r.b; t < r.e; ++t) em.add(a, local[t].second);
         em.emit(a);
         continue;

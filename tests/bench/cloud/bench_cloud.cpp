@@ -290,8 +290,8 @@ void run(size_t n) {
     }
   }
 
-  // --- voxel compression ---
-  for (double leaf : {0.02, 0.06, 0.1}) {
+  // --- voxel compression (50 mm: the leaf of deploy/config/conditioner.yaml) ---
+  for (double leaf : {0.02, 0.05, 0.06, 0.1}) {
     if (!want("voxel")) break;
     const std::string st = fmt("voxel %.0f mm", leaf * 1e3);
     pc::Cloud out;

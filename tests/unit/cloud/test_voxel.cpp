@@ -66,6 +66,32 @@ TEST(CloudVoxel, FixedGridEqualsBruteForceExactly) {
   }
 }
 
+TEST(CloudVoxel, AnAttributeMissingFromTheCloudAveragesToZeroAndLeavesTheOthersExact) {
+  // The grouping has a fast path for clouds with both intensity and time offsets; a cloud
+  // with one of them (or neither) takes the other path and must give the same centroids.
+  pc::testing::SweepParams sp;
+  sp.target_points = 20000;
+  const pc::Cloud c = pc::testing::sweep(sp);
+  for (double leaf : {0.02, 0.1}) {
+    const pc::Cloud ref = brute_force(c, leaf);
+    for (int drop = 0; drop < 3; ++drop) {  // 0: time offsets, 1: intensity, 2: both
+      pc::Cloud d = c;
+      if (drop != 1) d.time_offset.clear();
+      if (drop != 0) d.intensity.clear();
+      for (auto mode : {pc::VoxelParams::Mode::kFixed, pc::VoxelParams::Mode::kAdaptive}) {
+        auto r = pc::voxel_compress(d, {mode, leaf, 1000000, leaf});
+        ASSERT_TRUE(r.ok()) << r.error().to_string();
+        ASSERT_EQ(r->size(), ref.size());
+        EXPECT_EQ(r->xyz, ref.xyz);
+        EXPECT_EQ(r->lidar, ref.lidar);
+        EXPECT_EQ(r->intensity, drop == 0 ? ref.intensity : std::vector<float>(ref.size(), 0.f));
+        EXPECT_EQ(r->time_offset,
+                  drop == 1 ? ref.time_offset : std::vector<float>(ref.size(), 0.f));
+      }
+    }
+  }
+}
+
 TEST(CloudVoxel, TwentyMillimetreVoxelsOver200MetresWork) {
   // Corners of a 200 m x 200 m x 40 m box plus a random fill: every point is its own voxel
   // except the planted pairs 5 mm apart inside one voxel.
