@@ -25,20 +25,18 @@ using bench::PeerOut;
 
 namespace {
 
-// Process CPU time: the benchmark machine is shared, CPU time is what an idle machine's
-// wall time would be for single-threaded work (see README).
-double now() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
+using bench::Seconds;
+using bench::Stopwatch;
+
+/// The best CPU time and the best wall time of `reps` runs.
 template <class F>
-double best_of(int reps, F&& f) {
-  double best = 1e30;
+Seconds best_of(int reps, F&& f) {
+  Seconds best{1e30, 1e30};
   for (int r = 0; r < reps; ++r) {
-    const double t0 = now();
+    const Stopwatch sw;
     f();
-    best = std::min(best, now() - t0);
+    const Seconds t = sw.elapsed();
+    best = {std::min(best.cpu, t.cpu), std::min(best.wall, t.wall)};
   }
   return best;
 }
@@ -46,7 +44,7 @@ double best_of(int reps, F&& f) {
 struct Row {
   std::string stage, impl;
   int threads;
-  double seconds;
+  Seconds seconds;
   bool peer;
   std::string quality;
 };
@@ -57,24 +55,28 @@ bool want(const char* part) {
          ("," + g_only + ",").find(std::string(",") + part + ",") != std::string::npos;
 }
 
-void row(const std::string& stage, const std::string& impl, int threads, double s, bool peer,
+void row(const std::string& stage, const std::string& impl, int threads, Seconds s, bool peer,
          const std::string& quality = "") {
   g_rows.push_back({stage, impl, threads, s, peer, quality});
 }
 
 void flush(size_t n) {
   std::printf("\n### %zu points\n\n", n);
-  std::printf("| stage | implementation | thr | CPU ns/point | vs fastest peer | quality |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+  // The ratio compares CPU time (see bench::Seconds); wall time shows the 2-thread speed-up.
+  std::printf(
+      "| stage | implementation | thr | CPU ns/point | wall ns/point | vs fastest peer (CPU) | "
+      "quality |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
   for (const Row& r : g_rows) {
     double fastest = 0;
     for (const Row& q : g_rows)
-      if (q.peer && q.stage == r.stage && (fastest == 0 || q.seconds < fastest))
-        fastest = q.seconds;
+      if (q.peer && q.stage == r.stage && (fastest == 0 || q.seconds.cpu < fastest))
+        fastest = q.seconds.cpu;
     char ratio[32] = "-";
-    if (fastest > 0) std::snprintf(ratio, sizeof ratio, "%.3gx", r.seconds / fastest);
-    std::printf("| %s | %s | %d | %.1f | %s | %s |\n", r.stage.c_str(), r.impl.c_str(), r.threads,
-                r.seconds * 1e9 / double(n), ratio, r.quality.c_str());
+    if (fastest > 0) std::snprintf(ratio, sizeof ratio, "%.3gx", r.seconds.cpu / fastest);
+    std::printf("| %s | %s | %d | %.1f | %.1f | %s | %s |\n", r.stage.c_str(), r.impl.c_str(),
+                r.threads, r.seconds.cpu * 1e9 / double(n), r.seconds.wall * 1e9 / double(n),
+                ratio, r.quality.c_str());
   }
   std::fflush(stdout);
   g_rows.clear();
@@ -162,10 +164,10 @@ void run(size_t n) {
     std::vector<uint32_t> idx(kK);
     std::vector<float> d2(kK);
     volatile uint32_t sink = 0;
-    const double tw = best_of(3, [&] {
+    const Seconds tw = best_of(3, [&] {
       for (size_t i = 0; i < N; ++i) sink = sink + w.knn(uint32_t(i), kK, idx.data(), d2.data());
     });
-    const double te = best_of(1, [&] {
+    const Seconds te = best_of(1, [&] {
       for (size_t i = 0; i < N; ++i) sink = sink + e.knn(uint32_t(i), kK, idx.data(), d2.data());
     });
     // recall of the exact 16-NN on a sample
@@ -178,22 +180,22 @@ void run(size_t n) {
         hit += std::find(a.begin(), a.begin() + na, b[r]) != a.begin() + na;
       tot += nb;
     }
-    const double t_build_w = best_of(3, [&] { pc::NeighbourSearch s(clean, win); });
-    const double t_build_e = best_of(1, [&] { pc::NeighbourSearch s(clean, kd); });
+    const Seconds t_build_w = best_of(3, [&] { pc::NeighbourSearch s(clean, win); });
+    const Seconds t_build_e = best_of(1, [&] { pc::NeighbourSearch s(clean, kd); });
     row("knn k=16 (query)",
         "ours window " + std::to_string(2 * win.window_frames + 1) + "x" +
             std::to_string(2 * win.window_beams + 1),
         1, tw, false,
         fmt("recall of exact 16-NN %.4f; index build %.1f ns/pt", double(hit) / tot,
-            t_build_w * 1e9 / N));
+            t_build_w.cpu * 1e9 / N));
     row("knn k=16 (query)", "nanoflann kd-tree", 1, te, true,
-        fmt("exact; index build %.1f ns/pt", t_build_e * 1e9 / N));
+        fmt("exact; index build %.1f ns/pt", t_build_e.cpu * 1e9 / N));
   }
 
   // --- grid connected regions ---
   if (want("grid")) {
     std::vector<bool> keep;
-    const double t =
+    const Seconds t =
         best_of(3, [&] { keep = pc::grid_outliers(noisy.xyz, chain.grid_outliers)->keep; });
     const auto d = detect(keep, noisy_t);
     row("grid_outliers", "ours (cell " + fmt("%.2f m)", chain.grid_outliers.cell_m), 1, t, false,
@@ -207,9 +209,9 @@ void run(size_t n) {
     std::vector<bool> exact;
     for (int thr : {1, 2}) {
       std::vector<bool> keep;
-      const double t =
+      const Seconds t =
           best_of(3, [&] { keep = pc::statistical_outliers(noisy, p, win, thr)->keep; });
-      const double te =
+      const Seconds te =
           best_of(1, [&] { exact = pc::statistical_outliers(noisy, p, kd, thr)->keep; });
       const auto d = detect(keep, noisy_t), de = detect(exact, noisy_t);
       row("sor k=16 a=1", "ours window", thr, t, false,
@@ -238,7 +240,7 @@ void run(size_t n) {
     p.k = kK;
     for (int thr : {1, 2}) {
       pc::Cloud c;
-      const double t = best_of(3, [&] {
+      const Seconds t = best_of(3, [&] {
         c = clean;
         (void)pc::bilateral_filter(c, p, win, thr);
       });
@@ -252,7 +254,7 @@ void run(size_t n) {
         wide.window_frames = 3;
         wide.window_beams = 3;
         pc::Cloud w;
-        const double tw = best_of(3, [&] {
+        const Seconds tw = best_of(3, [&] {
           w = clean;
           (void)pc::bilateral_filter(w, p, wide, thr);
         });
@@ -260,7 +262,7 @@ void run(size_t n) {
             fmt("rms to surface %.2f mm", pc::testing::rms_to_surface(w, clean_t) * 1e3));
       }
       pc::Cloud e;
-      const double te = best_of(1, [&] {
+      const Seconds te = best_of(1, [&] {
         e = clean;
         (void)pc::bilateral_filter(e, p, kd, thr);
       });
@@ -295,12 +297,12 @@ void run(size_t n) {
     if (!want("voxel")) break;
     const std::string st = fmt("voxel %.0f mm", leaf * 1e3);
     pc::Cloud out;
-    const double t = best_of(3, [&] {
+    const Seconds t = best_of(3, [&] {
       out = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0}).value();
     });
     row(st, "ours fixed", 1, t, false, fmt("%.0f points out", double(out.size())));
     pc::Cloud ad;
-    const double ta = best_of(3, [&] {
+    const Seconds ta = best_of(3, [&] {
       ad = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kAdaptive, leaf, 8, leaf / 4}).value();
     });
     row(st, "ours adaptive M=8", 1, ta, false, fmt("%.0f points out", double(ad.size())));
@@ -328,7 +330,7 @@ void run(size_t n) {
     pc::ChainConfig c = chain;
     c.threads = thr;
     pc::ChainOutput out;
-    const double t = best_of(3, [&] { out = pc::run_chain(noisy, c).value(); });
+    const Seconds t = best_of(3, [&] { out = pc::run_chain(noisy, c).value(); });
     std::string q;
     for (const auto& s : out.stages) {
       q += pc::to_string(s.stage) + fmt(" %.0f ns/pt; ", s.elapsed.seconds() * 1e9 / N);

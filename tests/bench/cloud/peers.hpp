@@ -4,14 +4,39 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <ctime>
 #include <vector>
 
 namespace bench {
 
 using Points = std::vector<Eigen::Vector3f>;
 
+/// A run's process CPU time and wall time [s]. CPU time is the figure the tables compare: the
+/// benchmark machine may be shared, and for single-threaded work it is what an idle machine's
+/// wall time would be. Wall time shows what two threads buy (their CPU time is the total work).
+struct Seconds {
+  double cpu = 0, wall = 0;
+};
+inline double clock_seconds(clockid_t id) {
+  timespec ts;
+  clock_gettime(id, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+class Stopwatch {
+ public:
+  Stopwatch()
+      : cpu0_(clock_seconds(CLOCK_PROCESS_CPUTIME_ID)), wall0_(clock_seconds(CLOCK_MONOTONIC)) {}
+  [[nodiscard]] Seconds elapsed() const {
+    return {clock_seconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0_,
+            clock_seconds(CLOCK_MONOTONIC) - wall0_};
+  }
+
+ private:
+  double cpu0_, wall0_;
+};
+
 struct PeerOut {
-  double seconds = 0;
+  Seconds seconds;
   size_t points = 0;
   std::vector<bool> keep;   // outlier filters
   Points xyz;               // smoothing / downsampling output

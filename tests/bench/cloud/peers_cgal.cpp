@@ -20,13 +20,6 @@ using Kernel = CGAL::Simple_cartesian<double>;
 using Point = Kernel::Point_3;
 using Vector = Kernel::Vector_3;
 using Pwn = std::pair<Point, Vector>;
-// Process CPU time: the benchmark machine is shared, CPU time is what an idle machine's
-// wall time would be for single-threaded work (see README).
-double now() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
 template <class Tag>
 void smooth(std::vector<Pwn>& pts, int k, double sharp, int iterations) {
   const auto params = CGAL::parameters::point_map(CGAL::First_of_pair_property_map<Pwn>())
@@ -43,7 +36,7 @@ PeerOut bilateral(const Points& p, int k, double sharp, int iterations, int thre
   std::vector<Pwn> pts;
   pts.reserve(p.size());
   for (const auto& q : p) pts.emplace_back(Point(q.x(), q.y(), q.z()), Vector(0, 0, 1));
-  const double t0 = now();
+  const Stopwatch sw;
 #ifdef CGAL_LINKED_WITH_TBB
   if (threads > 1) {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
@@ -56,7 +49,7 @@ PeerOut bilateral(const Points& p, int k, double sharp, int iterations, int thre
   smooth<CGAL::Sequential_tag>(pts, k, sharp, iterations);
 #endif
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = pts.size();
   r.xyz.resize(pts.size());
   for (size_t i = 0; i < pts.size(); ++i)
@@ -68,10 +61,10 @@ PeerOut grid_simplify(const Points& p, double leaf) {
   std::vector<Point> pts;
   pts.reserve(p.size());
   for (const auto& q : p) pts.emplace_back(q.x(), q.y(), q.z());
-  const double t0 = now();
+  const Stopwatch sw;
   pts.erase(CGAL::grid_simplify_point_set(pts, leaf), pts.end());
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = pts.size();
   return r;
 }

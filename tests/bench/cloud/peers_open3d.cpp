@@ -15,22 +15,15 @@ open3d::geometry::PointCloud to_o3d(const Points& p) {
   for (size_t i = 0; i < p.size(); ++i) c.points_[i] = p[i].cast<double>();
   return c;
 }
-// Process CPU time: the benchmark machine is shared, CPU time is what an idle machine's
-// wall time would be for single-threaded work (see README).
-double now() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
 }  // namespace
 
 PeerOut voxel(const Points& p, double leaf, int threads) {
   omp_set_num_threads(threads);
   const auto c = to_o3d(p);
-  const double t0 = now();
+  const Stopwatch sw;
   auto out = c.VoxelDownSample(leaf);
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = out->points_.size();
   return r;
 }
@@ -38,10 +31,10 @@ PeerOut voxel(const Points& p, double leaf, int threads) {
 PeerOut sor(const Points& p, int k, double mul, int threads) {
   omp_set_num_threads(threads);
   const auto c = to_o3d(p);
-  const double t0 = now();
+  const Stopwatch sw;
   auto [out, idx] = c.RemoveStatisticalOutliers(static_cast<size_t>(k), mul);
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = idx.size();
   r.keep.assign(p.size(), false);
   for (auto i : idx) r.keep[i] = true;
@@ -51,10 +44,10 @@ PeerOut sor(const Points& p, int k, double mul, int threads) {
 PeerOut normals(const Points& p, int k, int threads) {
   omp_set_num_threads(threads);
   auto c = to_o3d(p);
-  const double t0 = now();
+  const Stopwatch sw;
   c.EstimateNormals(open3d::geometry::KDTreeSearchParamKNN(k));
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = c.normals_.size();
   return r;
 }

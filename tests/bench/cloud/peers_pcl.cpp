@@ -22,13 +22,6 @@ Cloud::Ptr to_pcl(const Points& p) {
   for (size_t i = 0; i < p.size(); ++i) (*c)[i] = pcl::PointXYZ(p[i].x(), p[i].y(), p[i].z());
   return c;
 }
-// Process CPU time: the benchmark machine is shared, CPU time is what an idle machine's
-// wall time would be for single-threaded work (see README).
-double now() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
 Points from_pcl(const Cloud& c) {
   Points out(c.size());
   for (size_t i = 0; i < c.size(); ++i) out[i] = {c[i].x, c[i].y, c[i].z};
@@ -39,13 +32,13 @@ Points from_pcl(const Cloud& c) {
 PeerOut voxel_grid(const Points& p, float leaf) {
   auto c = to_pcl(p);
   Cloud out;
-  const double t0 = now();
+  const Stopwatch sw;
   pcl::VoxelGrid<pcl::PointXYZ> f;
   f.setInputCloud(c);
   f.setLeafSize(leaf, leaf, leaf);
   f.filter(out);
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = out.size();
   return r;
 }
@@ -53,13 +46,13 @@ PeerOut voxel_grid(const Points& p, float leaf) {
 PeerOut approximate_voxel_grid(const Points& p, float leaf) {
   auto c = to_pcl(p);
   Cloud out;
-  const double t0 = now();
+  const Stopwatch sw;
   pcl::ApproximateVoxelGrid<pcl::PointXYZ> f;
   f.setInputCloud(c);
   f.setLeafSize(leaf, leaf, leaf);
   f.filter(out);
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = out.size();
   return r;
 }
@@ -67,14 +60,14 @@ PeerOut approximate_voxel_grid(const Points& p, float leaf) {
 PeerOut sor(const Points& p, int k, double mul) {
   auto c = to_pcl(p);
   pcl::Indices kept;
-  const double t0 = now();
+  const Stopwatch sw;
   pcl::StatisticalOutlierRemoval<pcl::PointXYZ> f;
   f.setInputCloud(c);
   f.setMeanK(k);
   f.setStddevMulThresh(mul);
   f.filter(kept);
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = kept.size();
   r.keep.assign(p.size(), false);
   for (auto i : kept) r.keep[static_cast<size_t>(i)] = true;
@@ -84,7 +77,7 @@ PeerOut sor(const Points& p, int k, double mul) {
 PeerOut normals(const Points& p, int k, int threads) {
   auto c = to_pcl(p);
   pcl::PointCloud<pcl::Normal> n;
-  const double t0 = now();
+  const Stopwatch sw;
   if (threads <= 1) {
     pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
     ne.setInputCloud(c);
@@ -97,7 +90,7 @@ PeerOut normals(const Points& p, int k, int threads) {
     ne.compute(n);
   }
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = n.size();
   return r;
 }
@@ -105,14 +98,14 @@ PeerOut normals(const Points& p, int k, int threads) {
 PeerOut mls(const Points& p, double radius) {
   auto c = to_pcl(p);
   Cloud out;
-  const double t0 = now();
+  const Stopwatch sw;
   pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> m;
   m.setInputCloud(c);
   m.setSearchRadius(radius);
   m.setPolynomialOrder(2);
   m.process(out);
   PeerOut r;
-  r.seconds = now() - t0;
+  r.seconds = sw.elapsed();
   r.points = out.size();
   r.xyz = from_pcl(out);
   return r;
