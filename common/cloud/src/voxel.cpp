@@ -21,6 +21,7 @@ struct Accum {
   uint32_t count;
   uint32_t first;  // index of the first input point
 };
+constexpr uint32_t kNotSplit = UINT32_MAX;  // adaptive mode: a cube that stays whole
 
 inline uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
   v &= 0xFFFFF;
@@ -67,9 +68,20 @@ class Emitter : public Source {
     out_.resize(base + m);
     for (size_t k = 0; k < m; ++k) write(base + k, acc[k]);
   }
-  void emit(const Accum& a) const {
-    out_.resize(out_.size() + 1);
-    write(out_.size() - 1, a);
+  /// The same, with cube v replaced by the next split[v] blocks where split[v] != kNotSplit.
+  void emit_adaptive(const Accum* acc, size_t cubes, const std::vector<uint32_t>& split,
+                     const std::vector<Accum>& blocks) const {
+    size_t whole = 0;
+    for (size_t v = 0; v < cubes; ++v) whole += split[v] == kNotSplit;
+    size_t o = out_.size(), b = 0;
+    out_.resize(o + whole + blocks.size());
+    for (size_t v = 0; v < cubes; ++v) {
+      if (split[v] == kNotSplit) {
+        write(o++, acc[v]);
+        continue;
+      }
+      for (uint32_t k = 0; k < split[v]; ++k) write(o++, blocks[b++]);
+    }
   }
 
  private:
@@ -216,6 +228,133 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   return g;
 }
 
+inline uint64_t rec_code(uint64_t r) { return r >> 32; }
+inline uint32_t rec_index(uint64_t r) { return static_cast<uint32_t>(r); }
+inline void make_rec(uint64_t& r, uint64_t code, uint32_t i) { r = code << 32 | i; }
+inline uint64_t rec_code(const std::pair<uint64_t, uint32_t>& r) { return r.first; }
+inline uint32_t rec_index(const std::pair<uint64_t, uint32_t>& r) { return r.second; }
+inline void make_rec(std::pair<uint64_t, uint32_t>& r, uint64_t code, uint32_t i) { r = {code, i}; }
+
+// Adaptive mode (§4.2): the octree blocks of the cubes with more than M points, appended to
+// `blocks` in cube order; split[v] := cube v's number of blocks, or kNotSplit. Only those cubes'
+// points are visited again: one pass over the points in input order files each of them into its
+// cube's run, as a record (octant code at `depth` levels below the cube, position in the run) and a
+// copy of what its sums need (so the code is computed from a point read in order, and nothing is
+// gathered later); each run's records are then sorted by (code, position) and split depth-first in
+// Morton order, a block's sums taken in input order (before session 7 a block of several
+// octants was summed in code order, and took the attributes of its first point in that order
+// rather than of its lowest index). Rec: see rec_code() and rec_index().
+template <class Rec>
+void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid& grid,
+                   const VoxelParams& p, int depth, std::vector<uint32_t>& split,
+                   std::vector<Accum>& blocks) {
+  const size_t n = cloud.size(), cubes = g.cubes;
+  const Accum* acc = g.acc.get();
+  const uint64_t* keys = g.keys.get();
+  constexpr uint32_t kNone = kNotSplit;
+  // at[v]: where cube v's records start (then, after filing, end); kNone: v is not split.
+  std::vector<uint32_t>& at = split;
+  at.resize(cubes);
+  size_t total = 0;
+  for (size_t v = 0; v < cubes; ++v) {
+    const bool split = depth > 0 && acc[v].count > p.max_points;
+    at[v] = split ? static_cast<uint32_t>(total) : kNone;
+    total += split ? acc[v].count : 0;
+  }
+  const auto rec = std::make_unique_for_overwrite<Rec[]>(total);
+  struct Item {  // a filed point: what a block's sums read
+    Eigen::Vector3f q;
+    float intensity, time;
+    uint32_t index;
+  };
+  const auto item = std::make_unique_for_overwrite<Item[]>(total);
+  const float* const intensity = cloud.intensity.size() == n ? cloud.intensity.data() : nullptr;
+  const float* const time = cloud.time_offset.size() == n ? cloud.time_offset.data() : nullptr;
+  const double cells = std::ldexp(1.0, depth);
+  const double inv = grid.inv;
+  const int64_t* o = grid.origin;
+  const uint64_t m21 = (uint64_t{1} << 21) - 1;
+  for (size_t i = 0; i < n && total > 0; ++i) {
+    const uint32_t v = g.cube_of[i];
+    if (v == kNone || at[v] == kNone) continue;
+    const uint64_t k = keys[v];
+    const double base[3] = {
+        static_cast<double>(static_cast<int64_t>(k & m21) + o[0]) * p.leaf_m,
+        static_cast<double>(static_cast<int64_t>((k >> 21) & m21) + o[1]) * p.leaf_m,
+        static_cast<double>(static_cast<int64_t>(k >> 42) + o[2]) * p.leaf_m};
+    const auto& q = cloud.xyz[i];
+    uint64_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double f = (static_cast<double>(q[a]) - base[a]) * inv * cells;
+      // floor without a libm call (it was a fifth of this mode's time): truncate, then step
+      // down where that rounded up; |f| <= cells + 1 here, so the conversion is exact.
+      double fl = static_cast<double>(static_cast<int64_t>(f));
+      fl -= static_cast<double>(f < fl);
+      const uint64_t c = static_cast<uint64_t>(std::clamp(fl, 0.0, cells - 1));
+      code |= spread3(c) << a;
+    }
+    const uint32_t pos = at[v]++;
+    make_rec(rec[pos], code, pos);  // positions follow the input order within a run
+    item[pos] = {q, intensity ? intensity[i] : 0.f, time ? time[i] : 0.f, static_cast<uint32_t>(i)};
+  }
+  blocks.reserve(total / 2);
+  // Depth-first split (Morton order): a range at `level` shares the top 3*level code bits.
+  struct Range {
+    size_t b, e;
+    int level;
+  };
+  std::vector<Range> stack;
+  stack.reserve(8 * static_cast<size_t>(depth) + 1);
+  std::vector<uint32_t> order;  // at most 7 siblings wait per level
+  for (size_t v = 0; v < cubes; ++v) {
+    if (at[v] == kNone) continue;
+    const size_t e = at[v], b = e - acc[v].count, first_block = blocks.size();
+    std::sort(rec.get() + b, rec.get() + e);
+    stack.assign(1, Range{b, e, 0});
+    while (!stack.empty()) {
+      const Range r = stack.back();
+      stack.pop_back();
+      if (r.e - r.b <= p.max_points || r.level == depth) {
+        // A block's points in input order: runs of one code are, several codes need a sort.
+        Accum a{};
+        const auto add = [&](uint32_t pos) {
+          const Item& it = item[pos];
+          a.first = a.count == 0 ? it.index : a.first;
+          a.x += it.q.x();
+          a.y += it.q.y();
+          a.z += it.q.z();
+          a.i += it.intensity;  // 0 where the cloud has none: the sum stays 0
+          a.t += it.time;
+          ++a.count;
+        };
+        if (rec_code(rec[r.b]) == rec_code(rec[r.e - 1])) {
+          for (size_t t = r.b; t < r.e; ++t) add(rec_index(rec[t]));
+        } else {
+          order.clear();
+          for (size_t t = r.b; t < r.e; ++t) order.push_back(rec_index(rec[t]));
+          std::sort(order.begin(), order.end());
+          for (const uint32_t pos : order) add(pos);
+        }
+        blocks.push_back(a);
+        continue;
+      }
+      const int shift = 3 * (depth - r.level - 1);
+      Range children[8];
+      int nc = 0;
+      size_t t = r.b;
+      while (t < r.e) {
+        const uint64_t child = rec_code(rec[t]) >> shift;
+        size_t u = t;
+        while (u < r.e && (rec_code(rec[u]) >> shift) == child) ++u;
+        children[nc++] = {t, u, r.level + 1};
+        t = u;
+      }
+      for (int c = nc - 1; c >= 0; --c) stack.push_back(children[c]);  // pop in Morton order
+    }
+    at[v] = static_cast<uint32_t>(blocks.size() - first_block);
+  }
+}
+
 }  // namespace
 
 Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
@@ -238,12 +377,9 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
                                             std::to_string(p.leaf_m));
   }
   if (!grid.any) return out;
-  const double inv = grid.inv;
-  const int64_t* o = grid.origin;
   auto grouped = group_cubes(cloud, grid, p.leaf_m, adaptive);
   if (!grouped.ok()) return grouped.error();
   Grouping& g = *grouped;
-  const uint64_t* keys = g.keys.get();
   const Accum* acc = g.acc.get();
   const size_t cubes = g.cubes;
   const Emitter em(cloud, out);
@@ -252,79 +388,18 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
     em.emit_all(acc, cubes);
     return out;
   }
-  const std::vector<uint32_t>& vox_of = g.cube_of;
-
-  // Adaptive: CSR of points per cube (input order), then octree split of crowded cubes.
-  std::vector<uint32_t> start(cubes + 1, 0), pts(n);
-  for (size_t i = 0; i < n; ++i)
-    if (vox_of[i] != UINT32_MAX) ++start[vox_of[i] + 1];
-  for (size_t v = 0; v < cubes; ++v) start[v + 1] += start[v];
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (size_t i = 0; i < n; ++i)
-      if (vox_of[i] != UINT32_MAX) pts[fill[vox_of[i]]++] = static_cast<uint32_t>(i);
-  }
   int depth = static_cast<int>(std::floor(std::log2(p.leaf_m / p.min_leaf_m) + 1e-9));
   depth = std::clamp(depth, 0, 20);
-  const double cells = std::ldexp(1.0, depth);
-  const uint64_t m21 = (uint64_t{1} << 21) - 1;
-  std::vector<std::pair<uint64_t, uint32_t>> local;
-  for (uint32_t v = 0; v < cubes; ++v) {
-    const uint32_t b = start[v], e = start[v + 1];
-    if (e - b <= p.max_points || depth == 0) {
-      em.emit(acc[v]);
-      continue;
-    }
-    const uint64_t k = keys[v];
-    const double base[3] = {
-        static_cast<double>(static_cast<int64_t>(k & m21) + o[0]) * p.leaf_m,
-        static_cast<double>(static_cast<int64_t>((k >> 21) & m21) + o[1]) * p.leaf_m,
-        static_cast<double>(static_cast<int64_t>(k >> 42) + o[2]) * p.leaf_m};
-    local.clear();
-    for (uint32_t r = b; r < e; ++r) {
-      const auto& q = cloud.xyz[pts[r]];
-      uint64_t code = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double f = (static_cast<double>(q[a]) - base[a]) * inv * cells;
-        // floor without a libm call (it was a fifth of this mode's time): truncate, then step
-        // down where that rounded up; |f| <= cells + 1 here, so the conversion is exact.
-        double fl = static_cast<double>(static_cast<int64_t>(f));
-        fl -= static_cast<double>(f < fl);
-        const uint64_t c = static_cast<uint64_t>(std::clamp(fl, 0.0, cells - 1));
-        code |= spread3(c) << a;
-      }
-      local.emplace_back(code, pts[r]);
-    }
-    std::sort(local.begin(), local.end());
-    // Depth-first split (Morton order): a range at `level` shares the top 3*level code bits.
-    struct Range {
-      size_t b, e;
-      int level;
-    };
-    std::vector<Range> stack{{0, local.size(), 0}};
-    while (!stack.empty()) {
-      const Range r = stack.back();
-      stack.pop_back();
-      if (r.e - r.b <= p.max_points || r.level == depth) {
-        Accum a{};
-        for (size_t t = r.b; t < r.e; ++t) em.add(a, local[t].second);
-        em.emit(a);
-        continue;
-      }
-      const int shift = 3 * (depth - r.level - 1);
-      Range children[8];
-      int nc = 0;
-      size_t t = r.b;
-      while (t < r.e) {
-        const uint64_t child = local[t].first >> shift;
-        size_t u = t;
-        while (u < r.e && (local[u].first >> shift) == child) ++u;
-        children[nc++] = {t, u, r.level + 1};
-        t = u;
-      }
-      for (int c = nc - 1; c >= 0; --c) stack.push_back(children[c]);  // pop in Morton order
-    }
+  std::vector<uint32_t> split;
+  std::vector<Accum> blocks;
+  // Records of (octant code, point index): packed into one integer while the code fits in 32
+  // bits (depth <= 10, i.e. leaf_m / min_leaf_m < 2048), which sorts faster.
+  if (depth <= 10) {
+    split_crowded<uint64_t>(cloud, g, grid, p, depth, split, blocks);
+  } else {
+    split_crowded<std::pair<uint64_t, uint32_t>>(cloud, g, grid, p, depth, split, blocks);
   }
+  em.emit_adaptive(acc, cubes, split, blocks);
   return out;
 }
 

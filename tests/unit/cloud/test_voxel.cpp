@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <random>
@@ -39,6 +40,57 @@ pc::Cloud brute_force(const pc::Cloud& c, double leaf) {
                   c.lidar[s.first], c.echo[s.first], c.frame[s.first], c.beam[s.first],
                   float(s.t / m));
   }
+  return out;
+}
+
+/// The adaptive mode's definition, the slow way: the fixed grid's cubes in first-point order;
+/// a cube (or block) with more than M points and levels left is cut into its 8 octants, taken
+/// in Morton order (bit 3b + a of a point's code is bit b of its axis-a octant index at the
+/// finest level); a final block's sums run in input order, its attributes are its lowest
+/// index's.
+pc::Cloud brute_force_adaptive(const pc::Cloud& c, double leaf, size_t M, int depth) {
+  std::map<std::tuple<int64_t, int64_t, int64_t>, std::vector<size_t>> cubes;
+  const double inv = 1.0 / leaf, cells = std::ldexp(1.0, depth);
+  const auto cell = [&](size_t k, int a) {
+    return static_cast<int64_t>(std::floor(double(c.xyz[k][a]) * inv));
+  };
+  for (size_t k = 0; k < c.size(); ++k) cubes[{cell(k, 0), cell(k, 1), cell(k, 2)}].push_back(k);
+  std::vector<const std::vector<size_t>*> order;
+  for (const auto& kv : cubes) order.push_back(&kv.second);
+  std::sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->front() < b->front(); });
+  const auto code = [&](size_t k) {
+    uint64_t m = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double base = double(cell(k, a)) * leaf;
+      const double f = std::floor((double(c.xyz[k][a]) - base) * inv * cells);
+      const auto o = static_cast<uint64_t>(std::clamp(f, 0.0, cells - 1));
+      for (int b = 0; b < depth; ++b) m |= ((o >> b) & 1) << (3 * b + a);
+    }
+    return m;
+  };
+  pc::Cloud out;
+  const std::function<void(const std::vector<size_t>&, int)> split =
+      [&](const std::vector<size_t>& pts, int level) {
+        if (pts.size() <= M || level == depth) {
+          double x = 0, y = 0, z = 0, i = 0, t = 0;
+          for (size_t k : pts) {
+            x += c.xyz[k].x();
+            y += c.xyz[k].y();
+            z += c.xyz[k].z();
+            i += c.intensity[k];
+            t += c.time_offset[k];
+          }
+          const double m = double(pts.size());
+          const size_t f = pts.front();
+          out.push_back(Eigen::Vector3f(float(x / m), float(y / m), float(z / m)), float(i / m),
+                        c.lidar[f], c.echo[f], c.frame[f], c.beam[f], float(t / m));
+          return;
+        }
+        std::map<uint64_t, std::vector<size_t>> child;
+        for (size_t k : pts) child[code(k) >> (3 * (depth - level - 1))].push_back(k);
+        for (const auto& kv : child) split(kv.second, level + 1);
+      };
+  for (const auto* pts : order) split(*pts, 0);
   return out;
 }
 
@@ -136,6 +188,30 @@ TEST(CloudVoxel, AdaptiveSplitsOnlyCrowdedBlocks) {
   auto f = pc::voxel_compress(c, p);
   ASSERT_TRUE(f.ok());
   expect_identical(*f, brute_force(c, 1.0));
+}
+
+TEST(CloudVoxel, AdaptiveEqualsBruteForceExactly) {
+  // Sums in input order and the lowest index's attributes also for a block that holds several
+  // finest octants; depth 12 takes the records that do not pack into one integer.
+  pc::testing::SweepParams sp;
+  sp.target_points = 40000;
+  const pc::Cloud c = pc::testing::sweep(sp);
+  struct Case {
+    double leaf;
+    size_t M;
+    int depth;
+  };
+  for (const Case& k : {Case{0.1, 8, 2}, Case{0.37, 3, 3}, Case{0.05, 1, 1}, Case{1.0, 2, 12}}) {
+    auto r = pc::voxel_compress(
+        c, {pc::VoxelParams::Mode::kAdaptive, k.leaf, k.M, k.leaf / std::ldexp(1.0, k.depth)});
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    const pc::Cloud ref = brute_force_adaptive(c, k.leaf, k.M, k.depth);
+    expect_identical(*r, ref);
+    EXPECT_EQ(r->frame, ref.frame) << k.leaf;
+    EXPECT_EQ(r->beam, ref.beam) << k.leaf;
+    EXPECT_GT(r->size(),
+              pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, k.leaf, 0, 0})->size());
+  }
 }
 
 TEST(CloudVoxel, AdaptiveStopsAtMinimumLeafOnDuplicates) {
