@@ -235,6 +235,38 @@ inline uint64_t rec_code(const std::pair<uint64_t, uint32_t>& r) { return r.firs
 inline uint32_t rec_index(const std::pair<uint64_t, uint32_t>& r) { return r.second; }
 inline void make_rec(std::pair<uint64_t, uint32_t>& r, uint64_t code, uint32_t i) { r = {code, i}; }
 
+// Sorts a run of records by (code, position). Packed records at depth <= 6 take a stable LSD
+// radix sort on the 3-bit octant digits (depth passes of 8 buckets; a run's records already
+// ascend by position): at 60 mm on the bench sweep std::sort took ~25 of the mode's ~57
+// ns/point. Deeper codes, and the unpacked records of depth > 10, use std::sort.
+inline void sort_run(uint64_t* r, size_t m, int depth, std::vector<uint64_t>& tmp) {
+  if (depth > 6 || m < 2) {
+    std::sort(r, r + m);
+    return;
+  }
+  tmp.resize(m);
+  uint64_t* src = r;
+  uint64_t* dst = tmp.data();
+  for (int level = 0; level < depth; ++level) {
+    const int shift = 32 + 3 * level;
+    uint32_t at[8] = {};
+    for (size_t t = 0; t < m; ++t) ++at[(src[t] >> shift) & 7];
+    uint32_t sum = 0;
+    for (uint32_t& c : at) {
+      const uint32_t c0 = c;
+      c = sum;
+      sum += c0;
+    }
+    for (size_t t = 0; t < m; ++t) dst[at[(src[t] >> shift) & 7]++] = src[t];
+    std::swap(src, dst);
+  }
+  if (src != r) std::copy(src, src + m, r);
+}
+inline void sort_run(std::pair<uint64_t, uint32_t>* r, size_t m, int /*depth*/,
+                     std::vector<std::pair<uint64_t, uint32_t>>& /*tmp*/) {
+  std::sort(r, r + m);
+}
+
 // Adaptive mode (§4.2): the octree blocks of the cubes with more than M points, appended to
 // `blocks` in cube order; split[v] := cube v's number of blocks, or kNotSplit. Only those cubes'
 // points are visited again: one pass over the points in input order files each of them into its
@@ -305,11 +337,12 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
   };
   std::vector<Range> stack;
   stack.reserve(8 * static_cast<size_t>(depth) + 1);
-  std::vector<uint32_t> order;  // at most 7 siblings wait per level
+  std::vector<uint32_t> order;
+  std::vector<Rec> tmp;  // at most 7 siblings wait per level
   for (size_t v = 0; v < cubes; ++v) {
     if (at[v] == kNone) continue;
     const size_t e = at[v], b = e - acc[v].count, first_block = blocks.size();
-    std::sort(rec.get() + b, rec.get() + e);
+    sort_run(rec.get() + b, e - b, depth, tmp);
     stack.assign(1, Range{b, e, 0});
     while (!stack.empty()) {
       const Range r = stack.back();
