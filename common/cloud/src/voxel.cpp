@@ -23,7 +23,7 @@ struct Accum {
 };
 constexpr uint32_t kNotSplit = UINT32_MAX;  // adaptive mode: a cube that stays whole
 
-inline uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
+constexpr uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
   v &= 0xFFFFF;
   v = (v | (v << 32)) & 0x1F00000000FFFFull;
   v = (v | (v << 16)) & 0x1F0000FF0000FFull;
@@ -32,6 +32,14 @@ inline uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
   v = (v | (v << 2)) & 0x1249249249249249ull;
   return v;
 }
+/// spread3(c) for c < 256 (octant indices at depth <= 8): one load instead of ten operations.
+struct Spread3Table {
+  uint32_t v[256];
+  constexpr Spread3Table() : v{} {
+    for (uint32_t c = 0; c < 256; ++c) v[c] = static_cast<uint32_t>(spread3(c));
+  }
+};
+constexpr Spread3Table kSpread3;
 
 /// The input's point attributes summed into a cube (double sums in input order).
 class Source {
@@ -323,7 +331,7 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
       double fl = static_cast<double>(static_cast<int64_t>(f));
       fl -= static_cast<double>(f < fl);
       const uint64_t c = static_cast<uint64_t>(std::clamp(fl, 0.0, cells - 1));
-      code |= spread3(c) << a;
+      code |= (c < 256 ? uint64_t{kSpread3.v[c]} : spread3(c)) << a;
     }
     const uint32_t pos = at[v]++;
     make_rec(rec[pos], code, pos);  // positions follow the input order within a run
