@@ -297,9 +297,9 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
   at.resize(cubes);
   size_t total = 0;
   for (size_t v = 0; v < cubes; ++v) {
-    const bool split = depth > 0 && acc[v].count > p.max_points;
-    at[v] = split ? static_cast<uint32_t>(total) : kNone;
-    total += split ? acc[v].count : 0;
+    const bool crowded = depth > 0 && acc[v].count > p.max_points;
+    at[v] = crowded ? static_cast<uint32_t>(total) : kNone;
+    total += crowded ? acc[v].count : 0;
   }
   const auto rec = std::make_unique_for_overwrite<Rec[]>(total);
   struct Item {  // a filed point: what a block's sums read
@@ -344,9 +344,9 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
     int level;
   };
   std::vector<Range> stack;
-  stack.reserve(8 * static_cast<size_t>(depth) + 1);
-  std::vector<uint32_t> order;
-  std::vector<Rec> tmp;  // at most 7 siblings wait per level
+  stack.reserve(8 * static_cast<size_t>(depth) + 1);  // at most 7 siblings wait per level
+  std::vector<uint32_t> order;  // a block's positions when it spans several codes
+  std::vector<Rec> tmp;         // the radix sort's second buffer
   for (size_t v = 0; v < cubes; ++v) {
     if (at[v] == kNone) continue;
     const size_t e = at[v], b = e - acc[v].count, first_block = blocks.size();
