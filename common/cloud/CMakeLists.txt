@@ -1,8 +1,7 @@
 # pitsense::cloud — pure point-cloud algorithms (DESIGN §2; paper §4.1–4.2). No I/O here.
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
-pitsense_library(NAME cloud
-  SOURCES
+set(cloud_sources
     src/cloud.cpp
     src/pointcloud2.cpp
     src/neighbours.cpp
@@ -12,8 +11,11 @@ pitsense_library(NAME cloud
     src/cells.cpp
     src/chain.cpp
     src/coverage.cpp
-    src/simd.cpp
-  PUBLIC_LIBS pitsense::core pitsense::msgs pitsense::config Eigen3::Eigen
+    src/simd.cpp)
+set(cloud_public_libs pitsense::core pitsense::msgs pitsense::config Eigen3::Eigen)
+pitsense_library(NAME cloud
+  SOURCES ${cloud_sources}
+  PUBLIC_LIBS ${cloud_public_libs}
   PRIVATE_LIBS Threads::Threads)
 # nanoflann is header-only (/usr/include/nanoflann.hpp), used only in src/neighbours.cpp.
 # -fno-trapping-math: nothing here reads floating-point exception flags, and without it GCC may
@@ -23,3 +25,15 @@ pitsense_library(NAME cloud
 # Values are unchanged (no reassociation, no FMA contraction beyond the default, no
 # -ffast-math).
 target_compile_options(pitsense_cloud PRIVATE -O3 -fno-trapping-math -fno-math-errno)
+
+# The same library built with the portable kernels only (PITSENSE_PORTABLE, see
+# include/pitsense/cloud/simd.hpp): what a non-x86 onboard computer runs. Its only user is
+# cloud_unit_tests_portable (tests/unit/cloud), which runs the cloud tests against it here.
+if(PITSENSE_BUILD_TESTS)
+  add_library(pitsense_cloud_portable STATIC ${cloud_sources})
+  target_include_directories(pitsense_cloud_portable PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_definitions(pitsense_cloud_portable PUBLIC PITSENSE_PORTABLE)
+  target_link_libraries(pitsense_cloud_portable PUBLIC ${cloud_public_libs}
+    PRIVATE Threads::Threads)
+  target_compile_options(pitsense_cloud_portable PRIVATE -O3 -fno-trapping-math -fno-math-errno)
+endif()

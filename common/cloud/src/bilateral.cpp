@@ -6,7 +6,9 @@
 // inlined into an AVX2 function (`flatten`, below), so no such call exists.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
-#if defined(__x86_64__)
+#include "pitsense/cloud/simd.hpp"
+
+#if PITSENSE_X86_SIMD
 #include <emmintrin.h>
 #endif
 
@@ -18,7 +20,6 @@
 #include "fastexp.hpp"
 #include "parallel.hpp"
 #include "pitsense/cloud/eigen3.hpp"
-#include "pitsense/cloud/simd.hpp"
 
 namespace pitsense::cloud {
 namespace {
@@ -44,7 +45,7 @@ constexpr float kNoWeight = 100.f;
 
 /// p[j[q]] for four lanes q, transposed into x, y, z vectors. Reads exactly 12 bytes per point
 /// (x, y as one 8-byte load, then z), never past a point.
-#if defined(__x86_64__)
+#if PITSENSE_X86_SIMD
 inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
   // Through memcpy: a point is only 4-byte aligned, and a `double*` load of it would be
   // undefined (UBSan flagged _mm_load_sd on the cast pointer). GCC still emits one 8-byte
@@ -70,7 +71,7 @@ inline Vec<F4> load(const Eigen::Vector3f* p, const uint32_t* j, F4 /*lanes*/) {
 }
 #endif
 /// Eight lanes: two four-lane loads joined (AVX2 code only).
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PITSENSE_X86_SIMD
 __attribute__((target("avx2")))
 #endif
 inline Vec<F8>
@@ -303,7 +304,7 @@ struct Pass {
 // vectors through memory).
 void normals_sse2(const Pass& ps, size_t b, size_t e) { ps.normals<F4>(b, e); }
 void displace_sse2(const Pass& ps, size_t b, size_t e) { ps.displace<F4>(b, e); }
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PITSENSE_X86_SIMD
 __attribute__((target("avx2"), flatten)) void normals_avx2(const Pass& ps, size_t b, size_t e) {
   ps.normals<F8>(b, e);
 }

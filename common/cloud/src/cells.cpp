@@ -9,7 +9,7 @@
 
 #include "pitsense/cloud/simd.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PITSENSE_X86_SIMD
 #include <immintrin.h>
 #define PITSENSE_CELLS_AVX2 1
 #endif

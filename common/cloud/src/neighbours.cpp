@@ -13,7 +13,7 @@
 
 #include "pitsense/cloud/simd.hpp"
 
-#if defined(__x86_64__)
+#if PITSENSE_X86_SIMD
 #include <immintrin.h>
 #endif
 
@@ -76,7 +76,7 @@ void pair_ranks(const int32_t* kd, const int32_t* kj, int m, int32_t* rank) {
 }
 
 /// rank[a] = #{b < m : kd[b] < kd[a]} for a < m; kd padded to a multiple of 8 with INT32_MAX.
-#if defined(__x86_64__)
+#if PITSENSE_X86_SIMD
 // G vector groups as a template argument: the accumulators then live in registers (with a
 // run-time group count they were stack arrays, loaded and stored on every candidate).
 template <int G>
@@ -115,7 +115,7 @@ void value_ranks_sse2(const int32_t* kd, int m, int32_t* rank) {  // portable: s
 }
 #endif
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PITSENSE_X86_SIMD
 template <int G>
 __attribute__((target("avx2"))) void value_ranks_avx2_g(const int32_t* kd, int m, int32_t* rank) {
   __m256i acc[G];
@@ -202,7 +202,7 @@ struct ImageRows {
   int rows, cols;  // window: 2wf+1 rows of 2wb+1 (<= 8) cells
 };
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PITSENSE_X86_SIMD
 /// Candidates of point `self` at q into kd (d2 bits) / kj (index), room m + 8; returns m, or
 /// -1 when a window cell holds several points.
 __attribute__((target("avx2,popcnt"))) int gather_image(const ImageRows& w, uint32_t self,
@@ -507,7 +507,7 @@ int NeighbourSearch::knn(uint32_t i, int k, uint32_t* idx, float* d2) const {
 }
 
 namespace {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PITSENSE_X86_SIMD
 /// The usual row (no listed neighbour removed among the first ko, ko a multiple of 8 <= kMaxK):
 /// dst[0..ko) = renum[src[0..ko)] by 8-lane gathers, true; false (nothing written) when one of
 /// them was removed.

@@ -8,7 +8,7 @@ namespace pitsense::cloud {
 
 namespace {
 bool cpu_has_avx2() {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PITSENSE_X86_SIMD
   // __builtin_cpu_init first: this may run before libgcc's own CPU-detection constructor
   // (GCC documents the call for code that runs during static initialisation).
   __builtin_cpu_init();

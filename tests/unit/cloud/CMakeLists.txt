@@ -14,6 +14,24 @@ add_test(NAME CloudNeighbours.BaselineKernel
 set_tests_properties(CloudNeighbours.BaselineKernel PROPERTIES
   ENVIRONMENT PITSENSE_NO_AVX2=1 LABELS "unit;cloud" TIMEOUT 120)
 
+# The same tests against the portable kernels (no x86 intrinsics: what an ARM onboard computer
+# runs), one CTest entry for the whole binary. The known answers are the same, so a portable
+# form that drifts from the definition fails here on x86-64 already.
+add_executable(cloud_unit_tests_portable
+  test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp test_voxel.cpp
+  test_chain.cpp test_neighbours.cpp test_eigen3.cpp)
+target_link_libraries(cloud_unit_tests_portable PRIVATE pitsense_cloud_portable
+  nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_include_directories(cloud_unit_tests_portable PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cloud_unit_tests_portable PRIVATE
+  PITSENSE_FIXTURES_DIR="${PITSENSE_FIXTURES_DIR}" PITSENSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  PITSENSE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+target_compile_options(cloud_unit_tests_portable PRIVATE -O2)
+set_target_properties(cloud_unit_tests_portable PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_test(NAME CloudPortable.AllCloudUnitTests COMMAND cloud_unit_tests_portable)
+set_tests_properties(CloudPortable.AllCloudUnitTests PROPERTIES LABELS "unit;cloud" TIMEOUT 300)
+
 # Reference test against CGAL's bilateral_smooth_point_set: CGAL only in this file (slow to
 # compile, header-only).
 find_package(CGAL QUIET)
