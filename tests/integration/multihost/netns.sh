@@ -30,6 +30,12 @@ mh_skip() { echo "SKIP: $*"; exit "$MH_SKIP"; }
 
 mh_init() {
   MH_BIN="$1"; MH_SRC="$2"; MH_WORK="$3"
+  # The simulator's speed (a test may set its own after mh_init). Under ASan+UBSan
+  # (deploy/test.sh exports PITSENSE_SANITIZE=ON) every service runs 2-3x slower: at x4 two
+  # pipelines and a spray on two cores starved the attacked assembler until 4 of 594 frames
+  # came after their sweep was published (frames_late), so sanitizer runs play in real time.
+  if [[ "${PITSENSE_SANITIZE:-}" == ON ]]; then MH_SPEED="${MH_SPEED:-1}"; else MH_SPEED="${MH_SPEED:-4}"; fi
+  export MH_SPEED
   MH_HERE="$MH_SRC/tests/integration/multihost"
   [[ $(id -u) -eq 0 ]] || mh_skip "not root (network namespaces need CAP_NET_ADMIN)"
   command -v ip >/dev/null || mh_skip "no ip (iproute2)"
@@ -220,7 +226,7 @@ mh_pipeline_start() {
 mh_pipeline_sim() {   # TAG SENSORS [extra sim args]: the scene on simulated time, bounded
   local tag="$1" s="$2"; shift 2
   mh_exec "$s" timeout 60 "$MH_BIN/pitsense-sim" --scene "$MH_HERE/multihost.yaml" --quiet \
-    --time sim --speed "${MH_SPEED:-4}" "$@" > "$MH_WORK/$tag-sim.log" 2>&1
+    --time sim --speed "$MH_SPEED" "$@" > "$MH_WORK/$tag-sim.log" 2>&1
 }
 
 # mh_wait_clouds TAG KIND QUIET_S MAX_S: until no new KIND cloud arrived for QUIET_S (bounded)

@@ -97,7 +97,8 @@ mh_spawn capture sw timeout 10 python3 "$spray" capture any 2.5 "$MH_WORK/rtps.c
 mh_pipeline_sim ref ref &
 refsim=$!
 sleep 0.5
-mh_spawn sim sensors timeout 60 "$MH_BIN/pitsense-sim" --scene "$MH_HERE/multihost.yaml" --quiet --time sim --speed 4
+mh_spawn sim sensors timeout 60 "$MH_BIN/pitsense-sim" --scene "$MH_HERE/multihost.yaml" --quiet --time sim \
+  --speed "$MH_SPEED"
 mh_wait capture 10; cat "$MH_WORK/capture.log"
 mh_spawn spray attacker python3 "$spray" spray "$MH_WORK/rtps.cap" "$targets" 40000 7 8
 mh_wait sim 60 || { echo "FAIL: simulator"; fail=1; }
