@@ -236,6 +236,27 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   return g;
 }
 
+// The Morton code of q's octant `cells` = 2^depth per axis below its cube (cube key `key`):
+// bit 3b + a is bit b of the octant index along axis a.
+inline uint64_t octant_code(const Eigen::Vector3f& q, uint64_t key, const detail::CellGrid& grid,
+                            double leaf_m, double cells) {
+  const uint64_t m21 = (uint64_t{1} << 21) - 1;
+  const uint64_t cube[3] = {key & m21, (key >> 21) & m21, key >> 42};
+  uint64_t code = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double base =
+        static_cast<double>(static_cast<int64_t>(cube[a]) + grid.origin[a]) * leaf_m;
+    const double f = (static_cast<double>(q[a]) - base) * grid.inv * cells;
+    // floor without a libm call (it was a fifth of this mode's time): truncate, then step
+    // down where that rounded up; |f| <= cells + 1 here, so the conversion is exact.
+    double fl = static_cast<double>(static_cast<int64_t>(f));
+    fl -= static_cast<double>(f < fl);
+    const uint64_t c = static_cast<uint64_t>(std::clamp(fl, 0.0, cells - 1));
+    code |= (c < 256 ? uint64_t{kSpread3.v[c]} : spread3(c)) << a;
+  }
+  return code;
+}
+
 inline uint64_t rec_code(uint64_t r) { return r >> 32; }
 inline uint32_t rec_index(uint64_t r) { return static_cast<uint32_t>(r); }
 inline void make_rec(uint64_t& r, uint64_t code, uint32_t i) { r = code << 32 | i; }
@@ -275,6 +296,78 @@ inline void sort_run(std::pair<uint64_t, uint32_t>* r, size_t m, int /*depth*/,
   std::sort(r, r + m);
 }
 
+// The adaptive split for depth 1 or 2 (the usual min_leaf_m of leaf_m / 2 or / 4), with the
+// same result as split_crowded() and no sort: a first pass in input order counts each crowded
+// cube's points per octant (8 level-1 nodes, and at depth 2 the 64 level-2 nodes after them);
+// the counts give every cube's blocks in Morton order (a level-1 node with more than M points
+// opens into its non-empty level-2 nodes), and a second pass in input order adds each point
+// to its block, so a block's sums run in input order by construction.
+template <int kDepth>
+void count_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid& grid,
+                   const VoxelParams& p, std::vector<uint32_t>& split, std::vector<Accum>& blocks) {
+  static_assert(kDepth == 1 || kDepth == 2);
+  constexpr size_t kNodes = kDepth == 1 ? 8 : 72;
+  constexpr uint32_t kOpen = UINT32_MAX;  // a level-1 node that opens into level 2
+  const size_t n = cloud.size(), cubes = g.cubes;
+  const Accum* acc = g.acc.get();
+  // tree[v]: crowded cube v's index among the crowded cubes, or kNotSplit.
+  std::vector<uint32_t> tree(cubes);
+  uint32_t crowded = 0;
+  for (size_t v = 0; v < cubes; ++v) {
+    tree[v] = acc[v].count > p.max_points ? crowded++ : kNotSplit;
+  }
+  split.assign(cubes, kNotSplit);
+  if (crowded == 0) return;
+  std::vector<uint32_t> node(size_t{crowded} * kNodes, 0);            // counts, then block ordinals
+  const auto code_of = std::make_unique_for_overwrite<uint8_t[]>(n);  // crowded points only
+  const double cells = kDepth == 1 ? 2.0 : 4.0;
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t v = g.cube_of[i];
+    if (v == kNotSplit || tree[v] == kNotSplit) continue;
+    const auto code =
+        static_cast<uint8_t>(octant_code(cloud.xyz[i], g.keys[v], grid, p.leaf_m, cells));
+    code_of[i] = code;
+    uint32_t* nd = &node[size_t{tree[v]} * kNodes];
+    if constexpr (kDepth == 1) {
+      ++nd[code];
+    } else {
+      ++nd[code >> 3];  // level-1 octant: the code's top digit
+      ++nd[8 + code];
+    }
+  }
+  uint32_t ordinal = 0;
+  for (size_t v = 0; v < cubes; ++v) {
+    if (tree[v] == kNotSplit) continue;
+    uint32_t* nd = &node[size_t{tree[v]} * kNodes];
+    const uint32_t first = ordinal;
+    for (int o1 = 0; o1 < 8; ++o1) {
+      const uint32_t c = nd[o1];
+      if (c == 0) continue;
+      if (kDepth == 1 || c <= p.max_points) {
+        nd[o1] = ordinal++;
+        continue;
+      }
+      nd[o1] = kOpen;
+      for (int o2 = 0; o2 < 8; ++o2) {
+        uint32_t& c2 = nd[8 + 8 * o1 + o2];
+        if (c2 != 0) c2 = ordinal++;
+      }
+    }
+    split[v] = ordinal - first;
+  }
+  blocks.assign(ordinal, Accum{});
+  const Source src(cloud);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t v = g.cube_of[i];
+    if (v == kNotSplit || tree[v] == kNotSplit) continue;
+    const uint32_t* nd = &node[size_t{tree[v]} * kNodes];
+    const uint8_t code = code_of[i];
+    uint32_t id = nd[code >> (3 * (kDepth - 1))];
+    if (kDepth == 2 && id == kOpen) id = nd[8 + code];
+    src.add(blocks[id], static_cast<uint32_t>(i));
+  }
+}
+
 // Adaptive mode (§4.2): the octree blocks of the cubes with more than M points, appended to
 // `blocks` in cube order; split[v] := cube v's number of blocks, or kNotSplit. Only those cubes'
 // points are visited again: one pass over the points in input order files each of them into its
@@ -311,28 +404,11 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
   const float* const intensity = cloud.intensity.size() == n ? cloud.intensity.data() : nullptr;
   const float* const time = cloud.time_offset.size() == n ? cloud.time_offset.data() : nullptr;
   const double cells = std::ldexp(1.0, depth);
-  const double inv = grid.inv;
-  const int64_t* o = grid.origin;
-  const uint64_t m21 = (uint64_t{1} << 21) - 1;
   for (size_t i = 0; i < n && total > 0; ++i) {
     const uint32_t v = g.cube_of[i];
     if (v == kNone || at[v] == kNone) continue;
-    const uint64_t k = keys[v];
-    const double base[3] = {
-        static_cast<double>(static_cast<int64_t>(k & m21) + o[0]) * p.leaf_m,
-        static_cast<double>(static_cast<int64_t>((k >> 21) & m21) + o[1]) * p.leaf_m,
-        static_cast<double>(static_cast<int64_t>(k >> 42) + o[2]) * p.leaf_m};
     const auto& q = cloud.xyz[i];
-    uint64_t code = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double f = (static_cast<double>(q[a]) - base[a]) * inv * cells;
-      // floor without a libm call (it was a fifth of this mode's time): truncate, then step
-      // down where that rounded up; |f| <= cells + 1 here, so the conversion is exact.
-      double fl = static_cast<double>(static_cast<int64_t>(f));
-      fl -= static_cast<double>(f < fl);
-      const uint64_t c = static_cast<uint64_t>(std::clamp(fl, 0.0, cells - 1));
-      code |= (c < 256 ? uint64_t{kSpread3.v[c]} : spread3(c)) << a;
-    }
+    const uint64_t code = octant_code(q, keys[v], grid, p.leaf_m, cells);
     const uint32_t pos = at[v]++;
     make_rec(rec[pos], code, pos);  // positions follow the input order within a run
     item[pos] = {q, intensity ? intensity[i] : 0.f, time ? time[i] : 0.f, static_cast<uint32_t>(i)};
@@ -435,7 +511,11 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
   std::vector<Accum> blocks;
   // Records of (octant code, point index): packed into one integer while the code fits in 32
   // bits (depth <= 10, i.e. leaf_m / min_leaf_m < 2048), which sorts faster.
-  if (depth <= 10) {
+  if (depth == 1) {
+    count_crowded<1>(cloud, g, grid, p, split, blocks);
+  } else if (depth == 2) {
+    count_crowded<2>(cloud, g, grid, p, split, blocks);
+  } else if (depth <= 10) {
     split_crowded<uint64_t>(cloud, g, grid, p, depth, split, blocks);
   } else {
     split_crowded<std::pair<uint64_t, uint32_t>>(cloud, g, grid, p, depth, split, blocks);
