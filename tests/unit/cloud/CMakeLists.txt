@@ -1,7 +1,8 @@
 find_package(nlohmann_json REQUIRED)
+set(cloud_test_sources test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp
+  test_voxel.cpp test_chain.cpp test_neighbours.cpp test_eigen3.cpp)
 pitsense_gtest(NAME cloud_unit_tests
-  SOURCES test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp test_voxel.cpp test_chain.cpp
-    test_neighbours.cpp test_eigen3.cpp
+  SOURCES ${cloud_test_sources}
   LIBS pitsense::cloud nlohmann_json::nlohmann_json
   LABELS unit cloud)
 target_include_directories(cloud_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -17,9 +18,7 @@ set_tests_properties(CloudNeighbours.BaselineKernel PROPERTIES
 # The same tests against the portable kernels (no x86 intrinsics: what an ARM onboard computer
 # runs), one CTest entry for the whole binary. The known answers are the same, so a portable
 # form that drifts from the definition fails here on x86-64 already.
-add_executable(cloud_unit_tests_portable
-  test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp test_voxel.cpp
-  test_chain.cpp test_neighbours.cpp test_eigen3.cpp)
+add_executable(cloud_unit_tests_portable ${cloud_test_sources})
 target_link_libraries(cloud_unit_tests_portable PRIVATE pitsense_cloud_portable
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_include_directories(cloud_unit_tests_portable PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
