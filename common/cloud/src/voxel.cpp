@@ -41,13 +41,19 @@ struct Spread3Table {
 };
 constexpr Spread3Table kSpread3;
 
+/// A per-point attribute of the cloud, or nullptr when the cloud does not carry it for every
+/// point (it then averages to 0).
+inline const float* per_point(const std::vector<float>& v, size_t n) {
+  return v.size() == n ? v.data() : nullptr;
+}
+
 /// The input's point attributes summed into a cube (double sums in input order).
 class Source {
  public:
   explicit Source(const Cloud& in)
       : in_(in),
-        intensity_(in.intensity.size() == in.size() ? in.intensity.data() : nullptr),
-        time_(in.time_offset.size() == in.size() ? in.time_offset.data() : nullptr) {}
+        intensity_(per_point(in.intensity, in.size())),
+        time_(per_point(in.time_offset, in.size())) {}
   void add(Accum& a, uint32_t i) const {
     if (a.count == 0) a.first = i;
     const auto& q = in_.xyz[i];
@@ -162,8 +168,8 @@ bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, Grouping& g) {
   Accum* const acc = g.acc.get();
   uint32_t* const cube_of = g.cube_of.data();
   const Eigen::Vector3f* const xyz = cloud.xyz.data();
-  const float* const intensity = cloud.intensity.size() == n ? cloud.intensity.data() : nullptr;
-  const float* const time = cloud.time_offset.size() == n ? cloud.time_offset.data() : nullptr;
+  const float* const intensity = per_point(cloud.intensity, n);
+  const float* const time = per_point(cloud.time_offset, n);
   constexpr int kRecentBits = 12;
   struct Recent {
     uint64_t key;
@@ -220,7 +226,7 @@ Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, d
   Grouping g;
   // One more than the cubes can number: the miss path writes the next accumulator.
   g.acc = std::make_unique_for_overwrite<Accum[]>(n + 1);
-  const bool attr = cloud.intensity.size() == n && cloud.time_offset.size() == n;
+  const bool attr = per_point(cloud.intensity, n) && per_point(cloud.time_offset, n);
   bool ok;
   if (adaptive) {
     g.keys = std::make_unique_for_overwrite<uint64_t[]>(n + 1);
@@ -401,8 +407,8 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
     uint32_t index;
   };
   const auto item = std::make_unique_for_overwrite<Item[]>(total);
-  const float* const intensity = cloud.intensity.size() == n ? cloud.intensity.data() : nullptr;
-  const float* const time = cloud.time_offset.size() == n ? cloud.time_offset.data() : nullptr;
+  const float* const intensity = per_point(cloud.intensity, n);
+  const float* const time = per_point(cloud.time_offset, n);
   const double cells = std::ldexp(1.0, depth);
   for (size_t i = 0; i < n && total > 0; ++i) {
     const uint32_t v = g.cube_of[i];
