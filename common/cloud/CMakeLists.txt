@@ -24,7 +24,8 @@ pitsense_library(NAME cloud
 # either, and with it sqrt is one instruction (no errno branch) that loops can vectorise.
 # Values are unchanged (no reassociation, no FMA contraction beyond the default, no
 # -ffast-math).
-target_compile_options(pitsense_cloud PRIVATE -O3 -fno-trapping-math -fno-math-errno)
+set(cloud_compile_options -O3 -fno-trapping-math -fno-math-errno)
+target_compile_options(pitsense_cloud PRIVATE ${cloud_compile_options})
 
 # The same library built with the portable kernels only (PITSENSE_PORTABLE, see
 # include/pitsense/cloud/simd.hpp): what a non-x86 onboard computer runs. Its only user is
@@ -35,5 +36,5 @@ if(PITSENSE_BUILD_TESTS)
   target_compile_definitions(pitsense_cloud_portable PUBLIC PITSENSE_PORTABLE)
   target_link_libraries(pitsense_cloud_portable PUBLIC ${cloud_public_libs}
     PRIVATE Threads::Threads)
-  target_compile_options(pitsense_cloud_portable PRIVATE -O3 -fno-trapping-math -fno-math-errno)
+  target_compile_options(pitsense_cloud_portable PRIVATE ${cloud_compile_options})
 endif()
