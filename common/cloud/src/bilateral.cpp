@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include "fastexp.hpp"
@@ -361,12 +362,21 @@ Result<BilateralStats> bilateral_filter(Cloud& cloud, const BilateralParams& p,
   std::vector<uint8_t> valid(n);
   std::vector<float> shift(n);
   std::vector<Eigen::Vector3f> next(n);
-  NeighbourSearch search(cloud, nopt);
+  // The search only when a row needs a query: a complete hand-over serves the first
+  // iteration alone (building the index is ~5 ns/point of the chain's 1M-point sweep).
+  std::optional<NeighbourSearch> search;
   const bool wide = detail::have_avx2();
   for (int it = 0; it < p.iterations; ++it) {
-    if (it > 0) search.rebind(cloud);
+    const bool query =
+        !handed || std::find(cnt.begin(), cnt.end(), NeighbourTable::kStale) != cnt.end();
+    if (query && !search) {
+      search.emplace(cloud, nopt);
+    } else if (search && it > 0) {
+      search->rebind(cloud);
+    }
+    const NeighbourSearch* queries = search ? &*search : nullptr;
     const Pass ps{cloud.xyz.data(), nb.data(),    cnt.data(),  k,           handed,
-                  &search,          inv_2c2,      inv_2s2,     inv_2h2,     use_s,
+                  queries,          inv_2c2,      inv_2s2,     inv_2h2,     use_s,
                   normal.data(),    valid.data(), next.data(), shift.data()};
     detail::parallel_for(n, threads, [&](size_t b, size_t e) {
       wide ? normals_avx2(ps, b, e) : normals_sse2(ps, b, e);

@@ -95,11 +95,12 @@ ChainConfig parse_chain_config(config::Node node) {
 Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& clock) {
   ChainOutput out;
   const SteadyTime t_all = clock();
-  // SOR directly followed by the bilateral filter: SOR keeps a few more neighbours than the
+  // SOR directly followed by the bilateral filter: SOR keeps the lists of the neighbours the
   // bilateral needs, and the filter's first iteration reuses the survivors' lists instead of
-  // searching again (rows that lost too many neighbours are searched again): the same output,
-  // one neighbour search less. kSpare extra neighbours cover the few removed points.
-  constexpr int kSpare = 4;
+  // searching again: the same output, one neighbour search (and one index build) less. A row
+  // that lost a neighbour to the SOR is queried again on the SOR's search, before the cloud is
+  // filtered (compact()). On the 1M-point bench sweep 2031 of 983k rows need that; keeping
+  // spare neighbours per row instead (4, before session 8) cost more than it saved.
   NeighbourTable handover;
   for (size_t si = 0; si < cfg.stages.size(); ++si) {
     const Stage s = cfg.stages[si];
@@ -123,15 +124,14 @@ Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& 
       case Stage::kStatisticalOutliers: {
         NeighbourTable* table = nullptr;
         if (hand_on) {
-          handover.k =
-              std::min(kMaxK, std::max(cfg.statistical_outliers.k, cfg.bilateral.k + kSpare));
+          handover.k = std::max(cfg.statistical_outliers.k, cfg.bilateral.k);
           table = &handover;
         }
-        auto r = statistical_outliers(cloud, cfg.statistical_outliers, cfg.neighbours, cfg.threads,
-                                      table);
+        const NeighbourSearch search(cloud, cfg.neighbours);
+        auto r = statistical_outliers(cloud, cfg.statistical_outliers, search, cfg.threads, table);
         if (!r) return fail(r.error());
+        if (hand_on) handover = compact(std::move(handover), r->keep, cfg.bilateral.k, &search);
         cloud.filter(r->keep);
-        if (hand_on) handover = compact(std::move(handover), r->keep, cfg.bilateral.k);
         break;
       }
       case Stage::kBilateral: {

@@ -529,7 +529,8 @@ bool renumber_row_avx2(const uint32_t*, const uint32_t*, int, uint32_t*) { retur
 #endif
 }  // namespace
 
-NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_out) {
+NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_out,
+                       const NeighbourSearch* before) {
   NeighbourTable out;
   const size_t n = t.cnt.size();
   k_out = std::clamp(k_out, 0, t.k);
@@ -555,7 +556,20 @@ NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_
       const uint32_t j = renum[src[r]];
       if (j != UINT32_MAX) dst[got++] = j;  // dst never passes src: got <= r
     }
-    const bool complete = got == k_out || c < t.k;
+    bool complete = got == k_out || c < t.k;
+    if (!complete && before != nullptr) {
+      // Every candidate up to kMaxK, then the first k_out survivors (renumbering keeps their
+      // order: it is monotone). The row is complete if they are enough or the list is.
+      uint32_t all[kMaxK];
+      float d2[kMaxK];
+      const int a = before->knn(static_cast<uint32_t>(i), kMaxK, all, d2);
+      got = 0;
+      for (int r = 0; r < a && got < k_out; ++r) {
+        const uint32_t j = renum[all[r]];
+        if (j != UINT32_MAX) dst[got++] = j;
+      }
+      complete = got == k_out || a < kMaxK;
+    }
     t.cnt[ni] = complete ? static_cast<uint8_t>(got) : NeighbourTable::kStale;
   }
   t.idx.resize(static_cast<size_t>(m) * ko);

@@ -152,6 +152,12 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
 Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
                                        const NeighbourOptions& nopt, int threads,
                                        NeighbourTable* table) {
+  return statistical_outliers(cloud, p, NeighbourSearch(cloud, nopt), threads, table);
+}
+
+Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
+                                       const NeighbourSearch& search, int threads,
+                                       NeighbourTable* table) {
   if (p.k < 1 || p.k > kMaxK) {
     return make_error("bad_parameter", "k must be in [1, " + std::to_string(kMaxK) + "]", "k");
   }
@@ -163,7 +169,6 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
   out.mean_distance_m.assign(n, std::numeric_limits<float>::infinity());
   out.keep.assign(n, false);
   if (n == 0) return out;
-  const NeighbourSearch search(cloud, nopt);
   float* dist = out.mean_distance_m.data();
   const bool store = table != nullptr && table->k >= p.k && table->k <= kMaxK;
   const int kq = store ? table->k : p.k;

@@ -329,8 +329,18 @@ void run(size_t n) {
     if (!want("chain")) break;
     pc::ChainConfig c = chain;
     c.threads = thr;
+    // The input moved in, as the conditioner hands over each sweep: its copy is made (and the
+    // last output freed) outside the timed run.
     pc::ChainOutput out;
-    const Seconds t = best_of(3, [&] { out = pc::run_chain(noisy, c).value(); });
+    Seconds t{1e30, 1e30};
+    for (int r = 0; r < 3; ++r) {
+      pc::Cloud in = noisy;
+      out = {};
+      const Stopwatch sw;
+      out = pc::run_chain(std::move(in), c).value();
+      const Seconds e = sw.elapsed();
+      t = {std::min(t.cpu, e.cpu), std::min(t.wall, e.wall)};
+    }
     std::string q;
     for (const auto& s : out.stages) {
       q += pc::to_string(s.stage) + fmt(" %.0f ns/pt; ", s.elapsed.seconds() * 1e9 / N);

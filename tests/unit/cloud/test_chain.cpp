@@ -212,6 +212,54 @@ TEST(CloudChain, CompactOfWideRowsMatchesTheDefinition) {
   }
 }
 
+TEST(CloudChain, CompactQueriesShortRowsAgainOnTheSearchBeforeFiltering) {
+  // Rows of k = 16 with 10 % of the points removed: many rows lose a neighbour. Given the
+  // search over the cloud before filtering, compact() must complete them, so that every row
+  // equals a fresh knn(16) on the filtered cloud (window and kd-tree); without it they are stale.
+  pc::testing::SweepParams sp;
+  sp.target_points = 20000;
+  const pc::Cloud organized = pc::testing::sweep(sp);
+  pc::Cloud merged = organized;
+  merged.organized = false;
+  std::mt19937 rng(5);
+  for (const pc::Cloud* cloud : {&organized, static_cast<const pc::Cloud*>(&merged)}) {
+    const size_t n = cloud->size();
+    const pc::NeighbourSearch before(*cloud, {});
+    ASSERT_EQ(before.organized(), cloud->organized);
+    constexpr int k = 16;
+    pc::NeighbourTable t;
+    t.k = k;
+    t.idx.resize(n * k);
+    t.cnt.resize(n);
+    float d2[pc::kMaxK];
+    for (size_t i = 0; i < n; ++i) {
+      t.cnt[i] =
+          static_cast<uint8_t>(before.knn(static_cast<uint32_t>(i), k, t.idx.data() + i * k, d2));
+    }
+    std::vector<bool> keep(n);
+    for (size_t i = 0; i < n; ++i) keep[i] = rng() % 10 != 0;
+    pc::NeighbourTable copy = t;
+    const pc::NeighbourTable plain = pc::compact(std::move(copy), keep, k);
+    const pc::NeighbourTable c = pc::compact(std::move(t), keep, k, &before);
+    pc::Cloud filtered = *cloud;
+    filtered.filter(keep);
+    const pc::NeighbourSearch after(filtered, {});
+    ASSERT_EQ(c.cnt.size(), filtered.size());
+    size_t stale_plain = 0;
+    for (size_t i = 0; i < filtered.size(); ++i) {
+      stale_plain += plain.cnt[i] == pc::NeighbourTable::kStale;
+      ASSERT_NE(c.cnt[i], pc::NeighbourTable::kStale) << "row " << i;
+      uint32_t want[pc::kMaxK];
+      const int m = after.knn(static_cast<uint32_t>(i), k, want, d2);
+      ASSERT_EQ(c.cnt[i], m) << "row " << i;
+      for (int r = 0; r < m; ++r) {
+        ASSERT_EQ(c.idx[i * k + static_cast<size_t>(r)], want[r]) << "row " << i << " entry " << r;
+      }
+    }
+    EXPECT_GT(stale_plain, filtered.size() / 10) << "the case must need the second query";
+  }
+}
+
 TEST(CloudChain, CompactKeepsTheFirstSurvivorsAndMarksShortRowsStale) {
   // 5 points; rows of k = 3 (ascending, as knn returns them). Point 2 is removed.
   pc::NeighbourTable t;

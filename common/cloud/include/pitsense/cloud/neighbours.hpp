@@ -66,13 +66,6 @@ struct NeighbourTable {
   std::vector<uint8_t> cnt;
 };
 
-/// The table of the cloud that remains after keeping the points with keep[i] (indices
-/// renumbered as Cloud::filter does), with rows of k_out <= t.k neighbours: the first k_out
-/// surviving entries of each row. That equals a fresh knn(k_out) on the filtered cloud when the
-/// row still has k_out survivors or was already complete (cnt < t.k: every candidate listed);
-/// other rows are marked kStale. Works in place (consumes t).
-NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_out);
-
 class NeighbourSearch {
  public:
   NeighbourSearch(const Cloud& cloud, const NeighbourOptions& options);
@@ -92,5 +85,17 @@ class NeighbourSearch {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The table of the cloud that remains after keeping the points with keep[i] (indices
+/// renumbered as Cloud::filter does), with rows of k_out <= t.k neighbours: the first k_out
+/// surviving entries of each row. That equals a fresh knn(k_out) on the filtered cloud when the
+/// row still has k_out survivors or was already complete (cnt < t.k: every candidate listed).
+/// The other rows are queried again on `before`, when given: the search that made t, over the
+/// cloud before filtering (it must still be valid), asked for kMaxK neighbours, whose first
+/// k_out survivors are again the filtered cloud's answer when there are k_out of them or the
+/// query listed every candidate. Rows that still fall short are marked kStale. Works in place
+/// (consumes t).
+NeighbourTable compact(NeighbourTable&& t, const std::vector<bool>& keep, int k_out,
+                       const NeighbourSearch* before = nullptr);
 
 }  // namespace pitsense::cloud

@@ -62,5 +62,9 @@ struct SorResult {
                                                      const NeighbourOptions& neighbours,
                                                      int threads = 1,
                                                      NeighbourTable* keep_neighbours = nullptr);
+/// The same on a search the caller built over `cloud` (and may keep, e.g. for compact()).
+[[nodiscard]] Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& params,
+                                                     const NeighbourSearch& search, int threads = 1,
+                                                     NeighbourTable* keep_neighbours = nullptr);
 
 }  // namespace pitsense::cloud
