@@ -16,6 +16,8 @@ option(PITSENSE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(PITSENSE_BUILD_TESTS "Build the tests" ON)
 option(PITSENSE_BUILD_BENCH "Build the benchmarks (tests/bench; pulls in PCL, Open3D, CGAL)" OFF)
 option(PITSENSE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(PITSENSE_CLOUD_ONLY
+  "Only the pure libraries under the cloud algorithms and their unit tests (tests/cross: the aarch64 build)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -28,6 +30,12 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# No fused multiply-add unless the code asks for one. x86-64's baseline has no FMA, so this
+# changes nothing there; on aarch64 (FMA in the baseline) GCC would otherwise contract a * b + c
+# wherever it likes, differently in scalar and vector forms of one computation, and the
+# algorithms' outputs would depend on the CPU and on batching (tests/cross found it in the
+# four-lane eigen solver).
+add_compile_options(-ffp-contract=off)
 if(PITSENSE_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -47,6 +55,15 @@ if(PITSENSE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
+endif()
+
+# The cross check (tests/cross/run.sh) builds the conditioning algorithms for another CPU: no
+# DDS, PCL or service is needed there, only what common/cloud stands on.
+if(PITSENSE_CLOUD_ONLY)
+  foreach(dir common/core common/msgs common/config common/cloud tests/unit/cloud)
+    add_subdirectory(${dir})
+  endforeach()
+  return()
 endif()
 
 # Every library and service is its own folder with its own CMakeLists.txt; they are picked up

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package pitsense needs. Idempotent: when everything is present it
 # prints nothing and takes well under a second; it runs `apt-get update` only when something
-# is missing. Usage: deploy/install-deps.sh [--bench]   (--bench adds the benchmark peers)
+# is missing. Usage: deploy/install-deps.sh [--bench | --cross]
+#   --bench adds the benchmark peers; --cross the aarch64 cross compiler, qemu-user and the arm64
+#   libraries of tests/cross (Debian multiarch: adds the arm64 architecture to dpkg).
 set -euo pipefail
 
 packages=(
@@ -19,6 +21,14 @@ packages=(
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libopen3d-dev)
+fi
+if [[ "${1:-}" == "--cross" ]]; then
+  # What the aarch64 build of common/cloud stands on; only the libraries that are compiled code
+  # need their arm64 form (Eigen and nlohmann-json are headers). Only Multi-Arch: same packages,
+  # which sit beside the amd64 ones: libyaml-cpp-dev is not one (its arm64 form would replace
+  # the amd64 one), so tests/cross/run.sh unpacks it into its own build directory instead.
+  packages=(cmake ninja-build g++-aarch64-linux-gnu qemu-user libeigen3-dev nlohmann-json3-dev
+    libgtest-dev:arm64 libyaml-cpp0.7:arm64)
 fi
 
 missing=()
@@ -40,6 +50,9 @@ echo "install-deps: installing ${#missing[@]} missing package(s): ${missing[*]}"
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
+if [[ "${1:-}" == "--cross" ]] && ! dpkg --print-foreign-architectures | grep -qx arm64; then
+  $SUDO dpkg --add-architecture arm64
+fi
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "install-deps: done" >&2

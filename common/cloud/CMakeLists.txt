@@ -30,7 +30,8 @@ target_compile_options(pitsense_cloud PRIVATE ${cloud_compile_options})
 # The same library built with the portable kernels only (PITSENSE_PORTABLE, see
 # include/pitsense/cloud/simd.hpp): what a non-x86 onboard computer runs. Its only user is
 # cloud_unit_tests_portable (tests/unit/cloud), which runs the cloud tests against it here.
-if(PITSENSE_BUILD_TESTS)
+# Elsewhere the library itself is the portable build (tests/cross runs it on aarch64).
+if(PITSENSE_BUILD_TESTS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   add_library(pitsense_cloud_portable STATIC ${cloud_sources})
   target_include_directories(pitsense_cloud_portable PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_compile_definitions(pitsense_cloud_portable PUBLIC PITSENSE_PORTABLE)

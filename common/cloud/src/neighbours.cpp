@@ -230,8 +230,8 @@ __attribute__((target("avx2,popcnt"))) int gather_image(const ImageRows& w, uint
     const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(px + o), qx);
     const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(py + o), qy);
     const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(pz + o), qz);
-    // dx² + (dy² + dz²): the order of Eigen's squaredNorm for a 3-vector, which the scalar
-    // gather, the kd-tree path and the tests use (no FMA: the same bits).
+    // dx² + (dy² + dz²): squared_distance(), which the scalar gather, the kd-tree path and the
+    // tests use (no FMA: the same bits).
     const __m256 d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx),
                                     _mm256_add_ps(_mm256_mul_ps(dy, dy), _mm256_mul_ps(dz, dz)));
     const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
@@ -424,7 +424,7 @@ struct NeighbourSearch::Impl {
       for (uint32_t p = s; p < e; ++p) {
         const uint32_t j = cell_points[p];
         if (j == i) continue;
-        const float d = (c.xyz[j] - q).squaredNorm();
+        const float d = squared_distance(c.xyz[j], q);
         if (!overflow && m < kMaxCand) {
           kd[m] = std::bit_cast<int32_t>(d);
           kj[m++] = static_cast<int32_t>(j);
@@ -445,7 +445,7 @@ struct NeighbourSearch::Impl {
   }
 
   int knn_tree(uint32_t i, int k, uint32_t* idx, float* d2) const {
-    // Distances are recomputed as (p_j - p_i).squaredNorm(), the window's expression: nanoflann
+    // Distances are recomputed as squared_distance(p_j, p_i), the window's expression: nanoflann
     // sums the squares in its own order, and a hand-over (compact()) or a caller comparing
     // modes must see the same bits for the same pair. Ask for k + 2: room for the query point
     // itself and one more, which tells whether a distance tie straddles the k-th place
@@ -460,7 +460,7 @@ struct NeighbourSearch::Impl {
     float worst = 0;
     for (size_t r = 0; r < got; ++r) {
       if (ri[r] == i) continue;
-      const float d = (xyz[ri[r]] - q).squaredNorm();
+      const float d = squared_distance(xyz[ri[r]], q);
       worst = std::max(worst, d);
       top.offer(ri[r], d);
     }
@@ -476,7 +476,7 @@ struct NeighbourSearch::Impl {
     tree->radiusSearch(q.data(), radius, all, sp);
     top.n = 0;
     for (const auto& item : all) {
-      if (item.first != i) top.offer(item.first, (xyz[item.first] - q).squaredNorm());
+      if (item.first != i) top.offer(item.first, squared_distance(xyz[item.first], q));
     }
     return top.n;
   }

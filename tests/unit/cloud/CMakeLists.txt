@@ -7,29 +7,38 @@ pitsense_gtest(NAME cloud_unit_tests
   LABELS unit cloud)
 target_include_directories(cloud_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(cloud_unit_tests PRIVATE -O2)
-# The window k-NN (rank kernel, range-image gather), compact(), the bilateral filter and the cell
-# grid's bounds and keys (voxel and grid stages) have AVX2 variants chosen at run time; run their
-# tests on the SSE2 baseline too (on a CPU without AVX2 both entries test the baseline).
-add_test(NAME CloudNeighbours.BaselineKernel
-  COMMAND cloud_unit_tests --gtest_filter=CloudNeighbours.*:CloudChain.*:CloudBilateral.*:CloudVoxel.*:CloudGridOutliers.*)
-set_tests_properties(CloudNeighbours.BaselineKernel PROPERTIES
-  ENVIRONMENT PITSENSE_NO_AVX2=1 LABELS "unit;cloud" TIMEOUT 120)
+# Per-stage fingerprints of a fixed sweep; tests/cross/run.sh compares the x86-64 and aarch64
+# builds' lines.
+add_executable(cloud_fingerprint cloud_fingerprint.cpp)
+target_link_libraries(cloud_fingerprint PRIVATE pitsense::cloud)
+target_include_directories(cloud_fingerprint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(cloud_fingerprint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-# The same tests against the portable kernels (no x86 intrinsics: what an ARM onboard computer
-# runs), one CTest entry for the whole binary. The known answers are the same, so a portable
-# form that drifts from the definition fails here on x86-64 already.
-add_executable(cloud_unit_tests_portable ${cloud_test_sources})
-target_link_libraries(cloud_unit_tests_portable PRIVATE pitsense_cloud_portable
-  nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-target_include_directories(cloud_unit_tests_portable PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(cloud_unit_tests_portable PRIVATE
-  PITSENSE_FIXTURES_DIR="${PITSENSE_FIXTURES_DIR}" PITSENSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  PITSENSE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-target_compile_options(cloud_unit_tests_portable PRIVATE -O2)
-set_target_properties(cloud_unit_tests_portable PROPERTIES
-  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-add_test(NAME CloudPortable.AllCloudUnitTests COMMAND cloud_unit_tests_portable)
-set_tests_properties(CloudPortable.AllCloudUnitTests PROPERTIES LABELS "unit;cloud" TIMEOUT 300)
+if(TARGET pitsense_cloud_portable)  # x86-64: the SIMD kernels and their portable twins
+  # The window k-NN (rank kernel, range-image gather), compact(), the bilateral filter and the cell
+  # grid's bounds and keys (voxel and grid stages) have AVX2 variants chosen at run time; run their
+  # tests on the SSE2 baseline too (on a CPU without AVX2 both entries test the baseline).
+  add_test(NAME CloudNeighbours.BaselineKernel
+    COMMAND cloud_unit_tests --gtest_filter=CloudNeighbours.*:CloudChain.*:CloudBilateral.*:CloudVoxel.*:CloudGridOutliers.*)
+  set_tests_properties(CloudNeighbours.BaselineKernel PROPERTIES
+    ENVIRONMENT PITSENSE_NO_AVX2=1 LABELS "unit;cloud" TIMEOUT 120)
+
+  # The same tests against the portable kernels (no x86 intrinsics: what an ARM onboard computer
+  # runs), one CTest entry for the whole binary. The known answers are the same, so a portable
+  # form that drifts from the definition fails here on x86-64 already.
+  add_executable(cloud_unit_tests_portable ${cloud_test_sources})
+  target_link_libraries(cloud_unit_tests_portable PRIVATE pitsense_cloud_portable
+    nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_include_directories(cloud_unit_tests_portable PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(cloud_unit_tests_portable PRIVATE
+    PITSENSE_FIXTURES_DIR="${PITSENSE_FIXTURES_DIR}" PITSENSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    PITSENSE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  target_compile_options(cloud_unit_tests_portable PRIVATE -O2)
+  set_target_properties(cloud_unit_tests_portable PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_test(NAME CloudPortable.AllCloudUnitTests COMMAND cloud_unit_tests_portable)
+  set_tests_properties(CloudPortable.AllCloudUnitTests PROPERTIES LABELS "unit;cloud" TIMEOUT 300)
+endif()
 
 # Reference test against CGAL's bilateral_smooth_point_set: CGAL only in this file (slow to
 # compile, header-only).

@@ -3,6 +3,7 @@
 // solver's fallback), and degenerate input.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <bit>
 #include <limits>
 #include <random>

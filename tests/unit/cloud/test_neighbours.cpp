@@ -44,7 +44,7 @@ std::vector<Hit> brute_window(const pc::Cloud& c, uint32_t i, int k, int wf, int
     if (j == i || c.lidar[j] != c.lidar[i]) continue;
     const int64_t df = int64_t{c.frame[j]} - c.frame[i], db = int64_t{c.beam[j]} - c.beam[i];
     if (std::abs(df) > wf || std::abs(db) > wb) continue;
-    cand.emplace_back((c.xyz[j] - c.xyz[i]).squaredNorm(), j);
+    cand.emplace_back(pc::squared_distance(c.xyz[j], c.xyz[i]), j);
   }
   std::sort(cand.begin(), cand.end());
   cand.resize(std::min<size_t>(cand.size(), static_cast<size_t>(k)));
@@ -54,7 +54,7 @@ std::vector<Hit> brute_window(const pc::Cloud& c, uint32_t i, int k, int wf, int
 std::vector<Hit> brute_all(const pc::Cloud& c, uint32_t i, int k) {
   std::vector<Hit> cand;
   for (uint32_t j = 0; j < c.size(); ++j)
-    if (j != i) cand.emplace_back((c.xyz[j] - c.xyz[i]).squaredNorm(), j);
+    if (j != i) cand.emplace_back(pc::squared_distance(c.xyz[j], c.xyz[i]), j);
   std::sort(cand.begin(), cand.end());
   cand.resize(std::min<size_t>(cand.size(), static_cast<size_t>(k)));
   return cand;

@@ -14,7 +14,7 @@
 //     error is at most residual / (λ2 − λ1) — and vᵀCv is provably the smallest eigenvalue
 //     (from the invariants); if not, up to two more RQI steps (a few-tenths λ1/λ2, noise near
 //     the point spacing, needs them), and only then (edges, corners, isotropic blobs: λ1 ≈ λ2,
-//     where the normal is ill-defined anyway) fall back to computeDirect.
+//     where the normal is ill-defined anyway) fall back to Jacobi rotations (full_normal).
 // Pure arithmetic in a fixed order: identical results on every thread and call. The fast path
 // is written once over a lane type: `float` for one matrix, a 4- or 8-float GCC vector for four
 // or eight (smallest_eigenvectors, the bilateral filter's batches; smallest_eigenvector4 for
@@ -23,7 +23,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -177,16 +176,62 @@ inline void fast_normal(const Sym3T<T>& a, Vec3<T>& u, M& ok) {
   u = {w.x / len, w.y / len, w.z / len};
 }
 
-/// Eigen's full solver on the trace-scaled matrix (the fallback); false when degenerate.
-inline bool full_normal(const Sym3& a, Eigen::Vector3f& out) {
-  Eigen::Matrix3f full;
-  full << a.xx, a.xy, a.xz, a.xy, a.yy, a.yz, a.xz, a.yz, a.zz;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-  es.computeDirect(full);
-  out = es.eigenvectors().col(0);
-  const float len = out.norm();
-  if (!(len > 0.5f) || !out.allFinite()) return false;
-  out /= len;
+/// The fallback on the trace-scaled matrix: cyclic Jacobi rotations in double until the
+/// off-diagonal part is negligible (at most 16 sweeps; a 3×3 takes 3–5), then the column of the
+/// smallest diagonal entry. Square roots and the four basic operations in a fixed order, so the
+/// same bits on every CPU: Eigen's computeDirect, used here before session 8, takes acos, cos
+/// and sin from the platform's libm and sums 3-vectors in an order that follows its SIMD packet
+/// size, and gave different normals on aarch64 (tests/cross). False when degenerate or not
+/// finite.
+inline bool full_normal(const Sym3& s, Eigen::Vector3f& out) {
+  double a[3][3] = {{s.xx, s.xy, s.xz}, {s.xy, s.yy, s.yz}, {s.xz, s.yz, s.zz}};
+  double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (const auto& row : a) {
+    for (const double x : row) {
+      if (!std::isfinite(x)) return false;
+    }
+  }
+  for (int sweep = 0; sweep < 16; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    const double diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
+    if (!(off > 1e-30 * diag)) break;  // |off-diagonal| < 1e-15 |diagonal|
+    for (int p = 0; p < 2; ++p) {
+      for (int q = p + 1; q < 3; ++q) {
+        const double apq = a[p][q];
+        if (apq == 0) continue;
+        // The rotation that zeroes a[p][q] (the smaller angle): t = tan φ.
+        const double theta = (a[q][q] - a[p][p]) / (2 * apq);
+        const double t =
+            (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), sn = t * c;
+        for (int k = 0; k < 3; ++k) {  // A J
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - sn * akq;
+          a[k][q] = sn * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {  // Jᵀ (A J)
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - sn * aqk;
+          a[q][k] = sn * apk + c * aqk;
+        }
+        a[p][q] = a[q][p] = 0;         // zero by construction (rounding aside)
+        for (int k = 0; k < 3; ++k) {  // V J: the eigenvectors in the columns
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - sn * vkq;
+          v[k][q] = sn * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  int m = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (a[k][k] < a[m][m]) m = k;
+  }
+  const double x = v[0][m], y = v[1][m], z = v[2][m];
+  const double len = std::sqrt(x * x + (y * y + z * z));
+  if (!(len > 0.5) || !std::isfinite(len)) return false;
+  out = Eigen::Vector3f(static_cast<float>(x / len), static_cast<float>(y / len),
+                        static_cast<float>(z / len));
   return true;
 }
 

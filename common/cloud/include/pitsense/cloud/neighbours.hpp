@@ -26,6 +26,15 @@ namespace pitsense::cloud {
 
 inline constexpr int kMaxK = 64;
 
+/// The squared distance every neighbour query ranks by: dx² + (dy² + dz²), in that order,
+/// written out. Eigen's squaredNorm() sums a 3-vector in an order that depends on the CPU's
+/// packet size (this order on x86-64 with SSE, (dx² + dy²) + dz² on aarch64 with NEON), so
+/// with it the same cloud would get different neighbour lists on the two (tests/cross).
+inline float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const float dx = a.x() - b.x(), dy = a.y() - b.y(), dz = a.z() - b.z();
+  return dx * dx + (dy * dy + dz * dz);
+}
+
 struct NeighbourOptions {
   enum class Mode { kAuto, kOrganized, kKdTree };
   Mode mode = Mode::kAuto;  // kAuto: organized window when cloud.organized, else kd-tree
