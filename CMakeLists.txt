@@ -16,8 +16,8 @@ option(PITSENSE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(PITSENSE_BUILD_TESTS "Build the tests" ON)
 option(PITSENSE_BUILD_BENCH "Build the benchmarks (tests/bench; pulls in PCL, Open3D, CGAL)" OFF)
 option(PITSENSE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
-option(PITSENSE_CLOUD_ONLY
-  "Only the pure libraries under the cloud algorithms and their unit tests (tests/cross: the aarch64 build)" OFF)
+option(PITSENSE_PURE_ONLY
+  "Only the pure libraries that need no compiled third-party code but yaml-cpp, and their tests (tests/cross: the aarch64 build)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -57,12 +57,20 @@ if(PITSENSE_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# The cross check (tests/cross/run.sh) builds the conditioning algorithms for another CPU: no
-# DDS, PCL or service is needed there, only what common/cloud stands on.
-if(PITSENSE_CLOUD_ONLY)
-  foreach(dir common/core common/msgs common/config common/cloud tests/unit/cloud)
+# The cross check (tests/cross/run.sh) builds the algorithms for another CPU: no DDS, PCL,
+# GeographicLib or service is needed there. The pure libraries it leaves out (geo, sim, eval:
+# GeographicLib; io: PCL) and the services are not cross-tested.
+if(PITSENSE_PURE_ONLY)
+  foreach(dir common/core common/msgs common/config common/codec common/timesync common/assembly
+          common/cloud)
     add_subdirectory(${dir})
   endforeach()
+  if(PITSENSE_BUILD_TESTS)
+    foreach(dir core config codec timesync assembly cloud)
+      add_subdirectory(tests/unit/${dir})
+    endforeach()
+    add_subdirectory(tests/conformance/codec)
+  endif()
   return()
 endif()
 

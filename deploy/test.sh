@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): installs what is missing, builds with warnings as errors,
 # runs every test tier with ctest, then a short fuzz pass per decoder when clang is present, then
-# the cloud unit tests built for aarch64 under qemu-user (tests/cross/run.sh).
+# the pure libraries' unit and conformance tests built for aarch64 under qemu-user
+# (tests/cross/run.sh).
 # PITSENSE_SANITIZE=1 deploy/test.sh runs the same suite under ASan+UBSan (build-asan/).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,7 +21,7 @@ ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600 "$@"
 if [[ -x "$root/tests/fuzz/run.sh" && -z "${PITSENSE_NO_FUZZ:-}" ]]; then
   "$root/tests/fuzz/run.sh" --seconds "${PITSENSE_FUZZ_SECONDS:-30}"
 fi
-# The conditioning algorithms built for aarch64 and tested under qemu-user (not in the
+# The pure libraries built for aarch64 and tested under qemu-user (not in the
 # sanitizer run: that build is x86-64 only). PITSENSE_NO_CROSS=1 skips it.
 if [[ "${PITSENSE_SANITIZE:-}" != ON && -z "${PITSENSE_NO_CROSS:-}" ]]; then
   "$root/tests/cross/run.sh"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The conditioning algorithms on another CPU: builds common/cloud (and the core, msgs and config
-# libraries it stands on) for aarch64 with Debian's cross compiler, warnings as errors, and runs
-# every cloud unit test under qemu-user. On x86-64 the same tests run against the SIMD kernels
+# The algorithms on another CPU: builds the pure libraries (core, msgs, config, codec, timesync,
+# assembly, cloud: PITSENSE_PURE_ONLY) for aarch64 with Debian's cross compiler, warnings as
+# errors, and runs their unit tests and the codec conformance tests (real SICK and gpsd
+# recordings) under qemu-user. On x86-64 the cloud tests run against the SIMD kernels
 # and their portable twins; here the portable forms run as an ARM onboard computer runs them,
 # with its FMA-capable compiler (tests/cross found the contraction that -ffp-contract=off now
 # forbids). Then cloud_fingerprint, built for both CPUs, must print the same lines: every stage's
@@ -23,14 +24,13 @@ if [[ ! -f "$sysroot/usr/lib/aarch64-linux-gnu/cmake/yaml-cpp/yaml-cpp-config.cm
     || { echo "cross: apt-get download failed, see $build/download.log" >&2; exit 1; }
   for deb in "$build"/debs/*.deb; do dpkg-deb -x "$deb" "$sysroot"; done
 fi
-if [[ ! -f "$build/CMakeCache.txt" ]]; then
-  cmake -G Ninja -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_TOOLCHAIN_FILE="$root/tests/cross/aarch64-linux-gnu.cmake" \
-    -Dyaml-cpp_DIR="$sysroot/usr/lib/aarch64-linux-gnu/cmake/yaml-cpp" \
-    -DPITSENSE_CLOUD_ONLY=ON -DPITSENSE_WERROR=ON -DCMAKE_DISABLE_FIND_PACKAGE_CGAL=ON \
-    >"$build/configure.log" 2>&1 \
-    || { echo "cross: configure failed, see $build/configure.log" >&2; tail -20 "$build/configure.log" >&2; exit 1; }
-fi
+# Configured every time (a second configure takes a second), so an older tree gets new options.
+cmake -G Ninja -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_TOOLCHAIN_FILE="$root/tests/cross/aarch64-linux-gnu.cmake" \
+  -Dyaml-cpp_DIR="$sysroot/usr/lib/aarch64-linux-gnu/cmake/yaml-cpp" \
+  -DPITSENSE_PURE_ONLY=ON -DPITSENSE_WERROR=ON -DCMAKE_DISABLE_FIND_PACKAGE_CGAL=ON \
+  >"$build/configure.log" 2>&1 \
+  || { echo "cross: configure failed, see $build/configure.log" >&2; tail -20 "$build/configure.log" >&2; exit 1; }
 cmake --build "$build" -j "$(nproc)" >"$build/build.log" 2>&1 \
   || { echo "cross: build failed, see $build/build.log" >&2; tail -30 "$build/build.log" >&2; exit 1; }
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600 "$@"
@@ -39,7 +39,7 @@ native="${PITSENSE_BUILD_DIR:-$root/build}"
 if [[ ! -f "$native/CMakeCache.txt" ]]; then
   native="$root/build-cloud-x86"
   [[ -f "$native/CMakeCache.txt" ]] || cmake -G Ninja -S "$root" -B "$native" \
-    -DCMAKE_BUILD_TYPE=Release -DPITSENSE_CLOUD_ONLY=ON >"$build/native-configure.log" 2>&1
+    -DCMAKE_BUILD_TYPE=Release -DPITSENSE_PURE_ONLY=ON >"$build/native-configure.log" 2>&1
 fi
 cmake --build "$native" --target cloud_fingerprint >"$build/native-build.log" 2>&1 \
   || { echo "cross: native cloud_fingerprint failed, see $build/native-build.log" >&2; exit 1; }

@@ -5,8 +5,10 @@ pitsense_gtest(NAME codec_unit_tests
   LABELS unit codec)
 
 # Runs the pitsense-decode binary on the fixtures.
-pitsense_gtest(NAME codec_decode_tool_tests
-  SOURCES test_decode_tool.cpp
-  LIBS pitsense::codec nlohmann_json::nlohmann_json
-  LABELS unit codec)
-add_dependencies(codec_decode_tool_tests pitsense-decode)
+if(TARGET pitsense-decode)  # the service tool (not in the PITSENSE_PURE_ONLY cross build)
+  pitsense_gtest(NAME codec_decode_tool_tests
+    SOURCES test_decode_tool.cpp
+    LIBS pitsense::codec nlohmann_json::nlohmann_json
+    LABELS unit codec)
+  add_dependencies(codec_decode_tool_tests pitsense-decode)
+endif()
