@@ -23,8 +23,8 @@ if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libopen3d-dev)
 fi
 if [[ "${1:-}" == "--cross" ]]; then
-  # What the aarch64 build of common/cloud stands on; only the libraries that are compiled code
-  # need their arm64 form (Eigen and nlohmann-json are headers). Only Multi-Arch: same packages,
+  # What the aarch64 build of the pure libraries stands on; only compiled libraries need their
+  # arm64 form (Eigen and nlohmann-json are headers). Only Multi-Arch: same packages,
   # which sit beside the amd64 ones: libyaml-cpp-dev is not one (its arm64 form would replace
   # the amd64 one), so tests/cross/run.sh unpacks it into its own build directory instead.
   packages=(cmake ninja-build g++-aarch64-linux-gnu qemu-user libeigen3-dev nlohmann-json3-dev

@@ -2,16 +2,11 @@
 
 #include <cmath>
 
+#include "pitsense/core/hash.hpp"
+
 namespace pitsense::timesync {
 
-uint64_t content_hash(std::span<const uint8_t> bytes) {
-  uint64_t h = 1469598103934665603ull;
-  for (uint8_t b : bytes) {
-    h ^= b;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+uint64_t content_hash(std::span<const uint8_t> bytes) { return fnv1a(bytes); }
 
 const char* to_string(FrameVerdict v) {
   switch (v) {

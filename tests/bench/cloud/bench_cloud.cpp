@@ -18,6 +18,7 @@
 #include "pitsense/cloud/chain.hpp"
 #include "pitsense/cloud/neighbours.hpp"
 #include "pitsense/core/memory.hpp"
+#include "shipped_chain.hpp"
 #include "synthetic.hpp"
 
 namespace pc = pitsense::cloud;
@@ -118,25 +119,8 @@ double rms_points(const bench::Points& p, const pc::testing::Truth& t) {
   return std::sqrt(s / p.size());
 }
 
-pc::ChainConfig load_default_chain() {
-  auto doc = pitsense::config::load_file(std::string(PITSENSE_SOURCE_DIR) +
-                                         "/deploy/config/conditioner.yaml");
-  if (!doc) {
-    std::fprintf(stderr, "%s\n", doc.error().to_string().c_str());
-    std::exit(2);
-  }
-  pitsense::config::Reader r(doc.value());
-  auto root = r.root();
-  auto cfg = pc::parse_chain_config(root.child("chain"));
-  if (!r.ok()) {
-    for (auto& e : r.errors()) std::fprintf(stderr, "%s\n", e.c_str());
-    std::exit(2);
-  }
-  return cfg;
-}
-
 void run(size_t n) {
-  const pc::ChainConfig chain = load_default_chain();
+  const pc::ChainConfig chain = pc::testing::load_shipped_chain();
   const pc::NeighbourOptions win = chain.neighbours;
   pc::NeighbourOptions kd;
   kd.mode = pc::NeighbourOptions::Mode::kKdTree;

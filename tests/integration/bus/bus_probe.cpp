@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/core/hash.hpp"
 
 using namespace pitsense;
 using namespace std::chrono_literals;
@@ -36,12 +37,6 @@ struct Args {
   size_t bytes = 20'000'000;
   double timeout_s = 60;
 };
-
-uint64_t fnv1a(const uint8_t* p, size_t n) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  return h;
-}
 
 void fill(std::vector<uint8_t>& d, uint64_t seed) {
   uint64_t x = seed * 0x9E3779B97F4A7C15ull + 1;
@@ -79,7 +74,7 @@ msg::PointCloud2 cloud(int i, size_t bytes) {
   c.data.resize(bytes);
   fill(c.data, static_cast<uint64_t>(i));
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, fnv1a(c.data.data(), c.data.size()));
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, fnv1a(c.data));
   c.header = {UtcTime{i}, buf};
   return c;
 }
@@ -172,7 +167,7 @@ int run_sub(bus::Participant& p, const Args& a, const bus::Qos& q) {
         if (m.data.size() != a.bytes && error.empty()) error = "wrong size";
       } else {
         char buf[32];
-        std::snprintf(buf, sizeof buf, "%016" PRIx64, fnv1a(m.data.data(), m.data.size()));
+        std::snprintf(buf, sizeof buf, "%016" PRIx64, fnv1a(m.data));
         if (m.header.stamp.ns != i && error.empty()) {
           error = "out of order: got " + std::to_string(m.header.stamp.ns) + " expected " +
                   std::to_string(i);

@@ -12,6 +12,7 @@ target_compile_options(cloud_unit_tests PRIVATE -O2)
 add_executable(cloud_fingerprint cloud_fingerprint.cpp)
 target_link_libraries(cloud_fingerprint PRIVATE pitsense::cloud)
 target_include_directories(cloud_fingerprint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cloud_fingerprint PRIVATE PITSENSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_target_properties(cloud_fingerprint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 if(TARGET pitsense_cloud_portable)  # x86-64: the SIMD kernels and their portable twins

@@ -8,20 +8,11 @@
 
 #include "pitsense/cloud/chain.hpp"
 #include "pitsense/cloud/pointcloud2.hpp"
+#include "pitsense/core/hash.hpp"
+#include "shipped_chain.hpp"
 #include "synthetic.hpp"
 
 namespace pc = pitsense::cloud;
-
-namespace {
-uint64_t fnv1a(const std::vector<uint8_t>& bytes) {
-  uint64_t h = 1469598103934665603ull;
-  for (const uint8_t b : bytes) {
-    h ^= b;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-}  // namespace
 
 int main() {
   pc::testing::SweepParams sp;
@@ -30,8 +21,9 @@ int main() {
   sp.seed = 2;
   const pc::Cloud in = pc::testing::sweep(sp);
   const pitsense::msg::Header header{};
-  std::printf("input %zu points %016llx\n", in.size(),
-              static_cast<unsigned long long>(fnv1a(pc::to_pointcloud2(in, header).data)));
+  std::printf(
+      "input %zu points %016llx\n", in.size(),
+      static_cast<unsigned long long>(pitsense::fnv1a(pc::to_pointcloud2(in, header).data)));
   using S = pc::Stage;
   const std::vector<std::vector<S>> chains = {
       {S::kGridOutliers},
@@ -39,12 +31,9 @@ int main() {
       {S::kBilateral},
       {S::kVoxel},
       {S::kGridOutliers, S::kStatisticalOutliers, S::kBilateral, S::kVoxel}};
-  pc::ChainConfig c;  // deploy/config/conditioner.yaml's values
-  c.grid_outliers = {0.5, 26, 200};
-  c.statistical_outliers = {16, 2.0};
-  c.bilateral = {16, 0.10, 0.1, 0.03, 1};
+  pc::ChainConfig c = pc::testing::load_shipped_chain();  // stages, threads, voxel mode set below
   for (const auto mode : {pc::VoxelParams::Mode::kFixed, pc::VoxelParams::Mode::kAdaptive}) {
-    c.voxel = {mode, 0.05, 8, 0.0125};
+    c.voxel.mode = mode;
     for (const auto& stages : chains) {
       if (mode == pc::VoxelParams::Mode::kAdaptive && stages.back() != S::kVoxel) continue;
       c.stages = stages;
@@ -62,7 +51,8 @@ int main() {
         }
         if (stages.back() == S::kVoxel) name += mode == pc::VoxelParams::Mode::kFixed ? "(fixed)" : "(adaptive)";
         std::printf("%s threads %d: %zu points %016llx\n", name.c_str(), threads, out->cloud.size(),
-                    static_cast<unsigned long long>(fnv1a(pc::to_pointcloud2(out->cloud, header).data)));
+                    static_cast<unsigned long long>(
+                        pitsense::fnv1a(pc::to_pointcloud2(out->cloud, header).data)));
       }
     }
   }
