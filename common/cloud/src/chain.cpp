@@ -142,7 +142,7 @@ Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& 
         break;
       }
       case Stage::kVoxel: {
-        auto r = voxel_compress(cloud, cfg.voxel);
+        auto r = voxel_compress(cloud, cfg.voxel, cfg.threads);
         if (!r) return fail(r.error());
         cloud = std::move(r).value();
         break;

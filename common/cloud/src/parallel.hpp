@@ -28,4 +28,14 @@ void parallel_for(size_t n, int threads, F&& f) {
   for (auto& th : pool) th.join();
 }
 
+/// f(k) for k in [0, count), one std::thread each (the caller's thread takes k = 0).
+template <class F>
+void parallel_tasks(size_t count, F&& f) {
+  std::vector<std::thread> pool;
+  pool.reserve(count > 0 ? count - 1 : 0);
+  for (size_t k = 1; k < count; ++k) pool.emplace_back([&f, k] { f(k); });
+  if (count > 0) f(size_t{0});
+  for (auto& th : pool) th.join();
+}
+
 }  // namespace pitsense::cloud::detail

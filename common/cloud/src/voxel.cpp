@@ -11,6 +11,7 @@
 
 #include "cells.hpp"
 #include "hash.hpp"
+#include "parallel.hpp"
 
 namespace pitsense::cloud {
 namespace {
@@ -73,29 +74,55 @@ class Source {
   const float* time_;
 };
 
+// One partition of the cubes (all of them on one thread; with T threads, the cubes whose brick
+// hashes to that partition) and everything the output needs from it.
+struct Grouping {
+  std::vector<uint32_t> index;       // the partition's points in input order (empty: all points)
+  std::unique_ptr<uint64_t[]> keys;  // per cube (adaptive only)
+  std::unique_ptr<Accum[]> acc;      // per cube, in order of first appearance
+  size_t cubes = 0;
+  std::vector<uint32_t> cube_of;  // per partition point (adaptive only; UINT32_MAX: dropped)
+  // Adaptive mode: split[v] = cube v's number of blocks or kNotSplit (empty: fixed mode); the
+  // blocks, in cube order.
+  std::vector<uint32_t> split;
+  std::vector<Accum> blocks;
+  [[nodiscard]] size_t points(size_t n) const { return index.empty() ? n : index.size(); }
+  /// The partition's points and their cubes as plain pointers, for loops with byte stores
+  /// (which may alias anything, so a vector's data would be read again after each).
+  struct Points {
+    const uint32_t* index;  // nullptr: every point
+    const uint32_t* cube_of;
+    [[nodiscard]] uint32_t point(size_t j) const {
+      return index ? index[j] : static_cast<uint32_t>(j);
+    }
+  };
+  [[nodiscard]] Points view() const {
+    return {index.empty() ? nullptr : index.data(), cube_of.data()};
+  }
+};
+
 class Emitter : public Source {
  public:
   Emitter(const Cloud& in, Cloud& out) : Source(in), out_(out) {}
-  /// Appends one point per accumulator, in id order (the fixed grid's output, written in place).
-  void emit_all(const Accum* acc, size_t m) const {
-    const size_t base = out_.size();
-    out_.resize(base + m);
-    for (size_t k = 0; k < m; ++k) write(base + k, acc[k]);
-  }
-  /// The same, with cube v replaced by the next split[v] blocks where split[v] != kNotSplit.
-  void emit_adaptive(const Accum* acc, size_t cubes, const std::vector<uint32_t>& split,
-                     const std::vector<Accum>& blocks) const {
-    size_t whole = 0;
-    for (size_t v = 0; v < cubes; ++v) whole += split[v] == kNotSplit;
-    size_t o = out_.size(), b = 0;
-    out_.resize(o + whole + blocks.size());
-    for (size_t v = 0; v < cubes; ++v) {
-      if (split[v] == kNotSplit) {
-        write(o++, acc[v]);
-        continue;
-      }
-      for (uint32_t k = 0; k < split[v]; ++k) write(o++, blocks[b++]);
+  /// Writes every cube of g (or its blocks) from output point 0 on.
+  void all(const Grouping& g) const {
+    const Accum* const acc = g.acc.get();
+    if (g.split.empty()) {
+      for (size_t v = 0; v < g.cubes; ++v) write(v, acc[v]);
+      return;
     }
+    size_t o = 0, b = 0;
+    for (size_t v = 0; v < g.cubes; ++v) o = cube(g, v, o, b);
+  }
+  /// Writes cube v of g (or its blocks, from block `b` on) from output point o on; returns the
+  /// next output point and advances b past the cube's blocks.
+  size_t cube(const Grouping& g, size_t v, size_t o, size_t& b) const {
+    if (g.split.empty() || g.split[v] == kNotSplit) {
+      write(o, g.acc[v]);
+      return o + 1;
+    }
+    for (uint32_t k = 0; k < g.split[v]; ++k) write(o++, g.blocks[b++]);
+    return o;
   }
 
  private:
@@ -141,28 +168,40 @@ class Emitter : public Source {
 // pass over per-point ids (the id pass alone cost 19 of 23 ns at 20 mm), prefetching only on
 // a predicted cache miss, sums kept in registers over a run of one cube (slower: the run ends
 // are unpredictable), 4-key buckets probed with AVX2 (no faster), one cube table (no faster).
-struct Grouping {
-  std::unique_ptr<uint64_t[]> keys;  // per cube (adaptive only)
-  std::unique_ptr<Accum[]> acc;      // per cube
-  size_t cubes = 0;
-  std::vector<uint32_t> cube_of;  // per point (adaptive only; UINT32_MAX: dropped)
-};
+// Which of `parts` partitions a cube belongs to: a hash of its brick (so a brick's cubes stay
+// together), independent of the bits KeyIndex takes its slots from.
+constexpr uint64_t kBrickLow = 1 | (uint64_t{1} << 21) | (uint64_t{1} << 42);
+inline uint32_t partition_of(uint64_t key, uint32_t parts) {
+  uint64_t h = (key & ~kBrickLow) * 0xD6E8FEB86659FD93ull;
+  h ^= h >> 32;
+  return static_cast<uint32_t>((static_cast<uint64_t>(static_cast<uint32_t>(h)) * parts) >> 32);
+}
 
-// kAdaptive: also record each cube's key and each point's cube. kAttr: the cloud has intensity
-// and time_offset for every point (else each is summed where present). False when a key lies 2^21
-// cells or more from the lowest.
-template <bool kAdaptive, bool kAttr>
-bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, Grouping& g) {
+// Groups a partition's points by cube (see above). kAdaptive: also record each cube's key and
+// each point's cube. kAttr: the cloud has intensity and time_offset for every point (else each
+// is summed where present). kList: the points are g.index with their keys in all_keys (a
+// partition of several); else every point, keys made here. False when a key lies 2^21 cells or
+// more from the lowest (only made here).
+template <bool kAdaptive, bool kAttr, bool kList>
+bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t* all_keys,
+                Grouping& g) {
   const size_t n = cloud.size();
+  const size_t m = g.points(n);
   constexpr uint64_t kSkip = detail::kNoKey;
   // Brick key: the cube key with the low bit of each axis cleared; local index: those 3 bits.
-  constexpr uint64_t kLow = 1 | (uint64_t{1} << 21) | (uint64_t{1} << 42);
+  constexpr uint64_t kLow = kBrickLow;
   constexpr size_t kBlock = 8;
   constexpr uint32_t kNone = UINT32_MAX;
   constexpr size_t kAhead = 16;
-  detail::KeyIndex bricks(n / 4);  // sized for ~n/4 bricks (20 mm on the bench: 227k of 1M)
+  // One more accumulator than the cubes can number: the miss path writes the next one.
+  g.acc = std::make_unique_for_overwrite<Accum[]>(m + 1);
+  if constexpr (kAdaptive) {
+    g.keys = std::make_unique_for_overwrite<uint64_t[]>(m + 1);
+    g.cube_of.assign(m, UINT32_MAX);
+  }
+  detail::KeyIndex bricks(m / 4);  // sized for ~m/4 bricks (20 mm on the bench: 227k of 1M)
   // kBlock cube ids per brick (kNone: no point yet); block `bricks.size()` is always ready.
-  const auto block = std::make_unique_for_overwrite<uint32_t[]>(kBlock * (n + 1));
+  const auto block = std::make_unique_for_overwrite<uint32_t[]>(kBlock * (m + 1));
   std::fill_n(block.get(), kBlock, kNone);
   uint64_t* const keys = g.keys.get();
   Accum* const acc = g.acc.get();
@@ -177,69 +216,72 @@ bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, Grouping& g) {
   };
   std::vector<Recent> recent(size_t{1} << kRecentBits, Recent{kSkip, 0});
   uint32_t cubes = 0;
-  constexpr size_t kChunk = 1024;
-  uint64_t buf[kChunk + kAhead];  // keys of points b .. b + kChunk + kAhead
-  for (size_t b = 0; b < n; b += kChunk) {
-    const size_t e = std::min(n, b + kChunk + kAhead);
-    if (!grid.keys(std::span(cloud.xyz).subspan(b, e - b), buf)) return false;
-    std::fill(buf + (e - b), buf + kChunk + kAhead, kSkip);
-    const uint64_t* const key_of = buf - b;
-    for (size_t i = b, ce = std::min(n, b + kChunk); i < ce; ++i) {
-      bricks.prefetch(key_of[i + kAhead] & ~kLow);  // a skipped key's slot is harmless
-      const uint64_t key = key_of[i];
-      if (key == kSkip) continue;
-      Recent& r = recent[(key * 0x9E3779B97F4A7C15ull) >> (64 - kRecentBits)];
-      if (r.key != key) {
-        const uint32_t brick = bricks.insert(key & ~kLow);  // a new brick takes the ready block
-        std::fill_n(&block[kBlock * bricks.size()], kBlock, kNone);
-        const auto local = static_cast<uint32_t>((key & 1) | ((key >> 20) & 2) | ((key >> 40) & 4));
-        uint32_t& slot = block[size_t{brick} * kBlock + local];
-        const bool fresh = slot == kNone;
-        slot = fresh ? cubes : slot;
-        if constexpr (kAdaptive) keys[cubes] = key;
-        acc[cubes] = Accum{0, 0, 0, 0, 0, 0, static_cast<uint32_t>(i)};  // kept when fresh
-        cubes += fresh;
-        r = {key, slot};
+  // Point i (key `key`, not kSkip), the j-th of the partition.
+  const auto add = [&](size_t i, uint64_t key, size_t j) {
+    Recent& r = recent[(key * 0x9E3779B97F4A7C15ull) >> (64 - kRecentBits)];
+    if (r.key != key) {
+      const uint32_t brick = bricks.insert(key & ~kLow);  // a new brick takes the ready block
+      std::fill_n(&block[kBlock * bricks.size()], kBlock, kNone);
+      const auto local = static_cast<uint32_t>((key & 1) | ((key >> 20) & 2) | ((key >> 40) & 4));
+      uint32_t& slot = block[size_t{brick} * kBlock + local];
+      const bool fresh = slot == kNone;
+      slot = fresh ? cubes : slot;
+      if constexpr (kAdaptive) keys[cubes] = key;
+      acc[cubes] = Accum{0, 0, 0, 0, 0, 0, static_cast<uint32_t>(i)};  // kept when fresh
+      cubes += fresh;
+      r = {key, slot};
+    }
+    Accum& a = acc[r.id];
+    a.x += xyz[i].x();
+    a.y += xyz[i].y();
+    a.z += xyz[i].z();
+    if constexpr (kAttr) {
+      a.i += intensity[i];
+      a.t += time[i];
+    } else {
+      if (intensity) a.i += intensity[i];
+      if (time) a.t += time[i];
+    }
+    ++a.count;
+    if constexpr (kAdaptive) cube_of[j] = r.id;
+  };
+  if constexpr (kList) {
+    const uint32_t* const index = g.index.data();
+    for (size_t j = 0; j < m; ++j) {
+      bricks.prefetch(all_keys[index[std::min(j + kAhead, m - 1)]] & ~kLow);
+      const uint32_t i = index[j];
+      add(i, all_keys[i], j);
+    }
+  } else {
+    constexpr size_t kChunk = 1024;
+    uint64_t buf[kChunk + kAhead];  // keys of points b .. b + kChunk + kAhead
+    for (size_t b = 0; b < n; b += kChunk) {
+      const size_t e = std::min(n, b + kChunk + kAhead);
+      if (!grid.keys(std::span(cloud.xyz).subspan(b, e - b), buf)) return false;
+      std::fill(buf + (e - b), buf + kChunk + kAhead, kSkip);
+      const uint64_t* const key_of = buf - b;
+      for (size_t i = b, ce = std::min(n, b + kChunk); i < ce; ++i) {
+        bricks.prefetch(key_of[i + kAhead] & ~kLow);  // a skipped key's slot is harmless
+        if (key_of[i] != kSkip) add(i, key_of[i], i);
       }
-      Accum& a = acc[r.id];
-      a.x += xyz[i].x();
-      a.y += xyz[i].y();
-      a.z += xyz[i].z();
-      if constexpr (kAttr) {
-        a.i += intensity[i];
-        a.t += time[i];
-      } else {
-        if (intensity) a.i += intensity[i];
-        if (time) a.t += time[i];
-      }
-      ++a.count;
-      if constexpr (kAdaptive) cube_of[i] = r.id;
     }
   }
   g.cubes = cubes;
   return true;
 }
 
-Result<Grouping> group_cubes(const Cloud& cloud, const detail::CellGrid& grid, double leaf_m,
-                             bool adaptive) {
+template <bool kList>
+void group_partition(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t* all_keys,
+                     bool adaptive, Grouping& g, bool& ok) {
   const size_t n = cloud.size();
-  Grouping g;
-  // One more than the cubes can number: the miss path writes the next accumulator.
-  g.acc = std::make_unique_for_overwrite<Accum[]>(n + 1);
   const bool attr = per_point(cloud.intensity, n) && per_point(cloud.time_offset, n);
-  bool ok;
   if (adaptive) {
-    g.keys = std::make_unique_for_overwrite<uint64_t[]>(n + 1);
-    g.cube_of.assign(n, UINT32_MAX);
-    ok = attr ? group_loop<true, true>(cloud, grid, g) : group_loop<true, false>(cloud, grid, g);
+    ok = attr ? group_loop<true, true, kList>(cloud, grid, all_keys, g)
+              : group_loop<true, false, kList>(cloud, grid, all_keys, g);
   } else {
-    ok = attr ? group_loop<false, true>(cloud, grid, g) : group_loop<false, false>(cloud, grid, g);
+    ok = attr ? group_loop<false, true, kList>(cloud, grid, all_keys, g)
+              : group_loop<false, false, kList>(cloud, grid, all_keys, g);
   }
-  if (!ok) {
-    return make_error("grid_too_large",
-                      "more than 2^21 voxels along an axis at leaf_m = " + std::to_string(leaf_m));
-  }
-  return g;
 }
 
 // The Morton code of q's octant `cells` = 2^depth per axis below its cube (cube key `key`):
@@ -309,13 +351,15 @@ inline void sort_run(std::pair<uint64_t, uint32_t>* r, size_t m, int /*depth*/,
 // opens into its non-empty level-2 nodes), and a second pass in input order adds each point
 // to its block, so a block's sums run in input order by construction.
 template <int kDepth>
-void count_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid& grid,
-                   const VoxelParams& p, std::vector<uint32_t>& split, std::vector<Accum>& blocks) {
+void count_crowded(const Cloud& cloud, Grouping& g, const detail::CellGrid& grid,
+                   const VoxelParams& p) {
   static_assert(kDepth == 1 || kDepth == 2);
   constexpr size_t kNodes = kDepth == 1 ? 8 : 72;
   constexpr uint32_t kOpen = UINT32_MAX;  // a level-1 node that opens into level 2
-  const size_t n = cloud.size(), cubes = g.cubes;
+  const size_t m = g.points(cloud.size()), cubes = g.cubes;
   const Accum* acc = g.acc.get();
+  std::vector<uint32_t>& split = g.split;
+  std::vector<Accum>& blocks = g.blocks;
   // tree[v]: crowded cube v's index among the crowded cubes, or kNotSplit.
   std::vector<uint32_t> tree(cubes);
   uint32_t crowded = 0;
@@ -325,14 +369,17 @@ void count_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
   split.assign(cubes, kNotSplit);
   if (crowded == 0) return;
   std::vector<uint32_t> node(size_t{crowded} * kNodes, 0);            // counts, then block ordinals
-  const auto code_of = std::make_unique_for_overwrite<uint8_t[]>(n);  // crowded points only
+  const auto code_of = std::make_unique_for_overwrite<uint8_t[]>(m);  // crowded points only
   const double cells = kDepth == 1 ? 2.0 : 4.0;
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t v = g.cube_of[i];
+  const Grouping::Points pts = g.view();
+  const uint64_t* const keys = g.keys.get();
+  const Eigen::Vector3f* const xyz = cloud.xyz.data();
+  for (size_t j = 0; j < m; ++j) {
+    const uint32_t v = pts.cube_of[j];
     if (v == kNotSplit || tree[v] == kNotSplit) continue;
     const auto code =
-        static_cast<uint8_t>(octant_code(cloud.xyz[i], g.keys[v], grid, p.leaf_m, cells));
-    code_of[i] = code;
+        static_cast<uint8_t>(octant_code(xyz[pts.point(j)], keys[v], grid, p.leaf_m, cells));
+    code_of[j] = code;
     uint32_t* nd = &node[size_t{tree[v]} * kNodes];
     if constexpr (kDepth == 1) {
       ++nd[code];
@@ -363,14 +410,14 @@ void count_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
   }
   blocks.assign(ordinal, Accum{});
   const Source src(cloud);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t v = g.cube_of[i];
+  for (size_t j = 0; j < m; ++j) {
+    const uint32_t v = pts.cube_of[j];
     if (v == kNotSplit || tree[v] == kNotSplit) continue;
     const uint32_t* nd = &node[size_t{tree[v]} * kNodes];
-    const uint8_t code = code_of[i];
+    const uint8_t code = code_of[j];
     uint32_t id = nd[code >> (3 * (kDepth - 1))];
     if (kDepth == 2 && id == kOpen) id = nd[8 + code];
-    src.add(blocks[id], static_cast<uint32_t>(i));
+    src.add(blocks[id], pts.point(j));
   }
 }
 
@@ -384,15 +431,15 @@ void count_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
 // octants was summed in code order, and took the attributes of its first point in that order
 // rather than of its lowest index). Rec: see rec_code() and rec_index().
 template <class Rec>
-void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid& grid,
-                   const VoxelParams& p, int depth, std::vector<uint32_t>& split,
-                   std::vector<Accum>& blocks) {
-  const size_t n = cloud.size(), cubes = g.cubes;
+void split_crowded(const Cloud& cloud, Grouping& g, const detail::CellGrid& grid,
+                   const VoxelParams& p, int depth) {
+  const size_t n = cloud.size(), m = g.points(n), cubes = g.cubes;
+  std::vector<Accum>& blocks = g.blocks;
   const Accum* acc = g.acc.get();
   const uint64_t* keys = g.keys.get();
   constexpr uint32_t kNone = kNotSplit;
   // at[v]: where cube v's records start (then, after filing, end); kNone: v is not split.
-  std::vector<uint32_t>& at = split;
+  std::vector<uint32_t>& at = g.split;
   at.resize(cubes);
   size_t total = 0;
   for (size_t v = 0; v < cubes; ++v) {
@@ -410,14 +457,16 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
   const float* const intensity = per_point(cloud.intensity, n);
   const float* const time = per_point(cloud.time_offset, n);
   const double cells = std::ldexp(1.0, depth);
-  for (size_t i = 0; i < n && total > 0; ++i) {
-    const uint32_t v = g.cube_of[i];
+  const Grouping::Points pts = g.view();
+  for (size_t j = 0; j < m && total > 0; ++j) {
+    const uint32_t v = pts.cube_of[j];
     if (v == kNone || at[v] == kNone) continue;
+    const uint32_t i = pts.point(j);
     const auto& q = cloud.xyz[i];
     const uint64_t code = octant_code(q, keys[v], grid, p.leaf_m, cells);
     const uint32_t pos = at[v]++;
     make_rec(rec[pos], code, pos);  // positions follow the input order within a run
-    item[pos] = {q, intensity ? intensity[i] : 0.f, time ? time[i] : 0.f, static_cast<uint32_t>(i)};
+    item[pos] = {q, intensity ? intensity[i] : 0.f, time ? time[i] : 0.f, i};
   }
   blocks.reserve(total / 2);
   // Depth-first split (Morton order): a range at `level` shares the top 3*level code bits.
@@ -478,9 +527,184 @@ void split_crowded(const Cloud& cloud, const Grouping& g, const detail::CellGrid
   }
 }
 
+// Adaptive mode: splits g's crowded cubes (g.split, g.blocks).
+void split_partition(const Cloud& cloud, Grouping& g, const detail::CellGrid& grid,
+                     const VoxelParams& p, int depth) {
+  // Records of (octant code, point index): packed into one integer while the code fits in 32
+  // bits (depth <= 10, i.e. leaf_m / min_leaf_m < 2048), which sorts faster.
+  if (depth == 1) {
+    count_crowded<1>(cloud, g, grid, p);
+  } else if (depth == 2) {
+    count_crowded<2>(cloud, g, grid, p);
+  } else if (depth <= 10) {
+    split_crowded<uint64_t>(cloud, g, grid, p, depth);
+  } else {
+    split_crowded<std::pair<uint64_t, uint32_t>>(cloud, g, grid, p, depth);
+  }
+}
+
+// Several threads: the cubes are partitioned by a hash of their brick, one partition per
+// thread. The points' keys are made in parallel first; each thread then keeps its partition's
+// points, in input order, and groups (and splits) them exactly as one thread would, with its
+// own tables, so every cube's sums still run in input order. The output is the partitions'
+// cubes merged by first input point, which is the one-thread order; the merge runs in T
+// ranges of first input point. So the bytes do not depend on the thread count.
+constexpr size_t kParallelMin = size_t{1} << 15;  // fewer points: one thread
+
+bool group_parallel(const Cloud& cloud, const detail::CellGrid& grid, const VoxelParams& p,
+                    int depth, std::vector<Grouping>& g) {
+  const size_t n = cloud.size(), parts = g.size();
+  const bool adaptive = p.mode == VoxelParams::Mode::kAdaptive;
+  const auto keys = std::make_unique_for_overwrite<uint64_t[]>(n);
+  std::vector<size_t> count(parts * parts, 0);  // [range * parts + partition]
+  std::vector<char> ok(parts, 1);
+  const auto part = [parts](uint64_t key) {
+    return partition_of(key, static_cast<uint32_t>(parts));
+  };
+  detail::parallel_tasks(parts, [&](size_t r) {
+    const size_t b = n * r / parts, e = n * (r + 1) / parts;
+    if (!grid.keys(std::span(cloud.xyz).subspan(b, e - b), keys.get() + b)) {
+      ok[r] = 0;
+      return;
+    }
+    std::vector<size_t> c(parts, 0);  // not count's shared cache line: one per point
+    for (size_t i = b; i < e; ++i) {
+      if (keys[i] != detail::kNoKey) ++c[part(keys[i])];
+    }
+    std::copy(c.begin(), c.end(), &count[r * parts]);
+  });
+  if (std::find(ok.begin(), ok.end(), 0) != ok.end()) return false;
+  detail::parallel_tasks(parts, [&](size_t t) {
+    size_t m = 0;
+    for (size_t r = 0; r < parts; ++r) m += count[r * parts + t];
+    Grouping& gt = g[t];
+    gt.index.resize(m + 1);  // one more: the branch-free filter writes every index
+    uint32_t* const index = gt.index.data();
+    size_t k = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const uint64_t key = keys[i];
+      index[k] = static_cast<uint32_t>(i);
+      k += (key != detail::kNoKey) & (part(key) == t);
+    }
+    gt.index.resize(m);
+    bool unused;  // the keys are made: a partition's grouping cannot fail
+    group_partition<true>(cloud, grid, keys.get(), adaptive, gt, unused);
+    if (adaptive) split_partition(cloud, gt, grid, p, depth);
+  });
+  return true;
+}
+
+// Writes the cubes of the partitions g to out, merged by first input point.
+void emit(const Cloud& cloud, const std::vector<Grouping>& g, Cloud& out) {
+  const size_t parts = g.size();
+  const Emitter em(cloud, out);
+  // Adaptive mode: partition t's output points and blocks before its cube v.
+  struct Before {
+    std::vector<uint32_t> out, blocks;
+  };
+  if (parts == 1) {
+    size_t total = g[0].cubes;
+    for (const uint32_t k : g[0].split) total += k == kNotSplit ? 0 : k - 1;
+    out.resize(total);
+    em.all(g[0]);
+    return;
+  }
+  std::vector<Before> at(parts);
+  size_t total = 0;
+  for (size_t t = 0; t < parts; ++t) {
+    const Grouping& gt = g[t];
+    if (gt.split.empty()) {
+      total += gt.cubes;
+      continue;
+    }
+    Before& a = at[t];
+    a.out.resize(gt.cubes + 1);
+    a.blocks.resize(gt.cubes + 1);
+    uint32_t o = 0, b = 0;
+    for (size_t v = 0; v < gt.cubes; ++v) {
+      a.out[v] = o;
+      a.blocks[v] = b;
+      const bool whole = gt.split[v] == kNotSplit;
+      o += whole ? 1 : gt.split[v];
+      b += whole ? 0 : gt.split[v];
+    }
+    a.out[gt.cubes] = o;
+    a.blocks[gt.cubes] = b;
+    total += o;
+  }
+  out.resize(total);
+  // Range r: the cubes whose first input point lies in [bound[r], bound[r + 1]), bounds
+  // chosen so that each range writes about total / T points (a sweep's second half opens
+  // fewer cubes than its first: its other LiDAR sees them again); lo[r T + t]: partition t's
+  // first cube there.
+  const size_t n = cloud.size();
+  std::vector<size_t> lo((parts + 1) * parts);
+  const auto split_at = [&](size_t f, size_t* row) {  // row[t]: first cube from input point f
+    size_t written = 0;
+    for (size_t t = 0; t < parts; ++t) {
+      const Accum* a = g[t].acc.get();
+      row[t] = static_cast<size_t>(
+          std::lower_bound(a, a + g[t].cubes, f,
+                           [](const Accum& x, size_t first) { return x.first < first; }) -
+          a);
+      written += at[t].out.empty() ? row[t] : at[t].out[row[t]];
+    }
+    return written;
+  };
+  split_at(0, &lo[0]);
+  split_at(n, &lo[parts * parts]);
+  for (size_t r = 1; r < parts; ++r) {
+    size_t a = 0, b = n;  // the least f that writes at least total r / T points before it
+    while (a < b) {
+      const size_t f = a + (b - a) / 2;
+      if (split_at(f, &lo[r * parts]) < total * r / parts) {
+        a = f + 1;
+      } else {
+        b = f;
+      }
+    }
+    split_at(a, &lo[r * parts]);
+  }
+  detail::parallel_tasks(parts, [&](size_t r) {
+    std::vector<size_t> v(parts), end(parts), b(parts);
+    size_t o = 0;
+    for (size_t t = 0; t < parts; ++t) {
+      v[t] = lo[r * parts + t];
+      end[t] = lo[(r + 1) * parts + t];
+      b[t] = at[t].blocks.empty() ? 0 : at[t].blocks[v[t]];
+      o += at[t].out.empty() ? v[t] : at[t].out[v[t]];
+    }
+    // A head's first input point, or UINT32_MAX past the range's end (no index is that large).
+    const auto head = [&](size_t t) {
+      return v[t] < end[t] ? g[t].acc[v[t]].first : uint32_t{UINT32_MAX};
+    };
+    if (parts == 2) {  // the common case, without the loop over the heads
+      uint32_t h0 = head(0), h1 = head(1);
+      while ((h0 & h1) != UINT32_MAX) {
+        const size_t t = h1 < h0;
+        o = em.cube(g[t], v[t]++, o, b[t]);
+        (t == 0 ? h0 : h1) = head(t);
+      }
+    }
+    while (true) {
+      size_t best = parts;
+      uint32_t first = UINT32_MAX;
+      for (size_t t = 0; t < parts; ++t) {
+        const uint32_t h = head(t);
+        if (h < first) {
+          first = h;
+          best = t;
+        }
+      }
+      if (best == parts) break;
+      o = em.cube(g[best], v[best]++, o, b[best]);
+    }
+  });
+}
+
 }  // namespace
 
-Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
+Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p, int threads) {
   if (!(p.leaf_m > 0) || !std::isfinite(p.leaf_m)) {
     return make_error("bad_parameter", "leaf_m must be > 0", "leaf_m");
   }
@@ -500,33 +724,25 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p) {
                                             std::to_string(p.leaf_m));
   }
   if (!grid.any) return out;
-  auto grouped = group_cubes(cloud, grid, p.leaf_m, adaptive);
-  if (!grouped.ok()) return grouped.error();
-  Grouping& g = *grouped;
-  const Accum* acc = g.acc.get();
-  const size_t cubes = g.cubes;
-  const Emitter em(cloud, out);
-  out.reserve(cubes);
-  if (!adaptive) {
-    em.emit_all(acc, cubes);
-    return out;
+  int depth = 0;
+  if (adaptive) {
+    depth = static_cast<int>(std::floor(std::log2(p.leaf_m / p.min_leaf_m) + 1e-9));
+    depth = std::clamp(depth, 0, 20);
   }
-  int depth = static_cast<int>(std::floor(std::log2(p.leaf_m / p.min_leaf_m) + 1e-9));
-  depth = std::clamp(depth, 0, 20);
-  std::vector<uint32_t> split;
-  std::vector<Accum> blocks;
-  // Records of (octant code, point index): packed into one integer while the code fits in 32
-  // bits (depth <= 10, i.e. leaf_m / min_leaf_m < 2048), which sorts faster.
-  if (depth == 1) {
-    count_crowded<1>(cloud, g, grid, p, split, blocks);
-  } else if (depth == 2) {
-    count_crowded<2>(cloud, g, grid, p, split, blocks);
-  } else if (depth <= 10) {
-    split_crowded<uint64_t>(cloud, g, grid, p, depth, split, blocks);
+  const size_t parts = n < kParallelMin ? 1 : static_cast<size_t>(std::clamp(threads, 1, 64));
+  std::vector<Grouping> g(parts);
+  bool ok = true;
+  if (parts == 1) {
+    group_partition<false>(cloud, grid, nullptr, adaptive, g[0], ok);
+    if (ok && adaptive) split_partition(cloud, g[0], grid, p, depth);
   } else {
-    split_crowded<std::pair<uint64_t, uint32_t>>(cloud, g, grid, p, depth, split, blocks);
+    ok = group_parallel(cloud, grid, p, depth, g);
   }
-  em.emit_adaptive(acc, cubes, split, blocks);
+  if (!ok) {
+    return make_error("grid_too_large", "more than 2^21 voxels along an axis at leaf_m = " +
+                                            std::to_string(p.leaf_m));
+  }
+  emit(cloud, g, out);
   return out;
 }
 

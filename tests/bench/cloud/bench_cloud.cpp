@@ -280,16 +280,21 @@ void run(size_t n) {
   for (double leaf : {0.02, 0.05, 0.06, 0.1}) {
     if (!want("voxel")) break;
     const std::string st = fmt("voxel %.0f mm", leaf * 1e3);
-    pc::Cloud out;
-    const Seconds t = best_of(3, [&] {
-      out = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0}).value();
-    });
-    row(st, "ours fixed", 1, t, false, fmt("%.0f points out", double(out.size())));
-    pc::Cloud ad;
-    const Seconds ta = best_of(3, [&] {
-      ad = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kAdaptive, leaf, 8, leaf / 4}).value();
-    });
-    row(st, "ours adaptive M=8", 1, ta, false, fmt("%.0f points out", double(ad.size())));
+    for (int thr : {1, 2}) {  // the same output bytes on any thread count
+      pc::Cloud out;
+      const Seconds t = best_of(3, [&] {
+        out = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kFixed, leaf, 0, 0}, thr).value();
+      });
+      row(st, "ours fixed", thr, t, false, fmt("%.0f points out", double(out.size())));
+    }
+    for (int thr : {1, 2}) {
+      pc::Cloud ad;
+      const Seconds ta = best_of(3, [&] {
+        ad = pc::voxel_compress(clean, {pc::VoxelParams::Mode::kAdaptive, leaf, 8, leaf / 4}, thr)
+                 .value();
+      });
+      row(st, "ours adaptive M=8", thr, ta, false, fmt("%.0f points out", double(ad.size())));
+    }
     const PeerOut v = bench::pcl_peer::voxel_grid(clean.xyz, float(leaf));
     // A refusal (output = input) is not a result: it does not count as the fastest peer.
     row(st, "PCL VoxelGrid", 1, v.seconds, v.points != N,

@@ -214,6 +214,64 @@ TEST(CloudVoxel, AdaptiveEqualsBruteForceExactly) {
   }
 }
 
+TEST(CloudVoxel, AnyThreadCountGivesTheSameBytes) {
+  // From 32768 points on, several threads partition the cubes; the output must be the one
+  // thread's, byte for byte, in both modes, with non-finite points and missing attributes.
+  pc::testing::SweepParams sp;
+  sp.target_points = 60000;
+  pc::Cloud c = pc::testing::sweep(sp);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  pc::Cloud finite = c;  // the reference has no non-finite points to drop
+  std::vector<bool> keep(c.size(), true);
+  for (size_t i = 17; i < c.size(); i += 997) {
+    c.xyz[i].y() = nan;
+    keep[i] = false;
+  }
+  finite.filter(keep);
+  pc::Cloud bare = c;  // the grouping's other path: no per-point intensity
+  bare.intensity.clear();
+  struct Case {
+    pc::VoxelParams p;
+    int depth;  // adaptive: levels below leaf_m
+  };
+  const auto kFixed = pc::VoxelParams::Mode::kFixed, kAdaptive = pc::VoxelParams::Mode::kAdaptive;
+  const std::vector<Case> cases = {
+      {{kFixed, 0.02, 0, 0}, 0},           {{kFixed, 0.1, 0, 0}, 0},
+      {{kAdaptive, 0.1, 8, 0.05}, 1},      {{kAdaptive, 0.2, 8, 0.05}, 2},
+      {{kAdaptive, 0.37, 3, 0.37 / 8}, 3}, {{kAdaptive, 1.0, 2, 1.0 / 4096}, 12}};
+  for (const pc::Cloud* in : {&c, &bare}) {
+    for (const Case& k : cases) {
+      auto one = pc::voxel_compress(*in, k.p, 1);
+      ASSERT_TRUE(one.ok()) << one.error().to_string();
+      if (in == &c) {  // against the definition too
+        expect_identical(*one, k.p.mode == kFixed ? brute_force(finite, k.p.leaf_m)
+                                                  : brute_force_adaptive(finite, k.p.leaf_m,
+                                                                         k.p.max_points, k.depth));
+      }
+      for (const int threads : {2, 3, 4, 7}) {
+        SCOPED_TRACE(testing::Message() << "leaf " << k.p.leaf_m << " depth " << k.depth
+                                        << " threads " << threads << (in == &c ? "" : " bare"));
+        auto r = pc::voxel_compress(*in, k.p, threads);
+        ASSERT_TRUE(r.ok()) << r.error().to_string();
+        expect_identical(*r, *one);
+        EXPECT_EQ(r->frame, one->frame);
+        EXPECT_EQ(r->beam, one->beam);
+      }
+    }
+  }
+}
+
+TEST(CloudVoxel, SeveralThreadsRefuseATooLargeGridToo) {
+  pc::Cloud c;
+  for (int i = 0; i < 40000; ++i) c.push_back({0.001f * float(i), 0, 0}, 0, 0, 0, 0, 0, 0);
+  c.push_back({1e5f, 0, 0}, 0, 0, 0, 0, 0, 0);  // 1e7 cells of 10 mm: beyond 2^21
+  for (const int threads : {1, 2, 3}) {
+    auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, 0.01, 0, 0}, threads);
+    ASSERT_FALSE(r.ok()) << threads;
+    EXPECT_EQ(r.error().code, "grid_too_large");
+  }
+}
+
 TEST(CloudVoxel, AdaptiveStopsAtMinimumLeafOnDuplicates) {
   pc::Cloud c;
   for (int i = 0; i < 100; ++i) c.push_back({0.3f, 0.3f, 0.3f}, 0, 0, 0, 0, 0, 0);

@@ -11,7 +11,7 @@
 // time_offset = means; lidar, echo, frame, beam = those of the block's first input point
 // (lowest index). The output is unorganized. Output order: by the first input point of each
 // leaf_m cube (so the output follows the sweep's scan order; no sort), then octree (Morton)
-// order inside an adaptive block. Single-threaded, linear time, deterministic.
+// order inside an adaptive block. Linear time; the same output bytes for any thread count.
 #pragma once
 
 #include <cstddef>
@@ -29,7 +29,9 @@ struct VoxelParams {
   double min_leaf_m = 0;    // [m] adaptive mode: smallest block side
 };
 
-/// Errors: "bad_parameter", "grid_too_large". Non-finite points are dropped.
-[[nodiscard]] Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& params);
+/// Errors: "bad_parameter", "grid_too_large". Non-finite points are dropped. `threads` > 1
+/// partitions the cubes between threads (from 32768 points on); the output does not change.
+[[nodiscard]] Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& params,
+                                           int threads = 1);
 
 }  // namespace pitsense::cloud
