@@ -133,6 +133,12 @@ Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& 
         if (!r) return fail(r.error());
         if (hand_on) handover = compact(std::move(handover), r->keep, cfg.bilateral.k, &search);
         cloud.filter(r->keep);
+        // The lists are the filtered cloud's answer only if its own search would be of the
+        // same kind: a cloud made sparse enough by the SOR gets the kd-tree, not the window.
+        if (hand_on &&
+            NeighbourSearch::would_be_organized(cloud, cfg.neighbours) != search.organized()) {
+          handover = NeighbourTable{};
+        }
         break;
       }
       case Stage::kBilateral: {

@@ -251,21 +251,48 @@ int gather_image(const ImageRows&, uint32_t, const Eigen::Vector3f&, int32_t*, i
 
 }  // namespace
 
+namespace {
+struct Lidar {
+  bool present = false;
+  uint32_t fmin = UINT32_MAX, fmax = 0;
+  uint32_t nb = 0;     // beams per frame (max beam + 1)
+  size_t base = 0;     // first cell
+  size_t image = 0;    // first cell of its padded range image
+  int64_t stride = 0;  // image cells per row: nb + 2 wb + 8 (slack for 8-lane loads)
+};
+using Lidars = std::array<Lidar, 256>;
+
+/// Each LiDAR's frames and beams in c (lidars, counted from a default table) and the cells of
+/// all their range images; false when c has no frame/beam/lidar per point, or is too sparse to
+/// be a range image (more cells than 8 per point, plus 65536).
+bool range_image(const Cloud& c, Lidars& lidars, size_t& cells) {
+  const size_t n = c.size();
+  if (c.frame.size() != n || c.beam.size() != n || c.lidar.size() != n) return false;
+  for (size_t i = 0; i < n; ++i) {
+    Lidar& L = lidars[c.lidar[i]];
+    L.present = true;
+    L.fmin = std::min(L.fmin, c.frame[i]);
+    L.fmax = std::max(L.fmax, c.frame[i]);
+    L.nb = std::max<uint32_t>(L.nb, c.beam[i] + 1u);
+  }
+  cells = 0;
+  for (Lidar& L : lidars) {
+    if (!L.present) continue;
+    L.base = cells;
+    cells += static_cast<size_t>(L.fmax - L.fmin + 1) * L.nb;
+    if (cells > 8 * n + 65536) return false;
+  }
+  return true;
+}
+}  // namespace
+
 struct NeighbourSearch::Impl {
   const Cloud* cloud = nullptr;
   bool organized = false;
   int wf = 2, wb = 2;
   bool avx2 = detail::have_avx2();  // AVX2 kernels (fixed for the search's lifetime)
   // organized index
-  struct Lidar {
-    bool present = false;
-    uint32_t fmin = UINT32_MAX, fmax = 0;
-    uint32_t nb = 0;     // beams per frame (max beam + 1)
-    size_t base = 0;     // first cell
-    size_t image = 0;    // first cell of its padded range image
-    int64_t stride = 0;  // image cells per row: nb + 2 wb + 8 (slack for 8-lane loads)
-  };
-  std::array<Lidar, 256> lidars{};
+  Lidars lidars{};
   size_t cells_ = 0;                 // frames × beams over all lidars
   std::vector<uint32_t> cell_start;  // CSR over cells (built on demand with an image)
   std::vector<uint32_t> cell_points;
@@ -281,23 +308,8 @@ struct NeighbourSearch::Impl {
   std::unique_ptr<KdTree> tree;
 
   bool build_organized(const Cloud& c) {
-    const size_t n = c.size();
-    if (c.frame.size() != n || c.beam.size() != n || c.lidar.size() != n) return false;
-    for (size_t i = 0; i < n; ++i) {
-      Lidar& L = lidars[c.lidar[i]];
-      L.present = true;
-      L.fmin = std::min(L.fmin, c.frame[i]);
-      L.fmax = std::max(L.fmax, c.frame[i]);
-      L.nb = std::max<uint32_t>(L.nb, c.beam[i] + 1u);
-    }
-    size_t cells = 0;
-    for (Lidar& L : lidars) {
-      if (!L.present) continue;
-      L.base = cells;
-      cells += static_cast<size_t>(L.fmax - L.fmin + 1) * L.nb;
-      if (cells > 8 * n + 65536) return false;  // too sparse to be a range image
-    }
-    cells_ = cells;
+    if (!range_image(c, lidars, cells_)) return false;
+    const size_t n = c.size(), cells = cells_;
     // The image's layout. It pads every row by 2 wb + 8 cells and every lidar by 2 wf rows:
     // with very few beams (or frames) per lidar that would be many times the cells, so such
     // clouds keep the cell lists only.
@@ -482,14 +494,26 @@ struct NeighbourSearch::Impl {
   }
 };
 
+namespace {
+bool wants_window(const Cloud& cloud, const NeighbourOptions& options) {
+  return options.mode == NeighbourOptions::Mode::kOrganized ||
+         (options.mode == NeighbourOptions::Mode::kAuto && cloud.organized);
+}
+}  // namespace
+
+bool NeighbourSearch::would_be_organized(const Cloud& cloud, const NeighbourOptions& options) {
+  if (!wants_window(cloud, options)) return false;
+  Lidars lidars{};
+  size_t cells = 0;
+  return range_image(cloud, lidars, cells);
+}
+
 NeighbourSearch::NeighbourSearch(const Cloud& cloud, const NeighbourOptions& options)
     : impl_(std::make_unique<Impl>()) {
   impl_->cloud = &cloud;
   impl_->wf = std::max(0, options.window_frames);
   impl_->wb = std::max(0, options.window_beams);
-  const bool want_org = options.mode == NeighbourOptions::Mode::kOrganized ||
-                        (options.mode == NeighbourOptions::Mode::kAuto && cloud.organized);
-  if (want_org && impl_->build_organized(cloud)) {
+  if (wants_window(cloud, options) && impl_->build_organized(cloud)) {
     impl_->organized = true;
   } else {
     impl_->build_tree(cloud);

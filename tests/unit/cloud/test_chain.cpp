@@ -163,6 +163,45 @@ TEST(CloudChain, NeighbourHandOverFromSorToBilateralChangesNoByte) {
   }
 }
 
+TEST(CloudChain, NoHandOverWhenTheSorLeavesTooSparseARangeImage) {
+  // One LiDAR, 300 frames x 40 beams of a plane, a patch of it on beams 540-548 (so 549
+  // beams: 164700 cells, just under 8 n + 65536 with n = 12499) and 400 outliers. Once the SOR
+  // has removed them the cloud is too sparse for the range image, so a bilateral filter of its
+  // own would search it with the kd-tree: the window lists must not be handed on.
+  pc::Cloud c;
+  c.organized = true;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (uint32_t f = 0; f < 300; ++f) {
+    for (uint16_t b = 0; b < 40; ++b) {
+      c.push_back({0.05f * float(f), 0.05f * float(b), 0.004f * (u(rng) - 0.5f)}, 1, 0, 0, f, b, 0);
+    }
+  }
+  for (uint32_t f = 95; f <= 105; ++f) {  // within the plane: the SOR keeps it
+    for (uint16_t b = 540; b <= 548; ++b) {
+      c.push_back({0.05f * float(f), 1.f + 0.01f * float(b - 540), 0.004f * (u(rng) - 0.5f)}, 1, 0,
+                  0, f, b, 0);
+    }
+  }
+  for (int k = 0; k < 400; ++k) {
+    c.push_back({15.f * u(rng), 2.f * u(rng), 1.f + 4.f * u(rng)}, 1, 0, 0,
+                static_cast<uint32_t>(rng() % 300), static_cast<uint16_t>(rng() % 40), 0);
+  }
+  auto with = parse(kYaml);
+  with.stages = {pc::Stage::kStatisticalOutliers, pc::Stage::kBilateral};
+  with.statistical_outliers.k = 8;
+  with.bilateral.k = 8;
+  auto without = with;
+  without.reuse_neighbours = false;
+  ASSERT_TRUE(pc::NeighbourSearch::would_be_organized(c, with.neighbours));
+  auto a = pc::run_chain(c, with), b = pc::run_chain(c, without);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_LT(a->cloud.size(), 12150u);  // the outliers went (all but a few)
+  ASSERT_FALSE(pc::NeighbourSearch::would_be_organized(a->cloud, with.neighbours));
+  const pitsense::msg::Header h{};
+  EXPECT_EQ(pc::to_pointcloud2(a->cloud, h).data, pc::to_pointcloud2(b->cloud, h).data);
+}
+
 TEST(CloudChain, CompactOfWideRowsMatchesTheDefinition) {
   // Rows of 20 cut to 16 or 8 (the AVX2 gather path where the CPU has it), random removals:
   // every row must equal the first k_out survivors, renumbered, or be marked stale.

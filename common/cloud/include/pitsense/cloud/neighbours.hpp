@@ -86,6 +86,8 @@ class NeighbourSearch {
   /// Writes idx[0..n) and d2[0..n) (squared distances [m^2]); returns n.
   int knn(uint32_t i, int k, uint32_t* idx, float* d2) const;
   [[nodiscard]] bool organized() const;
+  /// organized() of NeighbourSearch(cloud, options), without building it.
+  [[nodiscard]] static bool would_be_organized(const Cloud& cloud, const NeighbourOptions& options);
   /// Points the search at new positions of the same cloud (same size, same lidar/frame/beam):
   /// free for the organized index, rebuilds the kd-tree otherwise.
   void rebind(const Cloud& cloud);
