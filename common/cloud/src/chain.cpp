@@ -117,7 +117,7 @@ Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& 
     };
     switch (s) {
       case Stage::kGridOutliers: {
-        auto r = grid_outliers(cloud.xyz, cfg.grid_outliers);
+        auto r = grid_outliers(cloud.xyz, cfg.grid_outliers, cfg.threads);
         if (!r) return fail(r.error());
         cloud.filter(r->keep);
         break;

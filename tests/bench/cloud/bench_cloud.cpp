@@ -177,12 +177,13 @@ void run(size_t n) {
   }
 
   // --- grid connected regions ---
-  if (want("grid")) {
+  for (int thr : {1, 2}) {  // the same mask on any thread count
+    if (!want("grid")) break;
     std::vector<bool> keep;
     const Seconds t =
-        best_of(3, [&] { keep = pc::grid_outliers(noisy.xyz, chain.grid_outliers)->keep; });
+        best_of(3, [&] { keep = pc::grid_outliers(noisy.xyz, chain.grid_outliers, thr)->keep; });
     const auto d = detect(keep, noisy_t);
-    row("grid_outliers", "ours (cell " + fmt("%.2f m)", chain.grid_outliers.cell_m), 1, t, false,
+    row("grid_outliers", "ours (cell " + fmt("%.2f m)", chain.grid_outliers.cell_m), thr, t, false,
         fmt("removed %.0f; planted recall %.3f (global only); false %.4f",
             double(std::count(keep.begin(), keep.end(), false)), d.recall, d.false_rate));
   }

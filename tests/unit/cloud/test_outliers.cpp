@@ -195,3 +195,71 @@ TEST(CloudGridOutliers, NonFinitePointsAreRemovedAndDoNotWidenTheGrid) {
   p[1500] = Eigen::Vector3f(0, 2.2e5f, 0);
   EXPECT_EQ(pc::grid_outliers(p, {0.05, 26, 0}).error().code, "grid_too_large");
 }
+
+TEST(CloudGridOutliers, AnyThreadCountGivesTheSameAnswer) {
+  // From 32768 points on, several threads file ranges of the points into tables of their own,
+  // merged in range order, and look up the cells' neighbours in ranges of cells. A noisy
+  // sweep (outliers, non-finite points) with both connectivities and min_component_points, and
+  // two equal blocks where the tie must go to the one seen first, either way round.
+  pc::testing::SweepParams sp;
+  sp.target_points = 60000;
+  sp.outlier_fraction = 0.02;
+  pc::Cloud sweep = pc::testing::sweep(sp);
+  for (size_t i = 5; i < sweep.size(); i += 1009)
+    sweep.xyz[i].z() = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Eigen::Vector3f> tie_a, tie_b;  // two 200 x 200 blocks of 5 cm, 100 m apart
+  for (int u = 0; u < 200; ++u) {
+    for (int v = 0; v < 200; ++v) {
+      tie_a.emplace_back(0.05f * float(u), 0.05f * float(v), 0.f);
+      tie_b.emplace_back(100.f + 0.05f * float(u), 0.05f * float(v), 0.f);
+    }
+  }
+  std::vector<Eigen::Vector3f> ab = tie_a, ba = tie_b;
+  ab.insert(ab.end(), tie_b.begin(), tie_b.end());
+  ba.insert(ba.end(), tie_a.begin(), tie_a.end());
+  struct Case {
+    const std::vector<Eigen::Vector3f>* xyz;
+    pc::GridOutlierParams p;
+  };
+  for (const Case& k :
+       {Case{&sweep.xyz, {0.5, 26, 0}}, Case{&sweep.xyz, {0.3, 6, 0}},
+        Case{&sweep.xyz, {0.2, 26, 50}}, Case{&ab, {0.5, 26, 0}}, Case{&ba, {0.5, 26, 0}}}) {
+    auto one = pc::grid_outliers(*k.xyz, k.p, 1);
+    ASSERT_TRUE(one.ok()) << one.error().to_string();
+    ASSERT_GT(one->removed, 0u);
+    if (k.xyz != &sweep.xyz) {  // the tie: the block listed first is kept
+      EXPECT_EQ(one->removed, 40000u);
+      EXPECT_TRUE(one->keep.front());
+      EXPECT_FALSE(one->keep.back());
+    }
+    for (const int threads : {2, 3, 5}) {
+      auto r = pc::grid_outliers(*k.xyz, k.p, threads);
+      ASSERT_TRUE(r.ok()) << r.error().to_string();
+      EXPECT_EQ(r->keep, one->keep) << "cell " << k.p.cell_m << " threads " << threads;
+      EXPECT_EQ(r->removed, one->removed);
+      EXPECT_EQ(r->cells, one->cells);
+      EXPECT_EQ(r->components, one->components);
+    }
+  }
+  // Two one-cell components of 20000 points each (and a lone point last, at the grid's
+  // origin), in 16 placements: the second one's cell is filed by another thread, and the tie
+  // must still go to the first.
+  for (int j = 0; j < 16; ++j) {
+    const float y = 0.25f + 0.5f * float(j);
+    std::vector<Eigen::Vector3f> two(20000, Eigen::Vector3f(0.25f, y, 0.25f));
+    two.resize(40000, Eigen::Vector3f(10.25f, y, 0.25f));
+    two.emplace_back(-10.f, -10.f, -10.f);
+    for (const int threads : {1, 2, 3, 5}) {
+      auto r = pc::grid_outliers(two, {0.5, 26, 0}, threads);
+      ASSERT_TRUE(r.ok());
+      EXPECT_EQ(r->removed, 20001u);
+      EXPECT_TRUE(r->keep.front() && !r->keep[20000])
+          << "placement " << j << " threads " << threads;
+    }
+  }
+  std::vector<Eigen::Vector3f> far(40000, Eigen::Vector3f(0, 0, 0));
+  far.back() = {1e5f, 0, 0};  // 1e7 cells of 10 mm: beyond 2^21
+  for (const int threads : {1, 2, 3}) {
+    EXPECT_EQ(pc::grid_outliers(far, {0.01, 26, 0}, threads).error().code, "grid_too_large");
+  }
+}

@@ -39,9 +39,11 @@ struct GridOutlierResult {
 };
 
 /// Errors: "bad_parameter" (cell_m <= 0, connectivity not 6/26), "grid_too_large" (more than
-/// 2^21 cells along an axis). Non-finite points are removed.
+/// 2^21 cells along an axis). Non-finite points are removed. `threads` > 1 splits the points'
+/// passes into ranges (from 32768 points on); the result does not change.
 [[nodiscard]] Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
-                                                      const GridOutlierParams& params);
+                                                      const GridOutlierParams& params,
+                                                      int threads = 1);
 
 struct SorParams {
   int k = 0;              // neighbours, 1..kMaxK
