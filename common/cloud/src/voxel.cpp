@@ -270,18 +270,18 @@ bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t
   return true;
 }
 
+/// group_loop for this cloud's attributes and mode.
 template <bool kList>
-void group_partition(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t* all_keys,
-                     bool adaptive, Grouping& g, bool& ok) {
+bool group_partition(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t* all_keys,
+                     bool adaptive, Grouping& g) {
   const size_t n = cloud.size();
   const bool attr = per_point(cloud.intensity, n) && per_point(cloud.time_offset, n);
   if (adaptive) {
-    ok = attr ? group_loop<true, true, kList>(cloud, grid, all_keys, g)
-              : group_loop<true, false, kList>(cloud, grid, all_keys, g);
-  } else {
-    ok = attr ? group_loop<false, true, kList>(cloud, grid, all_keys, g)
-              : group_loop<false, false, kList>(cloud, grid, all_keys, g);
+    return attr ? group_loop<true, true, kList>(cloud, grid, all_keys, g)
+                : group_loop<true, false, kList>(cloud, grid, all_keys, g);
   }
+  return attr ? group_loop<false, true, kList>(cloud, grid, all_keys, g)
+              : group_loop<false, false, kList>(cloud, grid, all_keys, g);
 }
 
 // The Morton code of q's octant `cells` = 2^depth per axis below its cube (cube key `key`):
@@ -567,7 +567,9 @@ bool group_parallel(const Cloud& cloud, const detail::CellGrid& grid, const Voxe
       ok[r] = 0;
       return;
     }
-    std::vector<size_t> c(parts, 0);  // not count's shared cache line: one per point
+    // Counted here, then copied: an increment per point on count's one cache line, which the
+    // threads share, made this pass 3.2 instead of 1.5 ns/point.
+    std::vector<size_t> c(parts, 0);
     for (size_t i = b; i < e; ++i) {
       if (keys[i] != detail::kNoKey) ++c[part(keys[i])];
     }
@@ -587,8 +589,7 @@ bool group_parallel(const Cloud& cloud, const detail::CellGrid& grid, const Voxe
       k += (key != detail::kNoKey) & (part(key) == t);
     }
     gt.index.resize(m);
-    bool unused;  // the keys are made: a partition's grouping cannot fail
-    group_partition<true>(cloud, grid, keys.get(), adaptive, gt, unused);
+    group_partition<true>(cloud, grid, keys.get(), adaptive, gt);  // keys made: cannot fail
     if (adaptive) split_partition(cloud, gt, grid, p, depth);
   });
   return true;
@@ -733,7 +734,7 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p, int threa
   std::vector<Grouping> g(parts);
   bool ok = true;
   if (parts == 1) {
-    group_partition<false>(cloud, grid, nullptr, adaptive, g[0], ok);
+    ok = group_partition<false>(cloud, grid, nullptr, adaptive, g[0]);
     if (ok && adaptive) split_partition(cloud, g[0], grid, p, depth);
   } else {
     ok = group_parallel(cloud, grid, p, depth, g);
