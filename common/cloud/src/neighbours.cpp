@@ -262,9 +262,9 @@ struct Lidar {
 };
 using Lidars = std::array<Lidar, 256>;
 
-/// Each LiDAR's frames and beams in c (lidars, counted from a default table) and the cells of
-/// all their range images; false when c has no frame/beam/lidar per point, or is too sparse to
-/// be a range image (more cells than 8 per point, plus 65536).
+/// Each LiDAR's frames and beams in c (into `lidars`, which must start default-constructed)
+/// and the cells of all their range images; false when c has no frame/beam/lidar per point,
+/// or is too sparse to be a range image (more cells than 8 per point, plus 65536).
 bool range_image(const Cloud& c, Lidars& lidars, size_t& cells) {
   const size_t n = c.size();
   if (c.frame.size() != n || c.beam.size() != n || c.lidar.size() != n) return false;
