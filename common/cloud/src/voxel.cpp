@@ -558,9 +558,9 @@ bool group_parallel(const Cloud& cloud, const detail::CellGrid& grid, const Voxe
   const auto keys = std::make_unique_for_overwrite<uint64_t[]>(n);
   std::vector<size_t> count(parts * parts, 0);  // [range * parts + partition]
   std::vector<char> ok(parts, 1);
-  const auto part = [parts](uint64_t key) {
-    return partition_of(key, static_cast<uint32_t>(parts));
-  };
+  // Each point's partition (`parts`: a non-finite point, in none), found once here and read
+  // by every thread below.
+  const auto owner = std::make_unique_for_overwrite<uint8_t[]>(n);
   detail::parallel_tasks(parts, [&](size_t r) {
     const size_t b = n * r / parts, e = n * (r + 1) / parts;
     if (!grid.keys(std::span(cloud.xyz).subspan(b, e - b), keys.get() + b)) {
@@ -569,11 +569,15 @@ bool group_parallel(const Cloud& cloud, const detail::CellGrid& grid, const Voxe
     }
     // Counted here, then copied: an increment per point on count's one cache line, which the
     // threads share, made this pass 3.2 instead of 1.5 ns/point.
-    std::vector<size_t> c(parts, 0);
+    std::vector<size_t> c(parts + 1, 0);
     for (size_t i = b; i < e; ++i) {
-      if (keys[i] != detail::kNoKey) ++c[part(keys[i])];
+      const uint64_t key = keys[i];
+      const auto o = static_cast<uint8_t>(
+          key == detail::kNoKey ? parts : partition_of(key, static_cast<uint32_t>(parts)));
+      owner[i] = o;
+      ++c[o];
     }
-    std::copy(c.begin(), c.end(), &count[r * parts]);
+    std::copy(c.begin(), c.begin() + parts, &count[r * parts]);
   });
   if (std::find(ok.begin(), ok.end(), 0) != ok.end()) return false;
   detail::parallel_tasks(parts, [&](size_t t) {
@@ -584,9 +588,8 @@ bool group_parallel(const Cloud& cloud, const detail::CellGrid& grid, const Voxe
     uint32_t* const index = gt.index.data();
     size_t k = 0;
     for (size_t i = 0; i < n; ++i) {
-      const uint64_t key = keys[i];
       index[k] = static_cast<uint32_t>(i);
-      k += (key != detail::kNoKey) & (part(key) == t);
+      k += owner[i] == t;
     }
     gt.index.resize(m);
     group_partition<true>(cloud, grid, keys.get(), adaptive, gt);  // keys made: cannot fail
@@ -679,14 +682,6 @@ void emit(const Cloud& cloud, const std::vector<Grouping>& g, Cloud& out) {
     const auto head = [&](size_t t) {
       return v[t] < end[t] ? g[t].acc[v[t]].first : uint32_t{UINT32_MAX};
     };
-    if (parts == 2) {  // the common case, without the loop over the heads
-      uint32_t h0 = head(0), h1 = head(1);
-      while ((h0 & h1) != UINT32_MAX) {
-        const size_t t = h1 < h0;
-        o = em.cube(g[t], v[t]++, o, b[t]);
-        (t == 0 ? h0 : h1) = head(t);
-      }
-    }
     while (true) {
       size_t best = parts;
       uint32_t first = UINT32_MAX;
