@@ -61,7 +61,6 @@ class KeyIndex {
   void reset(size_t cap) {
     slots_.assign(cap, Slot{kEmpty, 0});
     mask_ = cap - 1;
-    shift_ = 64 - __builtin_ctzll(cap);
   }
   void grow() {
     std::vector<Slot> old;
@@ -74,12 +73,18 @@ class KeyIndex {
       slots_[h] = s;
     }
   }
+  // The product's high half folded onto the low bits, which pick the slot. Taking the top
+  // bits alone (Fibonacci hashing, until session 10) maps the lattice of a swept surface's
+  // cells onto clustered slots: the 20 mm bench sweep's 227k bricks at load 0.43 took 3.65
+  // probes per lookup instead of 1.34 (voxel 20 mm 20.9 -> 19.6 ns/point fixed, 42 -> 39
+  // adaptive).
   [[nodiscard]] size_t slot(uint64_t key) const {
-    return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_) & mask_;
+    uint64_t h = key * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 32;
+    return static_cast<size_t>(h) & mask_;
   }
   std::vector<Slot> slots_;
   size_t mask_ = 0;
-  int shift_ = 0;
   size_t size_ = 0;
 };
 

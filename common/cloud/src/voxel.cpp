@@ -2,6 +2,7 @@
 #include "pitsense/cloud/voxel.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -23,6 +24,15 @@ struct Accum {
   uint32_t first;  // index of the first input point
 };
 constexpr uint32_t kNotSplit = UINT32_MAX;  // adaptive mode: a cube that stays whole
+
+// A cube's octants in the adaptive mode at depth 1 or 2, while grouping: bit c of `mask` is
+// set when a point has octant code c (3 bits per level); byte o of `counts` is the number of
+// points in level-1 octant o, up to M + 1 (depth 2 only). split_occupied() then turns them
+// into the blocks' positions.
+struct Occupancy {
+  uint64_t mask;
+  uint64_t counts;
+};
 
 constexpr uint64_t spread3(uint64_t v) {  // 20 bits -> every third bit
   v &= 0xFFFFF;
@@ -77,11 +87,16 @@ class Source {
 // One partition of the cubes (all of them on one thread; with T threads, the cubes whose brick
 // hashes to that partition) and everything the output needs from it.
 struct Grouping {
-  std::vector<uint32_t> index;       // the partition's points in input order (empty: all points)
-  std::unique_ptr<uint64_t[]> keys;  // per cube (adaptive only)
-  std::unique_ptr<Accum[]> acc;      // per cube, in order of first appearance
+  std::vector<uint32_t> index;   // the partition's points in input order (empty: all points)
+  std::unique_ptr<Accum[]> acc;  // per cube, in order of first appearance
   size_t cubes = 0;
   std::vector<uint32_t> cube_of;  // per partition point (adaptive only; UINT32_MAX: dropped)
+  // Adaptive mode at depth 1 or 2 with M < 255 (see split_occupied): each point's octant code
+  // at the finest level and each cube's octant occupancy, filled while grouping.
+  int occupancy_depth = 0;  // 0: not filled
+  uint32_t max_points = 0;
+  std::vector<uint8_t> code_of;      // per partition point
+  std::unique_ptr<Occupancy[]> occ;  // per cube
   // Adaptive mode: split[v] = cube v's number of blocks or kNotSplit (empty: fixed mode); the
   // blocks, in cube order.
   std::vector<uint32_t> split;
@@ -168,6 +183,12 @@ class Emitter : public Source {
 // pass over per-point ids (the id pass alone cost 19 of 23 ns at 20 mm), prefetching only on
 // a predicted cache miss, sums kept in registers over a run of one cube (slower: the run ends
 // are unpredictable), 4-key buckets probed with AVX2 (no faster), one cube table (no faster).
+// The adaptive mode also records each point's cube, and at depth 1 or 2 each point's octant
+// code and each cube's octant occupancy (see split_occupied): the point is in registers here,
+// and its cube's line in cache, so this replaced a counting pass in input order that took ~19
+// of 39 ns/point at 50 mm (session 10).
+constexpr int kFixedMode = 0, kCubesMode = 1, kOccupancyMode = 2;  // group_loop's kMode
+
 // Which of `parts` partitions a cube belongs to: a hash of its brick (so a brick's cubes stay
 // together), independent of the bits KeyIndex takes its slots from.
 constexpr uint64_t kBrickLow = 1 | (uint64_t{1} << 21) | (uint64_t{1} << 42);
@@ -177,12 +198,13 @@ inline uint32_t partition_of(uint64_t key, uint32_t parts) {
   return static_cast<uint32_t>((static_cast<uint64_t>(static_cast<uint32_t>(h)) * parts) >> 32);
 }
 
-// Groups a partition's points by cube (see above). kAdaptive: also record each cube's key and
-// each point's cube. kAttr: the cloud has intensity and time_offset for every point (else each
-// is summed where present). kList: the points are g.index with their keys in all_keys (a
+// Groups a partition's points by cube (see above). kMode: kFixedMode; kCubesMode, also each
+// point's cube; kOccupancyMode, also each point's octant code and each cube's occupancy, at
+// depth g.occupancy_depth. kAttr: the cloud has intensity and time_offset for every point (else
+// each is summed where present). kList: the points are g.index with their keys in all_keys (a
 // partition of several); else every point, keys made here. False when a key lies 2^21 cells or
 // more from the lowest (only made here).
-template <bool kAdaptive, bool kAttr, bool kList>
+template <int kMode, bool kAttr, bool kList>
 bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t* all_keys,
                 Grouping& g) {
   const size_t n = cloud.size();
@@ -193,17 +215,25 @@ bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t
   constexpr size_t kBlock = 8;
   constexpr uint32_t kNone = UINT32_MAX;
   constexpr size_t kAhead = 16;
+  constexpr bool kAdaptive = kMode != kFixedMode;
+  constexpr bool kOccupancy = kMode == kOccupancyMode;
   // One more accumulator than the cubes can number: the miss path writes the next one.
   g.acc = std::make_unique_for_overwrite<Accum[]>(m + 1);
-  if constexpr (kAdaptive) {
-    g.keys = std::make_unique_for_overwrite<uint64_t[]>(m + 1);
-    g.cube_of.assign(m, UINT32_MAX);
+  if constexpr (kAdaptive) g.cube_of.assign(m, UINT32_MAX);
+  if constexpr (kOccupancy) {
+    g.occ = std::make_unique_for_overwrite<Occupancy[]>(m + 1);
+    g.code_of.resize(m);
   }
+  Occupancy* const occ = g.occ.get();
+  uint8_t* const code_of = g.code_of.data();
+  const int depth = g.occupancy_depth;
+  const uint64_t max_points = g.max_points;
+  const double inv = grid.inv, cells = depth == 2 ? 4.0 : 2.0;
+  const int64_t cell_mask = depth == 2 ? 3 : 1;
   detail::KeyIndex bricks(m / 4);  // sized for ~m/4 bricks (20 mm on the bench: 227k of 1M)
   // kBlock cube ids per brick (kNone: no point yet); block `bricks.size()` is always ready.
   const auto block = std::make_unique_for_overwrite<uint32_t[]>(kBlock * (m + 1));
   std::fill_n(block.get(), kBlock, kNone);
-  uint64_t* const keys = g.keys.get();
   Accum* const acc = g.acc.get();
   uint32_t* const cube_of = g.cube_of.data();
   const Eigen::Vector3f* const xyz = cloud.xyz.data();
@@ -226,8 +256,8 @@ bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t
       uint32_t& slot = block[size_t{brick} * kBlock + local];
       const bool fresh = slot == kNone;
       slot = fresh ? cubes : slot;
-      if constexpr (kAdaptive) keys[cubes] = key;
       acc[cubes] = Accum{0, 0, 0, 0, 0, 0, static_cast<uint32_t>(i)};  // kept when fresh
+      if constexpr (kOccupancy) occ[cubes] = Occupancy{0, 0};
       cubes += fresh;
       r = {key, slot};
     }
@@ -244,6 +274,23 @@ bool group_loop(const Cloud& cloud, const detail::CellGrid& grid, const uint64_t
     }
     ++a.count;
     if constexpr (kAdaptive) cube_of[j] = r.id;
+    if constexpr (kOccupancy) {
+      // octant_code(), computed as floor(f * cells) & (cells - 1) per axis: the same integer
+      // (floor(f) = floor(f * cells) >> depth), and f * cells < 2^54 converts exactly.
+      uint32_t code = 0;
+      for (int ax = 0; ax < 3; ++ax) {
+        const double x = static_cast<double>(xyz[i][ax]) * inv * cells;
+        auto t = static_cast<int64_t>(x);
+        t -= static_cast<int64_t>(x < static_cast<double>(t));
+        const auto o = static_cast<uint32_t>(t & cell_mask);
+        code |= ((o & 1) | ((o & 2) << 2)) << ax;
+      }
+      code_of[j] = static_cast<uint8_t>(code);
+      Occupancy& c = occ[r.id];
+      c.mask |= uint64_t{1} << code;
+      const unsigned sh = (code >> 3) * 8;  // level-1 octant (depth 2; 0 at depth 1)
+      c.counts += uint64_t{((c.counts >> sh) & 0xFF) <= max_points} << sh;
+    }
   };
   if constexpr (kList) {
     const uint32_t* const index = g.index.data();
@@ -276,30 +323,39 @@ bool group_partition(const Cloud& cloud, const detail::CellGrid& grid, const uin
                      bool adaptive, Grouping& g) {
   const size_t n = cloud.size();
   const bool attr = per_point(cloud.intensity, n) && per_point(cloud.time_offset, n);
-  if (adaptive) {
-    return attr ? group_loop<true, true, kList>(cloud, grid, all_keys, g)
-                : group_loop<true, false, kList>(cloud, grid, all_keys, g);
+  if (adaptive && g.occupancy_depth > 0) {
+    return attr ? group_loop<kOccupancyMode, true, kList>(cloud, grid, all_keys, g)
+                : group_loop<kOccupancyMode, false, kList>(cloud, grid, all_keys, g);
   }
-  return attr ? group_loop<false, true, kList>(cloud, grid, all_keys, g)
-              : group_loop<false, false, kList>(cloud, grid, all_keys, g);
+  if (adaptive) {
+    return attr ? group_loop<kCubesMode, true, kList>(cloud, grid, all_keys, g)
+                : group_loop<kCubesMode, false, kList>(cloud, grid, all_keys, g);
+  }
+  return attr ? group_loop<kFixedMode, true, kList>(cloud, grid, all_keys, g)
+              : group_loop<kFixedMode, false, kList>(cloud, grid, all_keys, g);
 }
 
-// The Morton code of q's octant `cells` = 2^depth per axis below its cube (cube key `key`):
-// bit 3b + a is bit b of the octant index along axis a.
-inline uint64_t octant_code(const Eigen::Vector3f& q, uint64_t key, const detail::CellGrid& grid,
-                            double leaf_m, double cells) {
-  const uint64_t m21 = (uint64_t{1} << 21) - 1;
-  const uint64_t cube[3] = {key & m21, (key >> 21) & m21, key >> 42};
+/// floor(x) for any double x, without a libm call (the x86-64 baseline has no round
+/// instruction): truncate, then step down where that rounded up; from 2^52 on every double is
+/// an integer.
+inline double floor_of(double x) {
+  if (!(std::fabs(x) < 0x1p52)) return x;
+  const double t = static_cast<double>(static_cast<int64_t>(x));
+  return t - static_cast<double>(x < t);
+}
+
+// The Morton code of q's octant, `cells` = 2^depth per axis below its cube: bit 3b + a is bit
+// b of the octant index along axis a, which is floor(f * cells) - cells * floor(f) with f = q *
+// (1 / leaf_m) as for the cube's key. f * cells is exact, and so is the difference of the two
+// integers, so the octant lies inside the cube by construction. (Until session 10 the index
+// was floor((q - corner) / leaf_m * cells), clamped to the cube: the corner's rounding could
+// put a point on the other side of an octant face than its f says, and the clamp hid points
+// outside the cube. This definition needs neither, and the grouping computes it in registers.)
+inline uint64_t octant_code(const Eigen::Vector3f& q, const detail::CellGrid& grid, double cells) {
   uint64_t code = 0;
   for (int a = 0; a < 3; ++a) {
-    const double base =
-        static_cast<double>(static_cast<int64_t>(cube[a]) + grid.origin[a]) * leaf_m;
-    const double f = (static_cast<double>(q[a]) - base) * grid.inv * cells;
-    // floor without a libm call (it was a fifth of this mode's time): truncate, then step
-    // down where that rounded up; |f| <= cells + 1 here, so the conversion is exact.
-    double fl = static_cast<double>(static_cast<int64_t>(f));
-    fl -= static_cast<double>(f < fl);
-    const uint64_t c = static_cast<uint64_t>(std::clamp(fl, 0.0, cells - 1));
+    const double f = static_cast<double>(q[a]) * grid.inv;
+    const auto c = static_cast<uint64_t>(floor_of(f * cells) - floor_of(f) * cells);
     code |= (c < 256 ? uint64_t{kSpread3.v[c]} : spread3(c)) << a;
   }
   return code;
@@ -344,80 +400,69 @@ inline void sort_run(std::pair<uint64_t, uint32_t>* r, size_t m, int /*depth*/,
   std::sort(r, r + m);
 }
 
-// The adaptive split for depth 1 or 2 (the usual min_leaf_m of leaf_m / 2 or / 4), with the
-// same result as split_crowded() and no sort: a first pass in input order counts each crowded
-// cube's points per octant (8 level-1 nodes, and at depth 2 the 64 level-2 nodes after them);
-// the counts give every cube's blocks in Morton order (a level-1 node with more than M points
-// opens into its non-empty level-2 nodes), and a second pass in input order adds each point
-// to its block, so a block's sums run in input order by construction.
-template <int kDepth>
-void count_crowded(const Cloud& cloud, Grouping& g, const detail::CellGrid& grid,
-                   const VoxelParams& p) {
-  static_assert(kDepth == 1 || kDepth == 2);
-  constexpr size_t kNodes = kDepth == 1 ? 8 : 72;
-  constexpr uint32_t kOpen = UINT32_MAX;  // a level-1 node that opens into level 2
+// The adaptive split at depth 1 or 2 (the usual min_leaf_m of leaf_m / 2 or / 4, M < 255),
+// with the same blocks as split_crowded() and no sort. Grouping filled each cube's occupancy
+// (which finest octants hold points, and how many points each level-1 octant holds, up to
+// M + 1) and each point's octant code. A crowded cube's blocks, in Morton order, are then one
+// per non-empty level-1 octant, or one per non-empty level-2 octant where a level-1 octant
+// holds more than M points: as a mask over the 64 codes with one bit per block, at the block's
+// first code, a point's block is the number of set bits up to its code. A pass in input order adds
+// each point to its block, so a block's sums run in input order by construction.
+void split_occupied(const Cloud& cloud, Grouping& g) {
   const size_t m = g.points(cloud.size()), cubes = g.cubes;
-  const Accum* acc = g.acc.get();
-  std::vector<uint32_t>& split = g.split;
-  std::vector<Accum>& blocks = g.blocks;
-  // tree[v]: crowded cube v's index among the crowded cubes, or kNotSplit.
-  std::vector<uint32_t> tree(cubes);
-  uint32_t crowded = 0;
-  for (size_t v = 0; v < cubes; ++v) {
-    tree[v] = acc[v].count > p.max_points ? crowded++ : kNotSplit;
-  }
-  split.assign(cubes, kNotSplit);
-  if (crowded == 0) return;
-  std::vector<uint32_t> node(size_t{crowded} * kNodes, 0);            // counts, then block ordinals
-  const auto code_of = std::make_unique_for_overwrite<uint8_t[]>(m);  // crowded points only
-  const double cells = kDepth == 1 ? 2.0 : 4.0;
-  const Grouping::Points pts = g.view();
-  const uint64_t* const keys = g.keys.get();
-  const Eigen::Vector3f* const xyz = cloud.xyz.data();
-  for (size_t j = 0; j < m; ++j) {
-    const uint32_t v = pts.cube_of[j];
-    if (v == kNotSplit || tree[v] == kNotSplit) continue;
-    const auto code =
-        static_cast<uint8_t>(octant_code(xyz[pts.point(j)], keys[v], grid, p.leaf_m, cells));
-    code_of[j] = code;
-    uint32_t* nd = &node[size_t{tree[v]} * kNodes];
-    if constexpr (kDepth == 1) {
-      ++nd[code];
-    } else {
-      ++nd[code >> 3];  // level-1 octant: the code's top digit
-      ++nd[8 + code];
-    }
-  }
+  const uint32_t M = g.max_points;
+  const Accum* const acc = g.acc.get();
+  Occupancy* const occ = g.occ.get();
+  g.split.assign(cubes, kNotSplit);
+  // occ[v] := {the cube's block mask, its first block}; {0, kNotSplit} when not crowded.
   uint32_t ordinal = 0;
   for (size_t v = 0; v < cubes; ++v) {
-    if (tree[v] == kNotSplit) continue;
-    uint32_t* nd = &node[size_t{tree[v]} * kNodes];
-    const uint32_t first = ordinal;
-    for (int o1 = 0; o1 < 8; ++o1) {
-      const uint32_t c = nd[o1];
-      if (c == 0) continue;
-      if (kDepth == 1 || c <= p.max_points) {
-        nd[o1] = ordinal++;
-        continue;
-      }
-      nd[o1] = kOpen;
-      for (int o2 = 0; o2 < 8; ++o2) {
-        uint32_t& c2 = nd[8 + 8 * o1 + o2];
-        if (c2 != 0) c2 = ordinal++;
+    if (acc[v].count <= M) {
+      occ[v] = {0, kNotSplit};
+      continue;
+    }
+    uint64_t blocks = occ[v].mask;
+    if (g.occupancy_depth == 2) {
+      blocks = 0;
+      for (unsigned sh = 0; sh < 64; sh += 8) {
+        const uint64_t seg = (occ[v].mask >> sh) & 0xFF;
+        const uint64_t count = (occ[v].counts >> sh) & 0xFF;
+        blocks |= (count > M ? seg : uint64_t{seg != 0}) << sh;
       }
     }
-    split[v] = ordinal - first;
+    const auto k = static_cast<uint32_t>(std::popcount(blocks));
+    g.split[v] = k;
+    occ[v] = {blocks, ordinal};
+    ordinal += k;
   }
-  blocks.assign(ordinal, Accum{});
+  g.blocks.assign(ordinal, Accum{});
+  if (ordinal == 0) return;
+  Accum* const block = g.blocks.data();
   const Source src(cloud);
-  for (size_t j = 0; j < m; ++j) {
+  const Grouping::Points pts = g.view();
+  const uint8_t* const code_of = g.code_of.data();
+  // Point j's block (kNotSplit: its cube is whole, or the point is dropped).
+  const auto block_of = [&](size_t j) -> uint32_t {
     const uint32_t v = pts.cube_of[j];
-    if (v == kNotSplit || tree[v] == kNotSplit) continue;
-    const uint32_t* nd = &node[size_t{tree[v]} * kNodes];
-    const uint8_t code = code_of[j];
-    uint32_t id = nd[code >> (3 * (kDepth - 1))];
-    if (kDepth == 2 && id == kOpen) id = nd[8 + code];
-    src.add(blocks[id], pts.point(j));
+    if (v == kNotSplit) return kNotSplit;
+    const Occupancy& o = occ[v];
+    if (o.counts == kNotSplit) return kNotSplit;
+    return static_cast<uint32_t>(o.counts) +
+           static_cast<uint32_t>(std::popcount(o.mask & (~uint64_t{0} >> (63 - code_of[j])))) - 1;
+  };
+  // The blocks are scattered over the cubes the sweep visits: each is found kAhead points
+  // before it is added, and prefetched (5 ns/point at 50 mm).
+  constexpr size_t kAhead = 16;
+  uint32_t ring[kAhead];
+  for (size_t j = 0; j < std::min(m, kAhead); ++j) ring[j] = block_of(j);
+  for (size_t j = 0; j < m; ++j) {
+    const uint32_t id = ring[j % kAhead];
+    if (j + kAhead < m) {
+      const uint32_t next = block_of(j + kAhead);
+      ring[j % kAhead] = next;
+      if (next != kNotSplit) __builtin_prefetch(&block[next], 1);
+    }
+    if (id != kNotSplit) src.add(block[id], pts.point(j));
   }
 }
 
@@ -436,7 +481,6 @@ void split_crowded(const Cloud& cloud, Grouping& g, const detail::CellGrid& grid
   const size_t n = cloud.size(), m = g.points(n), cubes = g.cubes;
   std::vector<Accum>& blocks = g.blocks;
   const Accum* acc = g.acc.get();
-  const uint64_t* keys = g.keys.get();
   constexpr uint32_t kNone = kNotSplit;
   // at[v]: where cube v's records start (then, after filing, end); kNone: v is not split.
   std::vector<uint32_t>& at = g.split;
@@ -463,7 +507,7 @@ void split_crowded(const Cloud& cloud, Grouping& g, const detail::CellGrid& grid
     if (v == kNone || at[v] == kNone) continue;
     const uint32_t i = pts.point(j);
     const auto& q = cloud.xyz[i];
-    const uint64_t code = octant_code(q, keys[v], grid, p.leaf_m, cells);
+    const uint64_t code = octant_code(q, grid, cells);
     const uint32_t pos = at[v]++;
     make_rec(rec[pos], code, pos);  // positions follow the input order within a run
     item[pos] = {q, intensity ? intensity[i] : 0.f, time ? time[i] : 0.f, i};
@@ -532,10 +576,8 @@ void split_partition(const Cloud& cloud, Grouping& g, const detail::CellGrid& gr
                      const VoxelParams& p, int depth) {
   // Records of (octant code, point index): packed into one integer while the code fits in 32
   // bits (depth <= 10, i.e. leaf_m / min_leaf_m < 2048), which sorts faster.
-  if (depth == 1) {
-    count_crowded<1>(cloud, g, grid, p);
-  } else if (depth == 2) {
-    count_crowded<2>(cloud, g, grid, p);
+  if (g.occupancy_depth > 0) {
+    split_occupied(cloud, g);
   } else if (depth <= 10) {
     split_crowded<uint64_t>(cloud, g, grid, p, depth);
   } else {
@@ -727,6 +769,12 @@ Result<Cloud> voxel_compress(const Cloud& cloud, const VoxelParams& p, int threa
   }
   const size_t parts = n < kParallelMin ? 1 : static_cast<size_t>(std::clamp(threads, 1, 64));
   std::vector<Grouping> g(parts);
+  if (adaptive && (depth == 1 || depth == 2) && p.max_points < 255) {
+    for (Grouping& gt : g) {
+      gt.occupancy_depth = depth;
+      gt.max_points = static_cast<uint32_t>(p.max_points);
+    }
+  }
   bool ok = true;
   if (parts == 1) {
     ok = group_partition<false>(cloud, grid, nullptr, adaptive, g[0]);

@@ -58,13 +58,13 @@ pc::Cloud brute_force_adaptive(const pc::Cloud& c, double leaf, size_t M, int de
   std::vector<const std::vector<size_t>*> order;
   for (const auto& kv : cubes) order.push_back(&kv.second);
   std::sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->front() < b->front(); });
-  const auto code = [&](size_t k) {
+  const auto code = [&](size_t k) {  // per axis floor(f * cells) - cells * floor(f), f = q / leaf
     uint64_t m = 0;
     for (int a = 0; a < 3; ++a) {
-      const double base = double(cell(k, a)) * leaf;
-      const double f = std::floor((double(c.xyz[k][a]) - base) * inv * cells);
-      const auto o = static_cast<uint64_t>(std::clamp(f, 0.0, cells - 1));
-      for (int b = 0; b < depth; ++b) m |= ((o >> b) & 1) << (3 * b + a);
+      const double f = double(c.xyz[k][a]) * inv;
+      const double o = std::floor(f * cells) - std::floor(f) * cells;
+      EXPECT_TRUE(o >= 0 && o < cells) << k;
+      for (int b = 0; b < depth; ++b) m |= ((static_cast<uint64_t>(o) >> b) & 1) << (3 * b + a);
     }
     return m;
   };
@@ -211,6 +211,33 @@ TEST(CloudVoxel, AdaptiveEqualsBruteForceExactly) {
     EXPECT_EQ(r->beam, ref.beam) << k.leaf;
     EXPECT_GT(r->size(),
               pc::voxel_compress(c, {pc::VoxelParams::Mode::kFixed, k.leaf, 0, 0})->size());
+  }
+}
+
+TEST(CloudVoxel, AdaptiveCountsOctantsPastTheLargestFastPathM) {
+  // At depth 1-2 and M < 255 grouping counts each level-1 octant's points up to M + 1 in one
+  // byte; M >= 255 takes the sorted split. One 1 m cube, depth 2: octant 0 holds 300 points
+  // over its 8 finest octants, octant 1 254 and octant 7 255 points, over 2 finest octants
+  // each. Octants with more than M points open: M = 253 gives 8 + 2 + 2 blocks, 254 gives
+  // 8 + 1 + 2 and 255 gives 8 + 1 + 1.
+  pc::Cloud c;
+  const auto put = [&](int count, float x0, float y0, float z0, int spread) {
+    for (int k = 0; k < count; ++k) {
+      const int s = k % spread;  // the finest octant (0.25 m) within the level-1 one
+      const float d = 0.001f * float(k % 97);
+      c.push_back({x0 + 0.25f * float(s & 1) + d, y0 + 0.25f * float((s >> 1) & 1) + 0.5f * d,
+                   z0 + 0.25f * float((s >> 2) & 1) + 0.25f * d},
+                  float(k), 0, 0, static_cast<uint32_t>(k), 0, 0.5f * float(k));
+    }
+  };
+  put(300, 0.05f, 0.05f, 0.05f, 8);
+  put(254, 0.55f, 0.05f, 0.05f, 2);
+  put(255, 0.55f, 0.55f, 0.55f, 2);
+  for (const auto& [M, blocks] : {std::pair{253, 12}, std::pair{254, 11}, std::pair{255, 10}}) {
+    auto r = pc::voxel_compress(c, {pc::VoxelParams::Mode::kAdaptive, 1.0, size_t(M), 0.25});
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    EXPECT_EQ(r->size(), size_t(blocks)) << M;
+    expect_identical(*r, brute_force_adaptive(c, 1.0, size_t(M), 2));
   }
 }
 
