@@ -116,9 +116,23 @@ struct Grouping {
   }
 };
 
-class Emitter : public Source {
+// Writes output points. It holds the arrays' data pointers, so `out` must already have its final
+// size: through the vectors every byte store (lidar, echo) made the compiler load the other
+// vectors' pointers again, and write() stayed a call per output point.
+class Emitter {
  public:
-  Emitter(const Cloud& in, Cloud& out) : Source(in), out_(out) {}
+  Emitter(const Cloud& in, Cloud& out)
+      : xyz_(out.xyz.data()),
+        intensity_(out.intensity.data()),
+        time_(out.time_offset.data()),
+        lidar_(out.lidar.data()),
+        echo_(out.echo.data()),
+        frame_(out.frame.data()),
+        beam_(out.beam.data()),
+        in_lidar_(in.lidar),
+        in_echo_(in.echo),
+        in_frame_(in.frame),
+        in_beam_(in.beam) {}
   /// Writes every cube of g (or its blocks) from output point 0 on.
   void all(const Grouping& g) const {
     const Accum* const acc = g.acc.get();
@@ -141,23 +155,36 @@ class Emitter : public Source {
   }
 
  private:
+  /// An input attribute, which may be shorter than the cloud (then 0 beyond its end).
+  template <class T>
+  struct Attribute {
+    explicit Attribute(const std::vector<T>& v) : data(v.data()), size(v.size()) {}
+    T operator[](uint32_t i) const { return i < size ? data[i] : T{}; }
+    const T* data;
+    size_t size;
+  };
   /// Output point o := the centroid and means of a, the attributes of its first point.
   void write(size_t o, const Accum& a) const {
     const double m = a.count;  // divide (not multiply by 1/m): the same bits as the definition
-    const auto pick = [&](const auto& v) {
-      using T = std::decay_t<decltype(v[0])>;
-      return v.size() <= a.first ? T{} : v[a.first];
-    };
-    out_.xyz[o] = Eigen::Vector3f(static_cast<float>(a.x / m), static_cast<float>(a.y / m),
-                                  static_cast<float>(a.z / m));
-    out_.intensity[o] = static_cast<float>(a.i / m);
-    out_.time_offset[o] = static_cast<float>(a.t / m);
-    out_.lidar[o] = pick(in_.lidar);
-    out_.echo[o] = pick(in_.echo);
-    out_.frame[o] = pick(in_.frame);
-    out_.beam[o] = pick(in_.beam);
+    xyz_[o] = Eigen::Vector3f(static_cast<float>(a.x / m), static_cast<float>(a.y / m),
+                              static_cast<float>(a.z / m));
+    intensity_[o] = static_cast<float>(a.i / m);
+    time_[o] = static_cast<float>(a.t / m);
+    lidar_[o] = in_lidar_[a.first];
+    echo_[o] = in_echo_[a.first];
+    frame_[o] = in_frame_[a.first];
+    beam_[o] = in_beam_[a.first];
   }
-  Cloud& out_;
+  Eigen::Vector3f* const xyz_;
+  float* const intensity_;
+  float* const time_;
+  uint8_t* const lidar_;
+  uint8_t* const echo_;
+  uint32_t* const frame_;
+  uint16_t* const beam_;
+  const Attribute<uint8_t> in_lidar_, in_echo_;
+  const Attribute<uint32_t> in_frame_;
+  const Attribute<uint16_t> in_beam_;
 };
 
 // Groups the finite points by leaf_m cube, ids in order of first appearance. At small leaves
@@ -643,7 +670,6 @@ bool group_parallel(const Cloud& cloud, const detail::CellGrid& grid, const Voxe
 // Writes the cubes of the partitions g to out, merged by first input point.
 void emit(const Cloud& cloud, const std::vector<Grouping>& g, Cloud& out) {
   const size_t parts = g.size();
-  const Emitter em(cloud, out);
   // Adaptive mode: partition t's output points and blocks before its cube v.
   struct Before {
     std::vector<uint32_t> out, blocks;
@@ -652,7 +678,7 @@ void emit(const Cloud& cloud, const std::vector<Grouping>& g, Cloud& out) {
     size_t total = g[0].cubes;
     for (const uint32_t k : g[0].split) total += k == kNotSplit ? 0 : k - 1;
     out.resize(total);
-    em.all(g[0]);
+    Emitter(cloud, out).all(g[0]);
     return;
   }
   std::vector<Before> at(parts);
@@ -679,6 +705,7 @@ void emit(const Cloud& cloud, const std::vector<Grouping>& g, Cloud& out) {
     total += o;
   }
   out.resize(total);
+  const Emitter em(cloud, out);
   // Range r: the cubes whose first input point lies in [bound[r], bound[r + 1]), bounds
   // chosen so that each range writes about total / T points (a sweep's second half opens
   // fewer cubes than its first: its other LiDAR sees them again); lo[r T + t]: partition t's
