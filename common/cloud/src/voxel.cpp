@@ -76,10 +76,8 @@ class Source {
     ++a.count;
   }
 
- protected:
-  const Cloud& in_;
-
  private:
+  const Cloud& in_;
   const float* intensity_;
   const float* time_;
 };
@@ -478,7 +476,8 @@ void split_occupied(const Cloud& cloud, Grouping& g) {
            static_cast<uint32_t>(std::popcount(o.mask & (~uint64_t{0} >> (63 - code_of[j])))) - 1;
   };
   // The blocks are scattered over the cubes the sweep visits: each is found kAhead points
-  // before it is added, and prefetched (5 ns/point at 50 mm).
+  // before it is added, and prefetched (without: 50 mm 31.5 -> 33.6 ns/point, 20 mm 38.2 ->
+  // 42.0, session 10).
   constexpr size_t kAhead = 16;
   uint32_t ring[kAhead];
   for (size_t j = 0; j < std::min(m, kAhead); ++j) ring[j] = block_of(j);
