@@ -27,13 +27,14 @@ Points from_pcl(const Cloud& c) {
   for (size_t i = 0; i < c.size(); ++i) out[i] = {c[i].x, c[i].y, c[i].z};
   return out;
 }
-}  // namespace
 
-PeerOut voxel_grid(const Points& p, float leaf) {
+/// One of PCL's voxel filters (VoxelGrid or ApproximateVoxelGrid) at a cubic leaf.
+template <class Filter>
+PeerOut voxel_filter(const Points& p, float leaf) {
   auto c = to_pcl(p);
   Cloud out;
   const Stopwatch sw;
-  pcl::VoxelGrid<pcl::PointXYZ> f;
+  Filter f;
   f.setInputCloud(c);
   f.setLeafSize(leaf, leaf, leaf);
   f.filter(out);
@@ -43,18 +44,21 @@ PeerOut voxel_grid(const Points& p, float leaf) {
   return r;
 }
 
+/// One of PCL's normal estimators, k nearest neighbours.
+template <class Estimator>
+void estimate_normals(Estimator& ne, const Cloud::Ptr& c, int k, pcl::PointCloud<pcl::Normal>& n) {
+  ne.setInputCloud(c);
+  ne.setKSearch(k);
+  ne.compute(n);
+}
+}  // namespace
+
+PeerOut voxel_grid(const Points& p, float leaf) {
+  return voxel_filter<pcl::VoxelGrid<pcl::PointXYZ>>(p, leaf);
+}
+
 PeerOut approximate_voxel_grid(const Points& p, float leaf) {
-  auto c = to_pcl(p);
-  Cloud out;
-  const Stopwatch sw;
-  pcl::ApproximateVoxelGrid<pcl::PointXYZ> f;
-  f.setInputCloud(c);
-  f.setLeafSize(leaf, leaf, leaf);
-  f.filter(out);
-  PeerOut r;
-  r.seconds = sw.elapsed();
-  r.points = out.size();
-  return r;
+  return voxel_filter<pcl::ApproximateVoxelGrid<pcl::PointXYZ>>(p, leaf);
 }
 
 PeerOut sor(const Points& p, int k, double mul) {
@@ -80,14 +84,10 @@ PeerOut normals(const Points& p, int k, int threads) {
   const Stopwatch sw;
   if (threads <= 1) {
     pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-    ne.setInputCloud(c);
-    ne.setKSearch(k);
-    ne.compute(n);
+    estimate_normals(ne, c, k, n);
   } else {
     pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(static_cast<unsigned>(threads));
-    ne.setInputCloud(c);
-    ne.setKSearch(k);
-    ne.compute(n);
+    estimate_normals(ne, c, k, n);
   }
   PeerOut r;
   r.seconds = sw.elapsed();
