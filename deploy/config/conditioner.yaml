@@ -8,6 +8,9 @@ diagnostics_period_s: 1.0         # [s] diagnostics also follow every conditione
 queue_depth: 2                    # clouds waiting; beyond it the oldest is dropped (counted)
 coverage_max_gap_s: 0.5           # [s] a longer hole between received sweeps is reported as
                                   # sweeps lost upstream (healthy sweeps abut within a frame)
+prefault_heap_mib: 256            # [MiB] heap touched at start and kept, so the first sweeps do
+                                  # not page-fault their buffers in (0..960; optional, 0: off).
+                                  # The chain peaks ~120 MB above a 1M-point sweep's cloud
 chain:
   threads: 1                      # worker threads per stage; output bytes do not depend on it
   neighbours:

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "pitsense/cloud/pointcloud2.hpp"
+#include "pitsense/core/memory.hpp"
 #include "pitsense/io/signals.hpp"
 
 namespace pitsense::conditioner {
@@ -39,6 +40,9 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   c.diagnostics_period_s = root.get<double>("diagnostics_period_s", {0.05, 3600});
   c.queue_depth = static_cast<size_t>(root.get<int>("queue_depth", {1, 64}));
   c.coverage_max_gap_s = root.get<double>("coverage_max_gap_s", {0.001, 3600});
+  c.prefault_heap_mib = static_cast<size_t>(
+      root.get_optional<int>("prefault_heap_mib", {0, static_cast<double>(kMaxPrefaultBytes >> 20)})
+          .value_or(0));
   c.chain = cloud::parse_chain_config(root.child("chain"));
   root.finish();
   if (!r.ok()) return r.as_error();
@@ -132,6 +136,22 @@ ConditionerNode::ConditionerNode(NodeConfig cfg, std::shared_ptr<bus::Participan
       core_(cfg_.chain) {}
 
 Status ConditionerNode::start() {
+  if (cfg_.prefault_heap_mib > 0) {
+    // Before the subscription, on the thread that runs the chain (its allocator arena).
+    const auto t0 = std::chrono::steady_clock::now();
+    const size_t done = prefault_heap(cfg_.prefault_heap_mib << 20);
+    const auto ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0);
+    if (done > 0) {
+      std::cerr << "pitsense-conditioner: " << (done >> 20) << " MiB of heap prefaulted in "
+                << static_cast<int>(ms.count()) << " ms" << std::endl;
+    } else {
+      std::cerr << "pitsense-conditioner: prefault_heap_mib ignored: the allocator does not "
+                   "keep freed memory here (not glibc, AddressSanitizer, or "
+                   "PITSENSE_MALLOC_DEFAULTS set), or the block could not be allocated"
+                << std::endl;
+    }
+  }
   // Depth 4: see the assembler (repair on lossy links must not be cut short by the next cloud).
   auto cp = bus_->advertise<msg::PointCloud2>(cfg_.output_topic, bus::qos::cloud(4));
   if (!cp.ok()) return cp.error();

@@ -33,6 +33,7 @@ struct NodeConfig {
   double diagnostics_period_s = 1.0;
   size_t queue_depth = 2;  // clouds waiting to be conditioned; the oldest is dropped beyond
   double coverage_max_gap_s = 0.5;  // a longer hole between received sweeps = sweep lost upstream
+  size_t prefault_heap_mib = 0;     // heap touched at start (pitsense/core/memory.hpp); optional
 };
 
 /// Reads and validates deploy/config/conditioner.yaml; errors are "file:key: reason" lines.

@@ -9,6 +9,10 @@
 
 namespace pitsense {
 
+namespace {
+bool g_kept = false;  // keep_freed_memory() applied
+}  // namespace
+
 bool keep_freed_memory() {
   const char* off = std::getenv("PITSENSE_MALLOC_DEFAULTS");
   if (off != nullptr && std::strcmp(off, "0") != 0 && *off != '\0') return false;
@@ -18,10 +22,22 @@ bool keep_freed_memory() {
   // back to the kernel until 1 GiB is free at its end.
   const bool a = mallopt(M_MMAP_THRESHOLD, kOneGiB) == 1;
   const bool b = mallopt(M_TRIM_THRESHOLD, kOneGiB) == 1;
-  return a && b;
+  g_kept = a && b;
+  return g_kept;
 #else
   return false;
 #endif
+}
+
+size_t prefault_heap(size_t bytes) {
+  if (!g_kept || bytes == 0) return 0;
+  bytes = bytes < kMaxPrefaultBytes ? bytes : kMaxPrefaultBytes;
+  auto* p = static_cast<volatile char*>(std::malloc(bytes));
+  if (p == nullptr) return 0;
+  for (size_t o = 0; o < bytes; o += 4096) p[o] = 1;
+  p[bytes - 1] = 1;
+  std::free(const_cast<char*>(p));
+  return bytes;
 }
 
 }  // namespace pitsense

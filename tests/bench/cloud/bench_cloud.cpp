@@ -377,16 +377,11 @@ int main(int argc, char** argv) {
   // As in every service (pitsense/core/memory.hpp); the peers run in this process and get the
   // same allocator. PITSENSE_MALLOC_DEFAULTS=1 measures glibc's defaults instead.
   const bool kept = pitsense::keep_freed_memory();
-  if (kept) {
-    // Pre-fault 768 MiB of heap, then free it (kept: below the 1 GiB trim threshold). A first
-    // touch of a page is slow on this VM, and the first calls of a stage grew the heap: the
-    // 20 mm voxel run took 133, 62, 57, then 25 ns/point. Every row, ours and the peers',
-    // now starts from a warm heap, as a service does after its first sweeps.
-    constexpr size_t kWarm = size_t{768} << 20;
-    auto* p = static_cast<volatile char*>(std::malloc(kWarm));
-    for (size_t o = 0; p != nullptr && o < kWarm; o += 4096) p[o] = 1;
-    std::free(const_cast<char*>(p));
-  }
+  // Pre-fault 768 MiB of heap, kept after its free. A first touch of a page is slow on this
+  // VM, and the first calls of a stage grew the heap: the 20 mm voxel run took 133, 62, 57,
+  // then 25 ns/point. Every row, ours and the peers', now starts from a warm heap, as a
+  // service does after its first sweeps.
+  if (kept) pitsense::prefault_heap(size_t{768} << 20);
   std::printf("# allocator: %s\n",
               kept ? "freed memory kept (keep_freed_memory), 768 MiB pre-faulted" : "glibc defaults");
   std::printf(

@@ -2,6 +2,9 @@
 // diagnostics, malformed clouds rejected and counted.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <string>
+
 #include "conditioner_node.hpp"
 #include "pitsense/cloud/pointcloud2.hpp"
 #include "synthetic.hpp"
@@ -38,6 +41,27 @@ TEST(CloudConditioner, BadConfigErrorsNameFileKeyAndReason) {
   EXPECT_NE(r.error().message.find("c.yaml:topics.input: must be an absolute"), std::string::npos);
   EXPECT_NE(r.error().message.find("c.yaml:queue_depth"), std::string::npos);
   EXPECT_NE(r.error().message.find("c.yaml:chain: missing required key"), std::string::npos);
+}
+
+TEST(CloudConditioner, PrefaultHeapIsOptionalAndBounded) {
+  EXPECT_EQ(shipped().prefault_heap_mib, 256u);
+  // Absent: 0 (off); beyond the allocator's 1 GiB trim threshold: an error naming the key.
+  const std::string file = std::string(PITSENSE_SOURCE_DIR) + "/deploy/config/conditioner.yaml";
+  std::string text;
+  {
+    std::ifstream in(file);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("prefault_heap_mib:", 0) != 0) text += line + "\n";
+    }
+  }
+  auto without = cn::parse_config(pitsense::config::load_string(text, "c.yaml").value());
+  ASSERT_TRUE(without.ok()) << without.error().message;
+  EXPECT_EQ(without->prefault_heap_mib, 0u);
+  auto big = cn::parse_config(
+      pitsense::config::load_string(text + "prefault_heap_mib: 2048\n", "c.yaml").value());
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.error().message.find("c.yaml:prefault_heap_mib"), std::string::npos)
+      << big.error().message;
 }
 
 TEST(CloudConditioner, ConditionsACloudKeepingHeaderAndFields) {

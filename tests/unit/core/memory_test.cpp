@@ -1,9 +1,10 @@
+#include "pitsense/core/memory.hpp"
+
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <cstdlib>
 #include <vector>
-
-#include "pitsense/core/memory.hpp"
 
 namespace {
 
@@ -33,6 +34,33 @@ TEST(CoreMemory, KeepFreedMemoryAppliesOnGlibcAndHonoursTheOptOut) {
   // A large block is still usable afterwards (served from the heap now, not mmap).
   std::vector<double> big(8u << 20, 1.0);
   EXPECT_EQ(big.back(), 1.0);
+}
+
+long minor_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
+/// Allocates `bytes`, writes one byte per page, frees it; returns the page faults that took.
+long faults_to_touch(size_t bytes) {
+  const long before = minor_faults();
+  auto* p = static_cast<volatile char*>(std::malloc(bytes));
+  EXPECT_NE(p, nullptr);
+  for (size_t o = 0; p != nullptr && o < bytes; o += 4096) p[o] = 2;
+  std::free(const_cast<char*>(p));
+  return minor_faults() - before;
+}
+
+TEST(CoreMemory, PrefaultedHeapServesTheNextBlocksWithoutPageFaults) {
+  if (!pitsense::keep_freed_memory()) GTEST_SKIP() << "the allocator ignores mallopt here";
+  EXPECT_EQ(pitsense::prefault_heap(0), 0u);
+  constexpr size_t kMiB = size_t{1} << 20;
+  ASSERT_EQ(pitsense::prefault_heap(64 * kMiB), 64 * kMiB);
+  // 32 MiB (8192 pages) carved from the prefaulted block: almost no faults.
+  EXPECT_LT(faults_to_touch(32 * kMiB), 512);
+  // The control: 192 MiB needs 128 MiB of fresh heap beyond it, a fault per page (32768).
+  EXPECT_GT(faults_to_touch(192 * kMiB), 16384);
 }
 
 }  // namespace

@@ -13,10 +13,28 @@
 // Call once, at the start of main(). PITSENSE_MALLOC_DEFAULTS=1 in the environment skips it
 // (A/B measurements). No-op where the C library is not glibc, and under AddressSanitizer (its
 // allocator ignores mallopt). Returns whether it applied.
+//
+// prefault_heap(bytes): after keep_freed_memory(), touches `bytes` of heap once per page and
+// frees it again. The pages stay in the process, so the first sweeps' buffers are carved from
+// memory already faulted in: without it the conditioner's first 476k-point sweep of the demo
+// took 347 ms (its SOR stage 247 ms, page-faulting the neighbour table in) against 192 ms for
+// the next one. A first touch costs ~12 µs per 4 kB page on the CI VM (48 MB in ~140 ms),
+// far less on bare metal, where this mainly keeps the first sweep's latency like the others'.
 #pragma once
+
+#include <cstddef>
 
 namespace pitsense {
 
 bool keep_freed_memory();
+
+/// The largest prefault_heap() block: below keep_freed_memory()'s 1 GiB trim threshold, which
+/// would hand a larger free block back to the kernel.
+inline constexpr size_t kMaxPrefaultBytes = size_t{960} << 20;
+
+/// Returns the bytes touched: min(bytes, kMaxPrefaultBytes), or 0 when keep_freed_memory() has
+/// not applied in this process (the block would go straight back to the kernel) or the
+/// allocation failed.
+size_t prefault_heap(size_t bytes);
 
 }  // namespace pitsense
