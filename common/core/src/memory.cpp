@@ -1,5 +1,7 @@
 #include "pitsense/core/memory.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <cstring>
 
@@ -34,7 +36,9 @@ size_t prefault_heap(size_t bytes) {
   bytes = bytes < kMaxPrefaultBytes ? bytes : kMaxPrefaultBytes;
   auto* p = static_cast<volatile char*>(std::malloc(bytes));
   if (p == nullptr) return 0;
-  for (size_t o = 0; o < bytes; o += 4096) p[o] = 1;
+  const long page = sysconf(_SC_PAGESIZE);
+  const size_t step = page > 0 ? static_cast<size_t>(page) : 4096;
+  for (size_t o = 0; o < bytes; o += step) p[o] = 1;
   p[bytes - 1] = 1;
   std::free(const_cast<char*>(p));
   return bytes;

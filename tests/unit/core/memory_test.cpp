@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <vector>
@@ -42,12 +43,14 @@ long minor_faults() {
   return u.ru_minflt;
 }
 
+const size_t kPage = static_cast<size_t>(sysconf(_SC_PAGESIZE));
+
 /// Allocates `bytes`, writes one byte per page, frees it; returns the page faults that took.
 long faults_to_touch(size_t bytes) {
   const long before = minor_faults();
   auto* p = static_cast<volatile char*>(std::malloc(bytes));
   EXPECT_NE(p, nullptr);
-  for (size_t o = 0; p != nullptr && o < bytes; o += 4096) p[o] = 2;
+  for (size_t o = 0; p != nullptr && o < bytes; o += kPage) p[o] = 2;
   std::free(const_cast<char*>(p));
   return minor_faults() - before;
 }
@@ -57,10 +60,12 @@ TEST(CoreMemory, PrefaultedHeapServesTheNextBlocksWithoutPageFaults) {
   EXPECT_EQ(pitsense::prefault_heap(0), 0u);
   constexpr size_t kMiB = size_t{1} << 20;
   ASSERT_EQ(pitsense::prefault_heap(64 * kMiB), 64 * kMiB);
-  // 32 MiB (8192 pages) carved from the prefaulted block: almost no faults.
-  EXPECT_LT(faults_to_touch(32 * kMiB), 512);
-  // The control: 192 MiB needs 128 MiB of fresh heap beyond it, a fault per page (32768).
-  EXPECT_GT(faults_to_touch(192 * kMiB), 16384);
+  const auto pages = [](size_t bytes) { return static_cast<long>(bytes / kPage); };
+  // 32 MiB (8192 pages of 4 kB) carved from the prefaulted block: almost no faults (0 here;
+  // 8193 without the prefault).
+  EXPECT_LT(faults_to_touch(32 * kMiB), pages(32 * kMiB) / 16);
+  // The control: 192 MiB needs 128 MiB of fresh heap beyond it, a fault per page.
+  EXPECT_GT(faults_to_touch(192 * kMiB), pages(128 * kMiB) / 2);
 }
 
 }  // namespace
