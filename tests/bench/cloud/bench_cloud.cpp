@@ -380,8 +380,8 @@ int main(int argc, char** argv) {
   // Pre-fault 768 MiB of heap, kept after its free. A first touch of a page is slow on this
   // VM, and the first calls of a stage grew the heap: the 20 mm voxel run took 133, 62, 57,
   // then 25 ns/point. Every row, ours and the peers', now starts from a warm heap, as a
-  // service does after its first sweeps.
-  if (kept) pitsense::prefault_heap(size_t{768} << 20);
+  // service does after its first sweeps. (A no-op when the heap is not kept.)
+  pitsense::prefault_heap(size_t{768} << 20);
   std::printf("# allocator: %s\n",
               kept ? "freed memory kept (keep_freed_memory), 768 MiB pre-faulted" : "glibc defaults");
   std::printf(
