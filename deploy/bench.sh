@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The benchmark command (README): builds every benchmark (Release, with the PCL / Open3D / CGAL
 # peers) into build-bench/ and runs them, each printing its figures beside the peer measured in
-# the same run. Numbers, not pass/fail. Usage: deploy/bench.sh [codec|sim|assembly|cloud|bus]...
+# the same run. Numbers, not pass/fail. Usage: deploy/bench.sh [codec|sim|assembly|cloud|bus|accuracy]...
+# accuracy: the full pipeline on 30 random scenes (tests/bench/accuracy/run.sh; PITSENSE_ACCURACY_SEEDS
+# sets the count), report in out/accuracy/accuracy.md.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${PITSENSE_BENCH_BUILD:-$root/build-bench}"
@@ -9,7 +11,7 @@ build="${PITSENSE_BENCH_BUILD:-$root/build-bench}"
 cmake -G Ninja -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DPITSENSE_BUILD_BENCH=ON \
   -DPITSENSE_BUILD_TESTS=ON >/dev/null
 which=("$@")
-((${#which[@]})) || which=(codec sim assembly cloud bus)
+((${#which[@]})) || which=(codec sim assembly cloud bus accuracy)
 for w in "${which[@]}"; do
   echo "=== $w"
   case "$w" in
@@ -19,6 +21,9 @@ for w in "${which[@]}"; do
     cloud) cmake --build "$build" --target cloud_bench -j "$(nproc)" && "$build/bin/cloud_bench" 100000 300000 1000000 ;;
     bus) cmake --build "$build" --target pitsense-bus-bench pitsense-bus-probe -j "$(nproc)" && \
            "$root/tests/bench/bus/run.sh" "$build/bin" ;;
-    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus)" >&2; exit 2 ;;
+    accuracy) cmake --build "$build" --target pitsense pitsense-demo pitsense-sim pitsense-timesync pitsense-pose \
+                pitsense-assembler pitsense-conditioner pitsense-recorder pitsense-report -j "$(nproc)" && \
+              "$root/tests/bench/accuracy/run.sh" "$build/bin" --seeds "${PITSENSE_ACCURACY_SEEDS:-30}" ;;
+    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy)" >&2; exit 2 ;;
   esac
 done

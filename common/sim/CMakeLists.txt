@@ -7,7 +7,7 @@ find_package(GeographicLib REQUIRED)
 
 pitsense_library(NAME sim
   SOURCES src/scene.cpp src/world.cpp src/trajectory.cpp src/lidar.cpp src/gnss.cpp
-          src/simulator.cpp src/truth.cpp
+          src/simulator.cpp src/truth.cpp src/random_scene.cpp
   PUBLIC_LIBS pitsense::core pitsense::config Eigen3::Eigen
   PRIVATE_LIBS nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
 target_include_directories(pitsense_sim PRIVATE ${GeographicLib_INCLUDE_DIRS})

@@ -7,8 +7,10 @@ lidars:                                   # must match deploy/scenes/paper.yaml 
   - {id: left,  xyz_m: [0.0, 0.0, 2.0], rpy_deg: [90.0, 0.0, 45.0],  min_range_m: 0.05, max_range_m: 80.0}
   - {id: right, xyz_m: [0.0, 0.0, 2.0], rpy_deg: [90.0, 0.0, -45.0], min_range_m: 0.05, max_range_m: 80.0}
 interpolation:
-  method: lagrange                # nearest | linear (lerp + slerp) | lagrange (paper eq. 1-5)
-  lagrange_n: 3                   # samples nearest the beam time, 1..8
+  method: local_fit               # nearest | linear (lerp + slerp) | lagrange (paper eq. 1-5) | local_fit
+  lagrange_n: 3                   # lagrange: samples nearest the beam time, 1..8 (also local_fit's fallback)
+  fit_window_s: 0.2               # local_fit: least-squares window [T - this, T + this]; frames wait this long
+  fit_degree: 2                   # local_fit: polynomial degree, 1..3
   max_extrapolation_s: 0.02       # beyond the pose history: allowed up to this, then refused
   history_samples: 2000           # pose samples kept (20 s at 100 Hz)
 deskew:
@@ -18,13 +20,14 @@ echo: first                       # first | last | strongest | all (after range 
 sweep:
   reversal_hysteresis_deg: 1.0    # yaw retreat from its extreme that marks a swing reversal
   dwell_band_deg: 0.5             # yaw within +-this counts as standing still
-  dwell_min_s: 0.3                # standing still this long is a dwell; a sweep ends when it ends
+  dwell_min_s: 0.3                # standing still this long is a dwell: one cut, at its start
+  min_duration_s: 2.0             # a reversal/dwell cut this soon after the previous one is dropped
   max_duration_s: 30.0            # a sweep ends after this long at the latest
   max_yaw_span_deg: 360.0         # ... or after this much yaw
   idle_timeout_s: 1.0             # no frame for this long (wall time): the sweep ends (end of input)
   flush_on_shutdown: true         # SIGINT/SIGTERM: publish the partial sweep
 queues:
-  max_pose_wait_s: 0.3            # a frame waits this long (wall time) for the poses after it
+  max_pose_wait_s: 0.5            # a frame waits this long (wall time) for the poses after it (> fit_window_s)
   max_waiting_frames: 200         # frames waiting for poses (oldest dropped, counted)
   max_pending_frames: 6000        # transformed frames not yet in a published sweep
   max_output_sweeps: 4            # completed sweeps not yet published

@@ -24,9 +24,15 @@ chain:
     cell_m: 0.5
     connectivity: 26              # 6 | 26
     min_component_points: 200     # also keep every region with at least this many points (0: only the largest)
-  statistical_outliers:           # local outliers: mean k-NN distance > mean + stddev_mul * sigma
+    linking: range_aware          # cells | range_aware (cells, plus range-image neighbours i, j with
+                                  # |p_i - p_j| <= link_spacing_mul * min(s_i, s_j), s = measured spacing)
+    link_spacing_mul: 4.0         # range_aware only, >= 1
+  statistical_outliers:           # local outliers (mean k-NN distance d_i)
+    mode: range_aware             # global: d_i > mean + stddev_mul * sigma (PCL) | range_aware:
+                                  # d_i / median_{j in kNN(i)} d_j > ratio_max
     k: 16
-    stddev_mul: 2.0
+    stddev_mul: 2.0               # global only
+    ratio_max: 3.0                # range_aware only, >= 1
   bilateral:                      # eq. 6–12
     k: 16
     sigma_c_m: 0.10               # Wc, spatial [m]

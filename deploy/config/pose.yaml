@@ -17,6 +17,9 @@ time:
 site:
   origin: {lat_deg: 38.88, lon_deg: 121.53, alt_m: 10.0}   # alt_m: ellipsoidal height (HAE)
   geoid_separation_fallback_m: 0.0  # used when GGA has no geoid separation; null = degrade
+  max_distance_m: 20000           # a fix farther from the origin (horizontal) is invalid:
+  max_height_m: 3000              # ... or farther up/down in site ENU; diagnostics ERROR
+                                  # "far from the site origin" (a wrong origin, another site)
 vehicle:
   antenna_lever_m: [0.0, 0.0, 2.5]      # primary GNSS antenna in base_link (x fwd, y left, z up)
   ins_lever_m: [0.0, 0.0, 2.5]          # INS reference point in base_link (source: ins)

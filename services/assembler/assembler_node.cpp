@@ -2,8 +2,8 @@
 
 #include <chrono>
 #include <iostream>
-#include <utility>
 #include <sstream>
+#include <utility>
 
 #include "pitsense/cloud/pointcloud2.hpp"
 #include "pitsense/io/signals.hpp"
@@ -26,8 +26,8 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     m.min_range_m = static_cast<float>(l.get<double>("min_range_m", {0, 1000}));
     m.max_range_m = static_cast<float>(l.get<double>("max_range_m", {0, 1000}));
     if (xyz.size() == 3 && rpy.size() == 3) {
-      m.base_to_lidar = assembly::extrinsic_from_xyz_rpy({xyz[0], xyz[1], xyz[2]},
-                                                         {rpy[0], rpy[1], rpy[2]});
+      m.base_to_lidar =
+          assembly::extrinsic_from_xyz_rpy({xyz[0], xyz[1], xyz[2]}, {rpy[0], rpy[1], rpy[2]});
     }
     if (m.max_range_m <= m.min_range_m) l.error("max_range_m", "must be greater than min_range_m");
     if (m.id.empty()) l.error("id", "must not be empty");
@@ -36,11 +36,15 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   }
   {
     config::Node n = root.child("interpolation");
-    const std::string method = n.get_enum("method", {"nearest", "linear", "lagrange"});
-    core.interpolation.method = method == "nearest"  ? InterpolationMethod::kNearest
-                                : method == "linear" ? InterpolationMethod::kLinear
-                                                     : InterpolationMethod::kLagrange;
+    const std::string method = n.get_enum("method", {"nearest", "linear", "lagrange", "local_fit"});
+    core.interpolation.method = method == "nearest"     ? InterpolationMethod::kNearest
+                                : method == "linear"    ? InterpolationMethod::kLinear
+                                : method == "local_fit" ? InterpolationMethod::kLocalFit
+                                                        : InterpolationMethod::kLagrange;
     core.interpolation.lagrange_n = n.get<int>("lagrange_n", {1, 8});
+    core.interpolation.fit_window =
+        Duration::from_seconds(n.get<double>("fit_window_s", {1e-3, 2}));
+    core.interpolation.fit_degree = n.get<int>("fit_degree", {1, 3});
     core.interpolation.max_extrapolation =
         Duration::from_seconds(n.get<double>("max_extrapolation_s", {0, 1}));
     core.interpolation.capacity = n.get<unsigned>("history_samples", {8, 1e6});
@@ -65,6 +69,7 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     s.reversal_hysteresis_deg = n.get<double>("reversal_hysteresis_deg", {1e-3, 90});
     s.dwell_band_deg = n.get<double>("dwell_band_deg", {1e-3, 90});
     s.dwell_min = Duration::from_seconds(n.get<double>("dwell_min_s", {1e-3, 60}));
+    s.min_duration = Duration::from_seconds(n.get<double>("min_duration_s", {0, 600}));
     s.max_duration = Duration::from_seconds(n.get<double>("max_duration_s", {0.1, 600}));
     s.max_yaw_span_deg = n.get<double>("max_yaw_span_deg", {1, 3600});
     s.idle_timeout = Duration::from_seconds(n.get<double>("idle_timeout_s", {0.01, 600}));
@@ -86,7 +91,9 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     c.cloud_topic = n.get<std::string>("cloud");
     c.diagnostics_topic = n.get<std::string>("diagnostics");
     const std::pair<const char*, const std::string*> topics[] = {
-        {"pose", &c.pose_topic}, {"frame_prefix", &c.frame_prefix}, {"cloud", &c.cloud_topic},
+        {"pose", &c.pose_topic},
+        {"frame_prefix", &c.frame_prefix},
+        {"cloud", &c.cloud_topic},
         {"diagnostics", &c.diagnostics_topic}};
     for (const auto& [key, value] : topics) {
       if (n.has(key) && (value->empty() || (*value)[0] != '/')) {
@@ -109,7 +116,8 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
       std::istringstream lines(probe.error().message);
       for (std::string line; std::getline(lines, line);) {
         const auto colon = line.find(':');
-        r.add_error(line.substr(0, colon), colon == std::string::npos ? line : line.substr(colon + 2));
+        r.add_error(line.substr(0, colon),
+                    colon == std::string::npos ? line : line.substr(colon + 2));
       }
     }
   }
@@ -142,9 +150,9 @@ Status AssemblerNode::start() {
   if (!ps.ok()) return ps.error();
   subs_.push_back(std::move(ps.value()));
   for (const auto& l : cfg_.core.lidars) {
-    auto fs = bus_->subscribe<msg::ScanFrame>(cfg_.frame_prefix + l.id + "/frame",
-                                              bus::qos::stream(50),
-                                              [this](const msg::ScanFrame& f) { on_frame(f); });
+    auto fs =
+        bus_->subscribe<msg::ScanFrame>(cfg_.frame_prefix + l.id + "/frame", bus::qos::stream(50),
+                                        [this](const msg::ScanFrame& f) { on_frame(f); });
     if (!fs.ok()) return fs.error();
     subs_.push_back(std::move(fs.value()));
   }
@@ -208,7 +216,8 @@ void AssemblerNode::publish_diagnostics() {
   s.name = "pitsense-assembler";
   s.hardware_id = "assembler";
   const bool trouble = n.frames_extrapolation_refused + n.frames_dropped_overflow +
-                           n.sweeps_dropped_overflow + publish_errors_ > 0;
+                           n.sweeps_dropped_overflow + publish_errors_ >
+                       0;
   s.level = trouble ? msg::DiagnosticStatus::kWarn : msg::DiagnosticStatus::kOk;
   s.message = trouble ? "frames or sweeps dropped (see values)" : "ok";
   auto kv = [&](const char* k, uint64_t v) { s.values.push_back({k, std::to_string(v)}); };
@@ -241,6 +250,7 @@ void AssemblerNode::publish_diagnostics() {
   kv("cuts_max_span", n.cuts_max_span);
   kv("cuts_idle", n.cuts_idle);
   kv("cuts_flush", n.cuts_flush);
+  kv("cuts_suppressed", n.cuts_suppressed);
   a.status.push_back(std::move(s));
   if (diag_pub_) (void)diag_pub_->publish(a);
 }

@@ -69,6 +69,8 @@ Result<PoseNodeConfig> load_config(const std::string& file) {
     c.solver.origin.hae_m = o.get<double>("alt_m", {-1000, 10000});
     o.finish();
     c.solver.geoid_sep_fallback_m = s.get_optional<double>("geoid_separation_fallback_m", {-150, 150});
+    c.solver.max_site_distance_m = s.get<double>("max_distance_m", {1, 1e6});
+    c.solver.max_site_height_m = s.get<double>("max_height_m", {1, 1e5});
     s.finish();
   }
   {

@@ -25,6 +25,7 @@
 #include "pitsense/cloud/voxel.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/eval/heights.hpp"
+#include "pitsense/eval/retention.hpp"
 #include "pitsense/io/pcd.hpp"
 #include "pitsense/sim/scene.hpp"
 
@@ -180,42 +181,106 @@ json summary_json(const std::vector<eval::ObjectHeight>& hs) {
           {"max_abs_error_mm", r3(s.max_abs_error_mm, 10)}, {"rms_error_mm", r3(s.rms_error_mm, 10)}};
 }
 
-/// The sweep to report: the last conditioned one in which every object was measured (a final
-/// partial sweep may miss some), else the last one.
+/// The swing a sweep covers, from the true yaw over its time span (first to last point).
+struct Coverage {
+  double swept_deg = 0;   // max - min true yaw over the sweep
+  double required_deg = 0;  // the scene's limit-to-limit span, less the tolerance
+  bool complete = false;
+};
+
+/// A sweep is complete when the true yaw over its points' time span reaches from one swing
+/// limit to the other (within kCompleteToleranceDeg): whatever its position in the run, a
+/// sweep cut short (end of input, a dwell, a restart) is not.
+constexpr double kCompleteToleranceDeg = 2.0;
+
+Coverage sweep_coverage(const cloud::Cloud& raw, int64_t stamp_ns, const Truth& truth,
+                        const sim::SwingConfig& swing) {
+  Coverage c;
+  c.required_deg = std::abs(swing.to_deg - swing.from_deg) - kCompleteToleranceDeg;
+  if (raw.size() == 0 || truth.t.empty()) return c;
+  const auto [lo, hi] = std::minmax_element(raw.time_offset.begin(), raw.time_offset.end());
+  const int64_t t0 = stamp_ns + static_cast<int64_t>(static_cast<double>(*lo) * 1e9);
+  const int64_t t1 = stamp_ns + static_cast<int64_t>(static_cast<double>(*hi) * 1e9);
+  auto b = std::lower_bound(truth.t.begin(), truth.t.end(), t0);
+  auto e = std::upper_bound(truth.t.begin(), truth.t.end(), t1);
+  if (b >= e) return c;
+  const auto [ymin, ymax] = std::minmax_element(truth.yaw.begin() + (b - truth.t.begin()),
+                                                truth.yaw.begin() + (e - truth.t.begin()));
+  c.swept_deg = (*ymax - *ymin) * kRad2Deg;
+  c.complete = c.swept_deg >= c.required_deg;
+  return c;
+}
+
+/// The sweep to report: the last complete one (sweep_coverage). Without truth (no
+/// trajectory), the last one in which every object was measured.
 struct Chosen {
   int index = -1;
   std::vector<eval::ObjectHeight> conditioned, raw;
   cloud::Cloud raw_cloud;
   size_t conditioned_points = 0;
+  Coverage coverage;
+  size_t sweeps_complete = 0, sweeps_incomplete = 0;
 };
 
 Chosen choose_sweep(const std::string& dir, const sim::Scene& scene, const std::vector<CloudEntry>& clouds,
                     std::string* err) {
   Chosen best;
+  Truth truth;
+  const bool have_truth = truth.load(dir + "/truth/trajectory.csv");
+  std::map<int, int64_t> stamp;
   std::vector<int> indices;
   for (const auto& c : clouds) {
     if (c.kind == "conditioned") indices.push_back(c.index);
+    if (c.kind == "assembled") stamp[c.index] = c.stamp_ns;
   }
   std::sort(indices.rbegin(), indices.rend());
   for (int idx : indices) {
-    auto cond = load_cloud(pcd_name(dir, "conditioned", idx));
     auto raw = load_cloud(pcd_name(dir, "assembled", idx));
-    if (!cond.ok() || !raw.ok()) {
-      *err += "sweep " + std::to_string(idx) + ": " +
-              (!cond.ok() ? cond.error().to_string() : raw.error().to_string()) + "\n";
+    if (!raw.ok()) {
+      *err += "sweep " + std::to_string(idx) + ": " + raw.error().to_string() + "\n";
+      continue;
+    }
+    const Coverage cov = have_truth && stamp.count(idx)
+                             ? sweep_coverage(raw.value(), stamp[idx], truth, scene.platform.swing)
+                             : Coverage{};
+    (cov.complete ? best.sweeps_complete : best.sweeps_incomplete)++;
+    if (best.index >= 0 || (have_truth && !cov.complete)) continue;
+    auto cond = load_cloud(pcd_name(dir, "conditioned", idx));
+    if (!cond.ok()) {
+      *err += "sweep " + std::to_string(idx) + ": " + cond.error().to_string() + "\n";
       continue;
     }
     Chosen c;
     c.index = idx;
+    c.coverage = cov;
     c.conditioned = eval::measure_heights(scene, cond->xyz);
     c.raw = eval::measure_heights(scene, raw->xyz);
     c.conditioned_points = cond->size();
     c.raw_cloud = std::move(raw.value());
-    const bool complete = eval::summarize(c.conditioned).measured == scene.objects.size();
-    if (best.index < 0 || complete) best = std::move(c);
-    if (complete) break;
+    if (!have_truth && eval::summarize(c.conditioned).measured != scene.objects.size()) continue;
+    c.sweeps_complete = best.sweeps_complete;
+    c.sweeps_incomplete = best.sweeps_incomplete;
+    best = std::move(c);
   }
   return best;
+}
+
+/// Why a pass's result does not count (empty when it does): no complete sweep, or objects of
+/// the scene not measured in the reported sweep.
+std::string verdict(const std::string& pass, const Chosen& ch, size_t objects) {
+  if (ch.index < 0) {
+    return pass + ": no complete sweep (the true yaw must span the swing limits within " +
+           std::to_string(kCompleteToleranceDeg) + " deg; " + std::to_string(ch.sweeps_incomplete) +
+           " sweep(s), none complete)\n";
+  }
+  std::string missing;
+  for (const auto* hs : {&ch.conditioned, &ch.raw}) {
+    for (const auto& h : *hs) {
+      if (!h.measured_m) missing += " " + h.name + (hs == &ch.raw ? " (raw)" : "");
+    }
+  }
+  if (ch.conditioned.size() != objects) missing += " (object count mismatch)";
+  return missing.empty() ? "" : pass + ": sweep " + std::to_string(ch.index) + ": not measured:" + missing + "\n";
 }
 
 }  // namespace
@@ -255,6 +320,11 @@ int main(int argc, char** argv) {
   json rep;
   rep["scene"] = scene_path;
   rep["conditions"] = sim::to_string(scene.conditions);
+  rep["lidars"] = json::array();
+  for (const auto& l : scene.lidars) {
+    rep["lidars"].push_back({{"id", l.id}, {"step_deg", l.step_deg}, {"rate_hz", l.rate_hz}});
+  }
+  rep["swing_rate_deg_s"] = scene.platform.swing.rate_deg_s;
   std::string errors;
 
   // --- Objects (Table 1 / Fig. 10): raw vs conditioned, last complete sweep.
@@ -264,15 +334,38 @@ int main(int argc, char** argv) {
   rep["sweeps"] = n_conditioned;
   rep["sweeps_assembled"] = n_assembled;
   Chosen ch = choose_sweep(dir, scene, clouds, &errors);
+  std::string failures = verdict("day", ch, scene.objects.size());
   rep["objects"] = json::array();
+  rep["sweeps_complete"] = ch.sweeps_complete;
+  rep["sweeps_incomplete"] = ch.sweeps_incomplete;
   if (ch.index >= 0) {
     rep["reported_sweep"] = ch.index;
+    rep["reported_sweep_coverage_deg"] = r3(ch.coverage.swept_deg, 100);
     rep["objects"] = heights_json(ch.conditioned);
     for (size_t i = 0; i < ch.raw.size(); ++i) {
       auto& o = rep["objects"][i];
       o["raw_measured_m"] = ch.raw[i].measured_m ? json(r3(*ch.raw[i].measured_m, 1e4)) : json(nullptr);
       o["raw_error_mm"] = ch.raw[i].measured_m ? json(r3(ch.raw[i].error_mm, 10)) : json(nullptr);
       o["raw_points"] = ch.raw[i].points;
+      const auto bound = eval::sampling_bound(scene, scene.objects[i]);
+      o["sampling_bound_mm"] = {{"vertical", r3(bound.vertical_mm, 10)},
+                                {"horizontal", r3(bound.horizontal_mm, 10)},
+                                {"total", r3(bound.total_mm(), 10)}};
+    }
+    // Far field: raw-occupied ground cells still occupied after conditioning, per range ring.
+    {
+      auto cond = load_cloud(pcd_name(dir, "conditioned", ch.index));
+      if (cond.ok()) {
+        json bins = json::array();
+        for (const auto& b : eval::ground_retention(scene, ch.raw_cloud.xyz, cond->xyz)) {
+          bins.push_back({{"from_m", b.from_m}, {"to_m", b.to_m}, {"raw_cells", b.raw_cells},
+                          {"kept_cells", b.kept_cells}, {"share", r3(b.share(), 1e4)}});
+        }
+        rep["ground_retention"] = {{"definition", "share of the raw sweep's occupied 0.5 m ground cells "
+                                                  "(>= 1 m from objects) still occupied after conditioning, "
+                                                  "per 5 m ring around the swing axis"},
+                                   {"bins", bins}};
+      }
     }
     rep["objects_summary"] = {{"conditioned", summary_json(ch.conditioned)}, {"raw", summary_json(ch.raw)}};
     rep["estimator"] = eval::EstimatorParams{}.describe();
@@ -282,8 +375,10 @@ int main(int argc, char** argv) {
   // --- Night (Fig. 10-11).
   if (!night_dir.empty()) {
     auto nscene = sim::load_scene(night_dir + "/scene.yaml");
+    if (!nscene.ok()) failures += "night: " + nscene.error().message + "\n";
     if (nscene.ok()) {
       Chosen nch = choose_sweep(night_dir, nscene.value(), read_clouds(night_dir), &errors);
+      failures += verdict("night", nch, nscene->objects.size());
       if (nch.index >= 0) {
         rep["night"] = {{"objects", heights_json(nch.conditioned)},
                         {"summary", summary_json(nch.conditioned)},
@@ -629,6 +724,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!errors.empty()) rep["errors"] = errors;
+  if (!failures.empty()) rep["failures"] = failures;
 
   // --- Files.
   {
@@ -639,7 +735,11 @@ int main(int argc, char** argv) {
   md << "# pitsense demo report\n\nScene `" << scene_path << "` (" << rep["conditions"].get<std::string>()
      << "), " << n_conditioned << " conditioned sweep(s).\n\n";
   if (ch.index >= 0) {
-    md << "## Object heights (paper Table 1, Fig. 10)\n\nSweep " << ch.index << "; estimator: "
+    md << "## Object heights (paper Table 1, Fig. 10)\n\nSweep " << ch.index
+       << ", the last complete one (true yaw spans " << rep["reported_sweep_coverage_deg"]
+       << " deg of the swing's " << std::abs(scene.platform.swing.to_deg - scene.platform.swing.from_deg)
+       << "; " << ch.sweeps_complete << " complete, " << ch.sweeps_incomplete
+       << " incomplete sweeps in the run); estimator: "
        << rep["estimator"].get<std::string>() << ".\n\n"
        << "| object | range [m] | true [m] | raw [m] | raw error [mm] | conditioned [m] | error [mm] | points |\n"
        << "|---|---|---|---|---|---|---|---|\n";
@@ -659,6 +759,15 @@ int main(int argc, char** argv) {
          << rep["night"]["summary"]["max_abs_error_mm"] << " mm (conditioned).\n";
     }
     md << "\n![heights](heights.png)\n\n![clouds](cloud.png)\n\n";
+  }
+  if (rep.contains("ground_retention")) {
+    md << "## Far field\n\n" << rep["ground_retention"]["definition"].get<std::string>()
+       << ".\n\n| range [m] | raw cells | kept [%] |\n|---|---|---|\n";
+    for (const auto& b : rep["ground_retention"]["bins"]) {
+      md << "| " << b["from_m"] << "–" << b["to_m"] << " | " << b["raw_cells"] << " | "
+         << r3(100.0 * b["share"].get<double>(), 10) << " |\n";
+    }
+    md << "\n";
   }
   if (!rep["compression"].empty()) {
     md << "## Compression (paper Fig. 9)\n\n| voxel [mm] | kept [%] | mean abs height error [mm] | max [mm] |\n|---|---|---|---|\n";
@@ -722,7 +831,9 @@ int main(int argc, char** argv) {
     }
     md << "![latency](latency.png)\n";
   }
-  if (!errors.empty()) md << "\n## Problems\n\n```\n" << errors << "```\n";
+  if (!errors.empty() || !failures.empty()) {
+    md << "\n## Problems\n\n```\n" << failures << errors << "```\n";
+  }
   {
     std::ofstream out(dir + "/report.md");
     out << md.str();
@@ -734,5 +845,9 @@ int main(int argc, char** argv) {
     if (std::system(cmd.c_str()) != 0) std::cerr << "pitsense-report: plotting failed (" << cmd << ")\n";
   }
   std::cout << "pitsense-report: wrote " << dir << "/report.json and report.md\n";
+  if (!failures.empty()) {
+    std::cerr << "pitsense-report: the run does not count:\n" << failures;
+    return 1;
+  }
   return 0;
 }

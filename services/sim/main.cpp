@@ -1,4 +1,5 @@
-// pitsense-sim --scene FILE [--validate] ... (see services/sim/README.md)
+// pitsense-sim --scene FILE [--validate] ... | --random-scene SEED --out FILE
+// (services/sim/README.md)
 #include <iostream>
 
 #include "pitsense/sim/scene.hpp"
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
     std::cerr << opt.error().message << "\n";
     return 2;
   }
+  if (opt->random_scene_seed) return sim_service::write_random_scene(opt.value());
   auto scene = sim::load_scene(opt->scene_file);
   if (!scene) {
     std::cerr << scene.error().message << "\n";

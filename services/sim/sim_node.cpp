@@ -2,12 +2,16 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include "cola_server.hpp"
@@ -16,6 +20,7 @@
 #include "pitsense/io/serial.hpp"
 #include "pitsense/io/signals.hpp"
 #include "pitsense/sim/emit.hpp"
+#include "pitsense/sim/random_scene.hpp"
 #include "pitsense/sim/simulator.hpp"
 #include "pitsense/sim/truth.hpp"
 
@@ -26,8 +31,27 @@ std::string usage() {
          "         [--time sim|real] [--speed X] [--sync-udp HOST:PORT|off] [--nmea-udp HOST:PORT|off]\n"
          "         [--nmea-pty] [--nmea-serial DEVICE] [--cola-tcp-base PORT] [--wait-clients S]\n"
          "         [--truth-dir DIR] [--capture-dir DIR] [--quiet]\n"
+         "       pitsense-sim --random-scene SEED --out FILE [--duration-cap S]\n"
          "defaults: --time sim --speed 4 (real: 1; 0 = unpaced) --sync-udp 127.0.0.1:5600\n"
          "          --nmea-udp 127.0.0.1:5601, CoLa servers off (LiDAR i on PORT+i when given)\n";
+}
+
+std::optional<uint64_t> parse_u64(const std::string& text) {
+  uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != end) return std::nullopt;
+  return v;
+}
+
+std::optional<double> parse_positive_seconds(const std::string& text) {
+  double v = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v) || v <= 0) {
+    return std::nullopt;
+  }
+  return v;
 }
 
 Result<Options> parse_args(const std::vector<std::string>& args) {
@@ -54,8 +78,20 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
         return fail(a.rfind("--", 0) == 0 ? a + " needs a value (or is unknown)" : "unexpected argument '" + a + "'");
       } else if (a == "--scene") {
         o.scene_file = v;
-      } else if (a == "--seed") {
-        o.seed = std::stoull(v);
+      } else if (a == "--seed" || a == "--random-scene") {
+        const auto seed = parse_u64(v);
+        if (!seed) {
+          return fail("bad seed '" + v + "' for " + a +
+                      ": expected an integer 0..18446744073709551615");
+        }
+        (a == "--seed" ? o.seed : o.random_scene_seed) = seed;
+      } else if (a == "--out") {
+        o.out_file = v;
+      } else if (a == "--duration-cap") {
+        o.duration_cap_s = parse_positive_seconds(v);
+        if (!o.duration_cap_s) {
+          return fail("bad value '" + v + "' for --duration-cap: expected seconds > 0");
+        }
       } else if (a == "--duration") {
         o.duration_s = std::stod(v);
         if (*o.duration_s <= 0) return fail("--duration must be > 0");
@@ -93,14 +129,60 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
       return fail("bad value '" + v + "' for " + a);
     }
   }
+  if (o.random_scene_seed) {
+    if (!o.scene_file.empty()) return fail("--random-scene and --scene exclude each other");
+    if (o.out_file.empty()) return fail("--random-scene needs --out FILE");
+    return o;
+  }
+  if (!o.out_file.empty() || o.duration_cap_s) {
+    return fail("--out and --duration-cap go with --random-scene");
+  }
   if (o.scene_file.empty()) return fail("--scene FILE is required");
   return o;
+}
+
+int write_random_scene(const Options& opt) {
+  const uint64_t seed = opt.random_scene_seed.value_or(0);
+  auto scene = sim::random_scene(seed, sim::RandomSceneOptions{opt.duration_cap_s});
+  if (!scene) {
+    std::cerr << "pitsense-sim: --random-scene " << seed << ": " << scene.error().message << "\n";
+    return 1;
+  }
+  std::string text =
+      "# Random scene of the pitsense-sim family (services/sim/README.md): pitsense sim "
+      "--random-scene " +
+      std::to_string(seed);
+  if (opt.duration_cap_s) {
+    std::ostringstream cap;
+    cap << *opt.duration_cap_s;
+    text += " --duration-cap " + cap.str();
+  }
+  text += "\n# Keys and defaults: common/sim/README.md.\n" + sim::scene_yaml(scene.value());
+  // Written in place (so devices and pipes work too); a failed write is reported, never hidden.
+  errno = 0;
+  std::ofstream f(opt.out_file, std::ios::binary | std::ios::trunc);
+  if (f) f << text;
+  if (f) f.close();
+  if (!f) {
+    const int err = errno;
+    std::cerr << "pitsense-sim: cannot write " << opt.out_file << ": "
+              << (err != 0 ? std::strerror(err) : "write failed") << "\n";
+    return 3;
+  }
+  const auto& sc = scene.value();
+  if (!opt.quiet) {
+    std::cout << opt.out_file << ": random scene " << seed << " (" << sc.objects.size()
+              << " objects, " << sc.lidars.size() << " LiDARs, " << sim::to_string(sc.conditions)
+              << ", swing " << sc.platform.swing.from_deg << ".." << sc.platform.swing.to_deg
+              << " deg, " << sc.duration_s << " s)\n";
+  }
+  return 0;
 }
 
 namespace {
 
 struct Truth {
-  std::ofstream frames, gnss;
+  std::ofstream frames, gnss, spurious;
 };
 
 void write_file(const std::filesystem::path& p, const std::string& text) {
@@ -179,7 +261,9 @@ int run(const Options& opt, sim::Scene scene) {
     truth->frames << sim::truth::frames_header();
     truth->gnss.open(d / "gnss.csv", std::ios::binary);
     truth->gnss << sim::truth::gnss_header();
-    if (!truth->frames || !truth->gnss) {
+    truth->spurious.open(d / "spurious.csv", std::ios::binary);
+    truth->spurious << sim::truth::spurious_header();
+    if (!truth->frames || !truth->gnss || !truth->spurious) {
       std::cerr << "pitsense-sim: cannot write to " << opt.truth_dir << "\n";
       return 3;
     }
@@ -273,7 +357,10 @@ int run(const Options& opt, sim::Scene scene) {
         }
       }
       if (idx < cola.size()) cola[idx].publish(scan);
-      if (truth) truth->frames << sim::truth::frames_row(sc, f);
+      if (truth) {
+        truth->frames << sim::truth::frames_row(sc, f);
+        truth->spurious << sim::truth::spurious_rows(sc, f);
+      }
     }
   }
   if (!opt.quiet) {

@@ -14,6 +14,9 @@ namespace pitsense::sim_service {
 
 struct Options {
   std::string scene_file;
+  std::optional<uint64_t> random_scene_seed;  // --random-scene: write a scene and exit
+  std::string out_file;                       // --out (with --random-scene)
+  std::optional<double> duration_cap_s;       // --duration-cap (with --random-scene) [s]
   bool validate = false;
   std::optional<uint64_t> seed;
   std::optional<double> duration_s;
@@ -33,6 +36,14 @@ struct Options {
 /// Parses argv; on error returns the message (with usage).
 Result<Options> parse_args(const std::vector<std::string>& args);
 std::string usage();
+
+/// Strict decimal parsers for the command line: the whole text, no sign, no overflow.
+std::optional<uint64_t> parse_u64(const std::string& text);
+std::optional<double> parse_positive_seconds(const std::string& text);
+
+/// --random-scene: generates the scene, writes it to out_file; returns the process exit code
+/// (0; 1 the generator refused the options; 3 the file could not be written).
+int write_random_scene(const Options& options);
 
 /// Runs the simulation; returns the process exit code.
 int run(const Options& options, sim::Scene scene);

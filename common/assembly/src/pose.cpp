@@ -1,5 +1,6 @@
 #include "pitsense/assembly/pose.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cassert>
@@ -9,7 +10,15 @@ namespace pitsense::assembly {
 
 namespace {
 constexpr int kMaxWindow = 8;
+constexpr int kMaxFitDegree = 3;
 constexpr double kPi = 3.14159265358979323846;
+
+// Kernel of the local fit on u = (tau - T) / h, |u| <= 1 (biweight; 0 at the window's edges,
+// so a sample entering or leaving the window changes the result continuously).
+double fit_kernel(double u) {
+  const double a = 1.0 - u * u;
+  return a > 0 ? a * a : 0.0;
+}
 }  // namespace
 
 Eigen::Isometry3d InterpolatedPose::isometry() const {
@@ -67,16 +76,129 @@ void lagrange_weights(std::span<const double> tau, double T, std::span<double> w
   }
 }
 
+namespace {
+// Local fit at T: minimise Σ k_i (y_i − Σ_j c_j u_i^j)², u_i = (tau_i − T)/h (centred and
+// scaled, so the normal matrix M = Σ k_i u_i^(j+l) has entries of order 1); the value at T is
+// c_0 = e_0ᵀ M⁻¹ Σ_i k_i u_i^j y_i, i.e. w_i = k_i · P(u_i) with P(u) = Σ_j (M⁻¹ e_0)_j u^j.
+// For values y_i (components c) the estimate is P·b with b_j = Σ_i k_i u_i^j y_i: one pass
+// accumulates the moments and b (add_values), no per-sample buffer.
+template <int M>  // M = degree + 1 coefficients
+class FitBasis {
+ public:
+  static constexpr int kValues = 6;  // x, y, z, yaw, pitch, roll
+  void add(double u) {
+    const double k = kernel(u);
+    if (k <= 0) return;
+    ++used_;
+    double p = k;
+    for (int j = 0; j < 2 * M - 1; ++j, p *= u) moment_[j] += p;
+  }
+  void add_values(double u, const std::array<double, kValues>& y) {
+    const double k = kernel(u);
+    if (k <= 0) return;
+    ++used_;
+    double p = k;
+    for (int j = 0; j < M; ++j, p *= u) {
+      moment_[j] += p;
+      for (int c = 0; c < kValues; ++c) b_[j][c] += p * y[c];
+    }
+    for (int j = M; j < 2 * M - 1; ++j, p *= u) moment_[j] += p;
+  }
+  // Solves for P; false if the fit is not determined.
+  bool solve() {
+    if (used_ < M) return false;
+    Eigen::Matrix<double, M, M> A;
+    for (int j = 0; j < M; ++j) {
+      for (int l = 0; l < M; ++l) A(j, l) = moment_[j + l];
+    }
+    const Eigen::LDLT<Eigen::Matrix<double, M, M>> ldlt(A);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.rcond() < 1e-12) return false;
+    p_ = ldlt.solve(Eigen::Matrix<double, M, 1>::Unit(0));
+    return true;
+  }
+  [[nodiscard]] double weight(double u) const {
+    const double k = kernel(u);
+    if (k <= 0) return 0.0;
+    double poly = 0;
+    for (int j = M - 1; j >= 0; --j) poly = poly * u + p_[j];
+    return k * poly;
+  }
+  // After solve(): the fitted value at u = 0 of component c of add_values().
+  [[nodiscard]] double value(int c) const {
+    double v = 0;
+    for (int j = 0; j < M; ++j) v += p_[j] * b_[j][c];
+    return v;
+  }
+
+ private:
+  static double kernel(double u) { return std::abs(u) <= 1.0 ? fit_kernel(u) : 0.0; }
+  int used_ = 0;
+  std::array<double, 2 * M - 1> moment_{};
+  std::array<std::array<double, kValues>, M> b_{};
+  Eigen::Matrix<double, M, 1> p_ = Eigen::Matrix<double, M, 1>::Zero();
+};
+
+// Calls f(FitBasis<degree + 1>{}) for degree 1..3; false for any other degree.
+template <typename F>
+bool with_basis(int degree, F&& f) {
+  switch (degree) {
+    case 1:
+      return f(FitBasis<2>{});
+    case 2:
+      return f(FitBasis<3>{});
+    case 3:
+      return f(FitBasis<4>{});
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+bool local_fit_weights(std::span<const double> tau, double T, double half_window_s, int degree,
+                       std::span<double> w) {
+  assert(w.size() >= tau.size());
+  if (degree < 1 || degree > kMaxFitDegree || !(half_window_s > 0)) return false;
+  return with_basis(degree, [&](auto b) {
+    for (const double t : tau) b.add((t - T) / half_window_s);
+    if (!b.solve()) return false;
+    for (size_t i = 0; i < tau.size(); ++i) w[i] = b.weight((tau[i] - T) / half_window_s);
+    return true;
+  });
+}
+
+std::string validate(const InterpolationConfig& c) {
+  std::string err;
+  auto bad = [&](const std::string& what) { err += (err.empty() ? "" : "\n") + what; };
+  if (c.lagrange_n < 1 || c.lagrange_n > kMaxWindow) {
+    bad("interpolation.lagrange_n: must be in 1..8");
+  }
+  if (c.method == InterpolationMethod::kLocalFit) {
+    if (c.fit_window.ns <= 0) bad("interpolation.fit_window: must be > 0");
+    if (c.fit_degree < 1 || c.fit_degree > kMaxFitDegree) {
+      bad("interpolation.fit_degree: must be in 1..3");
+    }
+  }
+  if (c.max_extrapolation.ns < 0) bad("interpolation.max_extrapolation: negative");
+  if (c.capacity < 8) bad("interpolation.capacity: must be >= 8");
+  return err;
+}
+
 PoseHistory::PoseHistory(InterpolationConfig config) : config_(config) {
   config_.lagrange_n = std::clamp(config_.lagrange_n, 1, kMaxWindow);
+  config_.fit_degree = std::clamp(config_.fit_degree, 1, kMaxFitDegree);
   config_.capacity = std::max<size_t>(config_.capacity, static_cast<size_t>(kMaxWindow));
 }
 
 int PoseHistory::window_size() const {
   switch (config_.method) {
-    case InterpolationMethod::kNearest: return 1;
-    case InterpolationMethod::kLinear: return 2;
-    case InterpolationMethod::kLagrange: return config_.lagrange_n;
+    case InterpolationMethod::kNearest:
+      return 1;
+    case InterpolationMethod::kLinear:
+      return 2;
+    case InterpolationMethod::kLagrange:
+    case InterpolationMethod::kLocalFit:
+      return config_.lagrange_n;  // the fit's fallback
   }
   return 1;
 }
@@ -104,6 +226,59 @@ PushResult PoseHistory::push(PoseSample s) {
 
 EvalStatus PoseHistory::evaluate(UtcTime T, bool allow_extrapolation, InterpolatedPose* out) const {
   if (samples_.empty()) return EvalStatus::kEmpty;
+  if (config_.method == InterpolationMethod::kLocalFit) {
+    EvalStatus st = EvalStatus::kEmpty;
+    if (evaluate_fit(T, allow_extrapolation, &st, out)) return st;
+  }
+  return evaluate_nearest(T, allow_extrapolation, out);
+}
+
+bool PoseHistory::evaluate_fit(UtcTime T, bool allow_extrapolation, EvalStatus* status,
+                               InterpolatedPose* out) const {
+  const Duration h = config_.fit_window;
+  const bool after = T > samples_.back().stamp, before = T < samples_.front().stamp;
+  if (after || before) {
+    const int64_t d = after ? (T - samples_.back().stamp).ns : (samples_.front().stamp - T).ns;
+    if (!allow_extrapolation || d > config_.max_extrapolation.ns) {
+      *status = (after && !allow_extrapolation) ? EvalStatus::kWait : EvalStatus::kRefused;
+      return true;
+    }
+  } else if (!allow_extrapolation && !(samples_.back().stamp > T + h)) {
+    *status = EvalStatus::kWait;  // a sample inside [T, T + h] may still arrive
+    return true;
+  }
+  const auto by_stamp = [](const PoseSample& s, UtcTime t) { return s.stamp < t; };
+  const auto lo = std::lower_bound(samples_.begin(), samples_.end(), T - h, by_stamp);
+  auto hi = lo;  // the window holds few samples: a linear scan beats a second binary search
+  int count = 0;
+  for (const UtcTime end = T + h; hi != samples_.end() && hi->stamp <= end; ++hi) ++count;
+  if (count < 2 * (config_.fit_degree + 1)) return false;
+  if (!after && !before && (lo->stamp > T || (hi - 1)->stamp < T)) return false;  // one-sided
+  // Nodes relative to T in seconds, so nanosecond epochs keep their precision.
+  const double inv_h_ns = 1.0 / static_cast<double>(h.ns);
+  InterpolatedPose p;
+  const bool fitted = with_basis(config_.fit_degree, [&](auto b) {
+    for (auto it = lo; it != hi; ++it) {
+      b.add_values(static_cast<double>((it->stamp - T).ns) * inv_h_ns,
+                   {it->position.x(), it->position.y(), it->position.z(), it->yaw_rad,
+                    it->pitch_rad, it->roll_rad});
+    }
+    if (!b.solve()) return false;
+    p.position = {b.value(0), b.value(1), b.value(2)};
+    p.yaw_rad = b.value(3);
+    p.pitch_rad = b.value(4);
+    p.roll_rad = b.value(5);
+    return true;
+  });
+  if (!fitted) return false;
+  p.orientation = quaternion_from_ypr(p.yaw_rad, p.pitch_rad, p.roll_rad);
+  if (out) *out = p;
+  *status = (after || before) ? EvalStatus::kExtrapolated : EvalStatus::kOk;
+  return true;
+}
+
+EvalStatus PoseHistory::evaluate_nearest(UtcTime T, bool allow_extrapolation,
+                                         InterpolatedPose* out) const {
   const int n_total = static_cast<int>(samples_.size());
   const int m = std::min(window_size(), n_total);
   const auto it = std::lower_bound(samples_.begin(), samples_.end(), T,
@@ -143,8 +318,8 @@ EvalStatus PoseHistory::evaluate(UtcTime T, bool allow_extrapolation, Interpolat
   }
 
   if (outside) {
-    const int64_t d = (idx == n_total) ? (T - samples_.back().stamp).ns
-                                       : (samples_.front().stamp - T).ns;
+    const int64_t d =
+        (idx == n_total) ? (T - samples_.back().stamp).ns : (samples_.front().stamp - T).ns;
     if (!allow_extrapolation) return idx == n_total ? EvalStatus::kWait : EvalStatus::kRefused;
     if (d > config_.max_extrapolation.ns) return EvalStatus::kRefused;
   } else if (!allow_extrapolation) {
@@ -172,7 +347,8 @@ EvalStatus PoseHistory::evaluate(UtcTime T, bool allow_extrapolation, Interpolat
   } else if (config_.method == InterpolationMethod::kLinear) {
     const PoseSample& a = samples_[lo];
     const PoseSample& b = samples_[hi];
-    const double alpha = static_cast<double>((T - a.stamp).ns) / static_cast<double>((b.stamp - a.stamp).ns);
+    const double alpha =
+        static_cast<double>((T - a.stamp).ns) / static_cast<double>((b.stamp - a.stamp).ns);
     p.position = a.position + alpha * (b.position - a.position);
     p.yaw_rad = a.yaw_rad + alpha * (b.yaw_rad - a.yaw_rad);
     p.pitch_rad = a.pitch_rad + alpha * (b.pitch_rad - a.pitch_rad);
@@ -198,6 +374,20 @@ EvalStatus PoseHistory::evaluate(UtcTime T, bool allow_extrapolation, Interpolat
   }
   if (out) *out = p;
   return outside ? EvalStatus::kExtrapolated : EvalStatus::kOk;
+}
+
+std::vector<StreamPose> evaluate_stream(std::span<const PoseSample> samples,
+                                        std::span<const UtcTime> times,
+                                        InterpolationConfig config) {
+  config.capacity = std::max(config.capacity, samples.size());
+  PoseHistory h(config);
+  for (const PoseSample& s : samples) (void)h.push(s);
+  std::vector<StreamPose> out(times.size());
+  for (size_t i = 0; i < times.size(); ++i) {
+    out[i].t = times[i];
+    out[i].status = h.evaluate(times[i], false, &out[i].pose);
+  }
+  return out;
 }
 
 }  // namespace pitsense::assembly

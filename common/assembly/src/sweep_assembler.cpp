@@ -13,12 +13,18 @@ constexpr size_t kRecentStamps = 64;
 
 const char* to_string(SweepEnd e) {
   switch (e) {
-    case SweepEnd::kReversal: return "reversal";
-    case SweepEnd::kDwellEnd: return "dwell_end";
-    case SweepEnd::kMaxDuration: return "max_duration";
-    case SweepEnd::kMaxSpan: return "max_span";
-    case SweepEnd::kIdle: return "idle";
-    case SweepEnd::kFlush: return "flush";
+    case SweepEnd::kReversal:
+      return "reversal";
+    case SweepEnd::kDwell:
+      return "dwell";
+    case SweepEnd::kMaxDuration:
+      return "max_duration";
+    case SweepEnd::kMaxSpan:
+      return "max_span";
+    case SweepEnd::kIdle:
+      return "idle";
+    case SweepEnd::kFlush:
+      return "flush";
   }
   return "?";
 }
@@ -38,19 +44,21 @@ Result<SweepAssembler> SweepAssembler::create(AssemblerConfig c) {
       bad(where + ": need 0 <= min_range_m < max_range_m");
     }
   }
-  if (c.interpolation.lagrange_n < 1 || c.interpolation.lagrange_n > 8) {
-    bad("interpolation.lagrange_n: must be in 1..8");
-  }
-  if (c.interpolation.max_extrapolation.ns < 0) bad("interpolation.max_extrapolation: negative");
-  if (c.interpolation.capacity < 8) bad("interpolation.capacity: must be >= 8");
+  if (const std::string e = validate(c.interpolation); !e.empty()) bad(e);
   if (c.deskew.knot_spacing_beams < 1) bad("deskew.knot_spacing_beams: must be >= 1");
   if (!(c.sweep.reversal_hysteresis_deg > 0)) bad("sweep.reversal_hysteresis_deg: must be > 0");
   if (!(c.sweep.dwell_band_deg > 0)) bad("sweep.dwell_band_deg: must be > 0");
   if (c.sweep.dwell_min.ns <= 0) bad("sweep.dwell_min: must be > 0");
+  if (c.sweep.min_duration.ns < 0) bad("sweep.min_duration: negative");
   if (c.sweep.max_duration.ns <= 0) bad("sweep.max_duration: must be > 0");
   if (!(c.sweep.max_yaw_span_deg > 0)) bad("sweep.max_yaw_span_deg: must be > 0");
   if (c.sweep.idle_timeout.ns <= 0) bad("sweep.idle_timeout: must be > 0");
   if (c.max_pose_wait.ns < 0) bad("max_pose_wait: negative");
+  if (c.interpolation.method == InterpolationMethod::kLocalFit &&
+      c.max_pose_wait <= c.interpolation.fit_window) {
+    bad("max_pose_wait: must exceed interpolation.fit_window (a frame's poses are final only "
+        "once a sample later than its last beam + fit_window has arrived)");
+  }
   if (c.max_waiting_frames < 1 || c.max_pending_frames < 1 || c.max_output_sweeps < 1) {
     bad("queue bounds must be >= 1");
   }
@@ -82,9 +90,15 @@ std::vector<Sweep> SweepAssembler::take_sweeps() {
 void SweepAssembler::add_pose(const PoseSample& pose, SteadyTime now) {
   ++counters_.poses_received;
   switch (history_.push(pose)) {
-    case PushResult::kDuplicate: ++counters_.poses_duplicate; break;
-    case PushResult::kOutOfOrder: ++counters_.poses_out_of_order; break;
-    case PushResult::kAccepted: segment(history_.back(), now); break;
+    case PushResult::kDuplicate:
+      ++counters_.poses_duplicate;
+      break;
+    case PushResult::kOutOfOrder:
+      ++counters_.poses_out_of_order;
+      break;
+    case PushResult::kAccepted:
+      segment(history_.back(), now);
+      break;
   }
   poll(now);
 }
@@ -160,9 +174,11 @@ void SweepAssembler::segment(const PoseSample& s, SteadyTime now) {
   const double yaw = s.yaw_rad;
   if (!g.started) {
     g.started = true;
-    g.start = g.extreme_t = g.anchor_t = g.prev_t = s.stamp;
+    g.start = g.extreme_t = g.anchor_t = s.stamp;
     g.start_yaw = g.extreme_yaw = g.anchor_yaw = yaw;
+    g.anchor_n = 1;
     g.dir = 0;
+    g.in_dwell = false;
     last_cut_yaw_ = yaw;
     return;
   }
@@ -171,17 +187,29 @@ void SweepAssembler::segment(const PoseSample& s, SteadyTime now) {
   const double band = r.dwell_band_deg * kDeg;
   bool cut = false;
   if (std::abs(yaw - g.anchor_yaw) > band) {
-    if (g.prev_t - g.anchor_t >= r.dwell_min) {
-      push_cut(s.stamp, yaw, SweepEnd::kDwellEnd, now);
+    if (g.in_dwell) {  // the dwell ends: its cut is already made; track the next move afresh
+      g.in_dwell = false;
       g.dir = 0;
       g.extreme_yaw = yaw;
       g.extreme_t = s.stamp;
-      cut = true;
     }
     g.anchor_yaw = yaw;
     g.anchor_t = s.stamp;
+    g.anchor_n = 1;
+  } else {
+    ++g.anchor_n;
+    g.anchor_yaw += (yaw - g.anchor_yaw) / g.anchor_n;
+    if (!g.in_dwell && s.stamp - g.anchor_t >= r.dwell_min) {
+      g.in_dwell = true;
+      push_cut(g.anchor_t, g.anchor_yaw, SweepEnd::kDwell, now);
+      g.dir = 0;
+      cut = true;
+    }
   }
-  if (!cut) {
+  if (g.in_dwell) {
+    g.extreme_yaw = yaw;  // standing still: no reversal until the dwell ends
+    g.extreme_t = s.stamp;
+  } else if (!cut) {
     if (g.dir == 0) {
       if (std::abs(yaw - g.extreme_yaw) > hyst) {
         g.dir = yaw > g.extreme_yaw ? 1 : -1;
@@ -206,20 +234,35 @@ void SweepAssembler::segment(const PoseSample& s, SteadyTime now) {
       push_cut(s.stamp, yaw, SweepEnd::kMaxSpan, now);
     }
   }
-  g.prev_t = s.stamp;
 }
 
 void SweepAssembler::push_cut(UtcTime t, double yaw, SweepEnd reason, SteadyTime now) {
+  const bool motion = reason == SweepEnd::kReversal || reason == SweepEnd::kDwell;
+  if (motion && seg_.have_cut && t - seg_.last_cut_t < config_.sweep.min_duration) {
+    ++counters_.cuts_suppressed;
+    return;
+  }
   seg_.start = t;
   seg_.start_yaw = yaw;
+  seg_.have_cut = true;
+  seg_.last_cut_t = t;
   if (have_emitted_ && t <= emitted_until_) return;
   if (!cuts_.empty() && t <= cuts_.back().t) return;
   switch (reason) {
-    case SweepEnd::kReversal: ++counters_.cuts_reversal; break;
-    case SweepEnd::kDwellEnd: ++counters_.cuts_dwell; break;
-    case SweepEnd::kMaxDuration: ++counters_.cuts_max_duration; break;
-    case SweepEnd::kMaxSpan: ++counters_.cuts_max_span; break;
-    default: break;
+    case SweepEnd::kReversal:
+      ++counters_.cuts_reversal;
+      break;
+    case SweepEnd::kDwell:
+      ++counters_.cuts_dwell;
+      break;
+    case SweepEnd::kMaxDuration:
+      ++counters_.cuts_max_duration;
+      break;
+    case SweepEnd::kMaxSpan:
+      ++counters_.cuts_max_span;
+      break;
+    default:
+      break;
   }
   cuts_.push_back(Cut{t, yaw, reason, now});
 }
@@ -257,8 +300,7 @@ void SweepAssembler::process_waiting(SteadyTime now, bool force) {
       // Ordered by (centre-beam time, LiDAR index): equal times (both LiDARs fire together)
       // must not keep their arrival order, or the point order would depend on scheduling.
       const auto pos = std::upper_bound(
-          pending_.begin(), pending_.end(), fc,
-          [](const FrameCloud& a, const FrameCloud& b) {
+          pending_.begin(), pending_.end(), fc, [](const FrameCloud& a, const FrameCloud& b) {
             return a.mid < b.mid || (a.mid == b.mid && a.lidar < b.lidar);
           });
       pending_.insert(pos, std::move(fc));
@@ -328,6 +370,7 @@ void SweepAssembler::emit(UtcTime end, double yaw_end, SweepEnd reason, bool all
   if (all) {
     seg_.start = history_.empty() ? end : history_.newest();
     seg_.start_yaw = yaw_end;
+    seg_.have_cut = false;  // the next sweep is partial: its first cut is never suppressed
   }
   if (count == 0) return;
 

@@ -61,12 +61,20 @@ ChainConfig parse_chain_config(config::Node node) {
     }
     c.grid_outliers.min_component_points =
         static_cast<size_t>(g.get<int64_t>("min_component_points", Range{0, 1e12}, 0));
+    const std::string linking = g.get_enum("linking", {"cells", "range_aware"});
+    c.grid_outliers.linking = linking == "range_aware" ? GridOutlierParams::Linking::kRangeAware
+                                                       : GridOutlierParams::Linking::kCells;
+    c.grid_outliers.link_spacing_mul = g.get<double>("link_spacing_mul", Range{1, 100}, 1.0);
     g.finish();
   }
   {
     auto s = node.child("statistical_outliers");
+    const std::string mode = s.get_enum("mode", {"global", "range_aware"});
+    c.statistical_outliers.mode =
+        mode == "range_aware" ? SorParams::Mode::kRangeAware : SorParams::Mode::kGlobal;
     c.statistical_outliers.k = s.get<int>("k", Range{1, kMaxK}, 16);
     c.statistical_outliers.stddev_mul = s.get<double>("stddev_mul", Range{-10, 100}, 1.0);
+    c.statistical_outliers.ratio_max = s.get<double>("ratio_max", Range{1, 100}, 1.0);
     s.finish();
   }
   {
@@ -117,7 +125,7 @@ Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& 
     };
     switch (s) {
       case Stage::kGridOutliers: {
-        auto r = grid_outliers(cloud.xyz, cfg.grid_outliers, cfg.threads);
+        auto r = grid_outliers(cloud, cfg.grid_outliers, cfg.threads);
         if (!r) return fail(r.error());
         cloud.filter(r->keep);
         break;

@@ -90,15 +90,148 @@ bool file_points(std::span<const Eigen::Vector3f> xyz, size_t b, size_t e,
 
 constexpr size_t kGridParallelMin = size_t{1} << 15;  // fewer points: one thread
 
-}  // namespace
+/// The organized cloud's range images (one per lidar, frames x beams over the points' extent)
+/// as CSR lists of point indices per pixel, in index order. Empty (pixels == 0) when the
+/// images would hold more than 8 pixels per point (too sparse to be worth indexing).
+struct RangeImage {
+  struct Extent {
+    uint32_t f0 = UINT32_MAX, f1 = 0;
+    uint32_t b0 = UINT16_MAX, b1 = 0;
+    size_t offset = 0;  // first pixel
+  };
+  std::array<Extent, 256> lidar;
+  size_t pixels = 0;
+  std::vector<uint32_t> start;  // pixel q's points: item[start[q] .. start[q + 1])
+  std::vector<uint32_t> item;
+  std::vector<size_t> pixel_of;  // per point
 
-Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
-                                        const GridOutlierParams& p, int threads) {
+  explicit RangeImage(const Cloud& c) {
+    const size_t n = c.size();
+    for (size_t i = 0; i < n; ++i) {
+      Extent& e = lidar[c.lidar[i]];
+      e.f0 = std::min(e.f0, c.frame[i]);
+      e.f1 = std::max(e.f1, c.frame[i]);
+      e.b0 = std::min<uint32_t>(e.b0, c.beam[i]);
+      e.b1 = std::max<uint32_t>(e.b1, c.beam[i]);
+    }
+    size_t total = 0;
+    for (Extent& e : lidar) {
+      if (e.f0 > e.f1) continue;
+      e.offset = total;
+      total += size_t{e.f1 - e.f0 + 1} * (e.b1 - e.b0 + 1);
+      if (total > 8 * n + 1024) return;
+    }
+    pixels = total;
+    pixel_of.resize(n);
+    start.assign(pixels + 1, 0);
+    for (size_t i = 0; i < n; ++i) {
+      pixel_of[i] = pixel(c.lidar[i], c.frame[i], c.beam[i]);
+      ++start[pixel_of[i] + 1];
+    }
+    for (size_t q = 0; q < pixels; ++q) start[q + 1] += start[q];
+    item.resize(n);
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < n; ++i) item[fill[pixel_of[i]]++] = static_cast<uint32_t>(i);
+  }
+  [[nodiscard]] size_t pixel(uint8_t l, uint32_t f, uint32_t b) const {
+    const Extent& e = lidar[l];
+    return e.offset + size_t{f - e.f0} * (e.b1 - e.b0 + 1) + (b - e.b0);
+  }
+  /// The pixel (f + df, b + db) of lidar l, or SIZE_MAX outside its image.
+  [[nodiscard]] size_t neighbour(uint8_t l, uint32_t f, uint32_t b, int df, int db) const {
+    const Extent& e = lidar[l];
+    const int64_t nf = int64_t{f} + df, nb = int64_t{b} + db;
+    if (nf < e.f0 || nf > e.f1 || nb < e.b0 || nb > e.b1) return SIZE_MAX;
+    return pixel(l, static_cast<uint32_t>(nf), static_cast<uint32_t>(nb));
+  }
+};
+
+/// Range-image links of grid_outliers (header OVERVIEW): unites the cells of image neighbours
+/// i, j with |p_i - p_j| <= tau * min(s_i, s_j), s the nearest distance to the two adjacent
+/// pixels of the link's direction (frame or beam); both ends must be frame-supported. `cell(i)` is
+/// point i's cell id (UINT32_MAX: not finite). The spacings are computed on `threads`; the unions
+/// run serially (their order does not change the components: unite() keeps the smallest id as
+/// root).
+template <class CellOf>
+void link_range_image(const Cloud& c, double tau, int threads, const CellOf& cell, UnionFind& uf) {
+  const RangeImage img(c);
+  if (img.pixels == 0) return;
+  const size_t n = c.size();
+  const float inf = std::numeric_limits<float>::infinity();
+  // s2[2i] frame direction, s2[2i + 1] beam direction: squared spacing [m^2].
+  std::vector<float> s2(2 * n, inf);
+  constexpr int kDir[2][2] = {{1, 0}, {0, 1}};  // (df, db) per direction
+  detail::parallel_for(n, threads, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      if (cell(i) == UINT32_MAX) continue;
+      for (int d = 0; d < 2; ++d) {
+        float best = inf;
+        for (int sign = -1; sign <= 1; sign += 2) {
+          const size_t q = img.neighbour(c.lidar[i], c.frame[i], c.beam[i], sign * kDir[d][0],
+                                         sign * kDir[d][1]);
+          if (q == SIZE_MAX) continue;
+          for (uint32_t t = img.start[q]; t < img.start[q + 1]; ++t) {
+            const uint32_t j = img.item[t];
+            if (cell(j) == UINT32_MAX) continue;
+            best = std::min(best, squared_distance(c.xyz[i], c.xyz[j]));
+          }
+        }
+        s2[2 * i + d] = best;
+      }
+    }
+  });
+  // A link joins i, j when |p_i - p_j|^2 <= tau^2 min(s_i^2, s_j^2) in its direction. Beam
+  // links also need both ends frame-supported (a frame link of their own): a beam's next
+  // return on grazing ground can be metres away, so without the sweep's persistence a
+  // spurious return that far from a surface would pass.
+  const float tau2 = static_cast<float>(tau * tau);
+  const auto linked = [&](size_t i, uint32_t j, int d) {
+    return squared_distance(c.xyz[i], c.xyz[j]) <=
+           tau2 * std::min(s2[2 * i + d], s2[2 * size_t{j} + d]);
+  };
+  std::vector<uint8_t> supported(n, 0);
+  detail::parallel_for(n, threads, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      if (cell(i) == UINT32_MAX) continue;
+      for (int sign = -1; sign <= 1 && !supported[i]; sign += 2) {
+        const size_t q = img.neighbour(c.lidar[i], c.frame[i], c.beam[i], sign, 0);
+        if (q == SIZE_MAX) continue;
+        for (uint32_t t = img.start[q]; t < img.start[q + 1]; ++t) {
+          const uint32_t j = img.item[t];
+          if (cell(j) != UINT32_MAX && linked(i, j, 0)) supported[i] = 1;
+        }
+      }
+    }
+  });
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t ci = cell(i);
+    if (ci == UINT32_MAX || !supported[i]) continue;
+    for (int d = 0; d < 2; ++d) {
+      const size_t q = img.neighbour(c.lidar[i], c.frame[i], c.beam[i], kDir[d][0], kDir[d][1]);
+      if (q == SIZE_MAX) continue;
+      for (uint32_t t = img.start[q]; t < img.start[q + 1]; ++t) {
+        const uint32_t j = img.item[t];
+        const uint32_t cj = cell(j);
+        if (cj == UINT32_MAX || cj == ci || !supported[j]) continue;
+        if (linked(i, j, d)) uf.unite(ci, cj);
+      }
+    }
+  }
+}
+
+Result<GridOutlierResult> grid_impl(std::span<const Eigen::Vector3f> xyz,
+                                    const GridOutlierParams& p, int threads,
+                                    const Cloud* organized) {
   if (!(p.cell_m > 0) || !std::isfinite(p.cell_m)) {
     return make_error("bad_parameter", "cell_m must be > 0", "cell_m");
   }
   if (p.connectivity != 6 && p.connectivity != 26) {
     return make_error("bad_parameter", "connectivity must be 6 or 26", "connectivity");
+  }
+  if (p.linking == GridOutlierParams::Linking::kRangeAware &&
+      !(p.link_spacing_mul >= 1 && std::isfinite(p.link_spacing_mul))) {
+    return make_error("bad_parameter", "link_spacing_mul must be >= 1 and finite",
+                      "link_spacing_mul");
   }
   const size_t n = xyz.size();
   GridOutlierResult out;
@@ -191,6 +324,16 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
       for (const auto& [a, b] : range_pairs) uf.unite(a, b);
     }
   }
+  if (organized != nullptr && p.linking == GridOutlierParams::Linking::kRangeAware) {
+    const auto cell = [&](size_t i) -> uint32_t {
+      const uint32_t c = cell_of[i];
+      if (c == UINT32_MAX || ranges == 1) return c;
+      const size_t r =
+          static_cast<size_t>(std::upper_bound(bound.begin(), bound.end(), i) - bound.begin()) - 1;
+      return r == 0 ? c : global[r][c];
+    };
+    link_range_image(*organized, p.link_spacing_mul, threads, cell, uf);
+  }
   std::vector<size_t> comp_points(cells, 0);
   size_t components = 0;
   for (uint32_t cid = 0; cid < cells; ++cid) {
@@ -227,6 +370,18 @@ Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
   return out;
 }
 
+}  // namespace
+
+Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
+                                        const GridOutlierParams& p, int threads) {
+  return grid_impl(xyz, p, threads, nullptr);
+}
+
+Result<GridOutlierResult> grid_outliers(const Cloud& cloud, const GridOutlierParams& p,
+                                        int threads) {
+  return grid_impl(cloud.xyz, p, threads, cloud.organized ? &cloud : nullptr);
+}
+
 Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
                                        const NeighbourOptions& nopt, int threads,
                                        NeighbourTable* table) {
@@ -242,28 +397,37 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
   if (!std::isfinite(p.stddev_mul)) {
     return make_error("bad_parameter", "stddev_mul must be finite", "stddev_mul");
   }
+  const bool ratio_mode = p.mode == SorParams::Mode::kRangeAware;
+  if (ratio_mode && !(p.ratio_max >= 1 && std::isfinite(p.ratio_max))) {
+    return make_error("bad_parameter", "ratio_max must be >= 1 and finite", "ratio_max");
+  }
   const size_t n = cloud.size();
   SorResult out;
   out.mean_distance_m.assign(n, std::numeric_limits<float>::infinity());
   out.keep.assign(n, false);
   if (n == 0) return out;
   float* dist = out.mean_distance_m.data();
-  const bool store = table != nullptr && table->k >= p.k && table->k <= kMaxK;
-  const int kq = store ? table->k : p.k;
+  const bool caller_rows = table != nullptr && table->k >= p.k && table->k <= kMaxK;
+  if (table != nullptr && !caller_rows) *table = NeighbourTable{};
+  // kRangeAware reads every point's neighbours again after all d_j are known: the caller's
+  // table when it keeps one, else a table of its own.
+  NeighbourTable own;
+  if (ratio_mode && !caller_rows) own.k = p.k;
+  NeighbourTable* const rows = caller_rows ? table : ratio_mode ? &own : nullptr;
+  const bool store = rows != nullptr;
+  const int kq = store ? rows->k : p.k;
   if (store) {
-    table->idx.clear();
-    table->idx.resize(n * static_cast<size_t>(kq));  // not zeroed: rows are read up to cnt[i]
-    table->cnt.assign(n, 0);
-  } else if (table != nullptr) {
-    *table = NeighbourTable{};
+    rows->idx.clear();
+    rows->idx.resize(n * static_cast<size_t>(kq));  // not zeroed: rows are read up to cnt[i]
+    rows->cnt.assign(n, 0);
   }
   detail::parallel_for(n, threads, [&](size_t b, size_t e) {
     uint32_t local[kMaxK];
     float d2[kMaxK];
     for (size_t i = b; i < e; ++i) {
-      uint32_t* idx = store ? table->idx.data() + i * static_cast<size_t>(kq) : local;
+      uint32_t* idx = store ? rows->idx.data() + i * static_cast<size_t>(kq) : local;
       const int all = search.knn(static_cast<uint32_t>(i), kq, idx, d2);
-      if (store) table->cnt[i] = static_cast<uint8_t>(all);
+      if (store) rows->cnt[i] = static_cast<uint8_t>(all);
       const int got = std::min(all, p.k);
       if (got == 0) continue;
       // Square roots first (a loop GCC vectorises), then the double sum in PCL's order.
@@ -289,6 +453,38 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
         valid > 1 ? (sq - sum * sum / static_cast<double>(valid)) / static_cast<double>(valid - 1)
                   : 0.0;
     out.stddev_m = std::sqrt(std::max(0.0, var));
+  }
+  if (ratio_mode) {
+    // q_i = d_i / m_i, m_i the lower median of d_j over i's nearest min(cnt, k) neighbours.
+    out.spacing_ratio.assign(n, std::numeric_limits<float>::infinity());
+    float* q = out.spacing_ratio.data();
+    const float q_max = static_cast<float>(p.ratio_max);
+    detail::parallel_for(n, threads, [&](size_t b, size_t e) {
+      float dj[kMaxK];
+      for (size_t i = b; i < e; ++i) {
+        if (!std::isfinite(dist[i])) continue;
+        const uint32_t* row = rows->idx.data() + i * static_cast<size_t>(kq);
+        const int got = std::min<int>(rows->cnt[i], p.k);
+        int m = 0;
+        for (int r = 0; r < got; ++r) {
+          const float d = dist[row[r]];
+          if (std::isfinite(d)) dj[m++] = d;
+        }
+        float ratio = std::numeric_limits<float>::infinity();
+        if (m > 0) {
+          std::nth_element(dj, dj + (m - 1) / 2, dj + m);
+          const float med = dj[(m - 1) / 2];
+          ratio = med > 0 ? dist[i] / med : (dist[i] > 0 ? ratio : 0.f);
+        }
+        q[i] = ratio;
+      }
+    });
+    // The mask serially: std::vector<bool> packs bits, so threads may not write it.
+    for (size_t i = 0; i < n; ++i) {
+      out.keep[i] = q[i] <= q_max;
+      out.removed += out.keep[i] ? 0 : 1;
+    }
+    return out;
   }
   out.threshold_m = out.mean_m + p.stddev_mul * out.stddev_m;
   for (size_t i = 0; i < n; ++i) {

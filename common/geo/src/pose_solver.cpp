@@ -143,6 +143,17 @@ SitePose solve_pose(const PoseSolverConfig& cfg, const SiteFrame& site, const Gn
   const Eigen::Vector3d lever =
       e.reference == PositionReference::kGnssAntenna ? cfg.antenna_lever_m : cfg.ins_lever_m;
   p.position_m = site.to_site(p.fix) - p.rotation * lever;
+  // A wrong site origin (or a receiver at another site) puts the fix far from the origin.
+  const double horizontal_m = std::hypot(p.position_m.x(), p.position_m.y());
+  if (e.quality != FixQuality::kNone &&
+      (!(horizontal_m <= cfg.max_site_distance_m) ||
+       !(std::abs(p.position_m.z()) <= cfg.max_site_height_m))) {
+    degrade(p, PoseStatus::kInvalid);
+    add_reason(reason, "far from the site origin: " + fmt(horizontal_m / 1000.0) +
+                           " km horizontally, " + fmt(p.position_m.z()) +
+                           " m up (limits " + fmt(cfg.max_site_distance_m / 1000.0) + " km, " +
+                           fmt(cfg.max_site_height_m) + " m; check site.origin)");
+  }
 
   p.covariance.setZero();
   const double lever_h = std::hypot(lever.x(), lever.y());

@@ -31,6 +31,14 @@ double rssi_of(double p) {
 }
 }  // namespace
 
+const char* to_string(SpuriousKind k) {
+  switch (k) {
+    case SpuriousKind::kDroplet:
+      return "droplet";
+  }
+  return "?";
+}
+
 int beams_for_step(uint32_t step_1e4deg) {
   return static_cast<int>(std::llround(1900000.0 / step_1e4deg)) + 1;
 }
@@ -180,7 +188,9 @@ LidarFrame LidarModel::scan(uint64_t n) const {
     }
     Ret det[kSub * Hits::kMax + 2];
     int nd = 0;
+    int droplet = -1;  // index into det of the droplet return, if any
     if (rain && noise && rng.uniform() < kRainDropProbability) {
+      droplet = nd;
       const double r = rng.uniform(kMinRangeM, 6.0);
       det[nd++] = Ret{r, kPowerThreshold * rng.uniform(1.2, 20.0)};
     }
@@ -207,6 +217,17 @@ LidarFrame LidarModel::scan(uint64_t n) const {
       }
       f.range_m[static_cast<size_t>(e)][static_cast<size_t>(k)] = static_cast<float>(r);
       f.rssi[static_cast<size_t>(e)][static_cast<size_t>(k)] = static_cast<float>(rssi_of(det[take[e]].p));
+      if (take[e] == droplet) {
+        SpuriousReturn sr;
+        sr.beam = k;
+        sr.echo = e;
+        sr.kind = SpuriousKind::kDroplet;
+        sr.range_m = static_cast<float>(r);
+        sr.beam_utc = tk;
+        const Eigen::Vector3d dir = T.linear() * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+        sr.site_xyz_m = origin + static_cast<double>(sr.range_m) * dir;
+        f.spurious.push_back(sr);
+      }
     }
   }
   return f;

@@ -77,6 +77,27 @@ std::string frames_row(const Scene& scene, const LidarFrame& f) {
   return s + "\n";
 }
 
+std::string spurious_header() {
+  return "lidar_id,lidar_index,frame,sync_stamp_utc_ns,beam,echo,beam_utc_ns,range_m,kind,x_m,y_m,"
+         "z_m\n";
+}
+
+std::string spurious_rows(const Scene& scene, const LidarFrame& f) {
+  if (f.spurious.empty()) return {};
+  const std::string head = scene.lidars.at(static_cast<size_t>(f.lidar_index)).id + "," +
+                           std::to_string(f.lidar_index) + "," + std::to_string(f.frame_number) +
+                           "," + std::to_string(f.sync_stamp_utc.ns) + ",";
+  std::string s;
+  s.reserve(f.spurious.size() * (head.size() + 80));
+  for (const auto& r : f.spurious) {
+    s += head + std::to_string(r.beam) + "," + std::to_string(r.echo) + "," +
+         std::to_string(r.beam_utc.ns) + "," + fmt(r.range_m, 4) + "," + to_string(r.kind) + "," +
+         fmt(r.site_xyz_m.x(), 4) + "," + fmt(r.site_xyz_m.y(), 4) + "," +
+         fmt(r.site_xyz_m.z(), 4) + "\n";
+  }
+  return s;
+}
+
 std::string gnss_header() {
   return "epoch,epoch_utc_ns,output_utc_ns,fix,true_e_m,true_n_m,true_u_m,meas_e_m,meas_n_m,meas_u_m,"
          "true_heading_deg,meas_heading_deg,roll_deg,pitch_deg,lat_deg,lon_deg,alt_msl_m\n";

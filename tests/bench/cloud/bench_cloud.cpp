@@ -181,7 +181,7 @@ void run(size_t n) {
     if (!want("grid")) break;
     std::vector<bool> keep;
     const Seconds t =
-        best_of(3, [&] { keep = pc::grid_outliers(noisy.xyz, chain.grid_outliers, thr)->keep; });
+        best_of(3, [&] { keep = pc::grid_outliers(noisy, chain.grid_outliers, thr)->keep; });
     const auto d = detect(keep, noisy_t);
     row("grid_outliers", "ours (cell " + fmt("%.2f m)", chain.grid_outliers.cell_m), thr, t, false,
         fmt("removed %.0f; planted recall %.3f (global only); false %.4f",

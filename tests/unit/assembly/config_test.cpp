@@ -6,6 +6,7 @@
 
 #include "assembler_node.hpp"
 #include "pitsense/sim/scene.hpp"
+#include "sim_study.hpp"
 
 namespace pitsense::assembler {
 namespace {
@@ -38,10 +39,30 @@ TEST(AssemblerConfig, LidarsMatchTheDefaultScene) {
   }
 }
 
+// The shipped interpolation settings meet issue 21's target on the simulator with its own
+// noise model (sim_study.hpp): yaw RMS <= 0.03° over a swing cycle, no lag while moving.
+TEST(AssemblerConfig, ShippedInterpolationMeetsTheYawTargetOnTheSimulator) {
+  auto c = load_config(kConfig);
+  ASSERT_TRUE(c.ok());
+  const sim::Scene scene;
+  const double duration = sim::Trajectory(scene).cycle_s() + scene.platform.swing.start_delay_s;
+  const assembly::test::SimStudy r = assembly::test::sim_study(c->core.interpolation, duration);
+  ASSERT_GT(r.yaw.n, 1000u);
+  EXPECT_LE(r.yaw.rms_deg(), 0.03);
+  // No lag: noise off, the mean signed error along the motion is ~0 at cruise and while
+  // accelerating (a lag of 1 ms would be −0.02° at cruise).
+  const assembly::test::SimStudy q =
+      assembly::test::sim_study(c->core.interpolation, duration, 1, false);
+  EXPECT_LT(std::abs(q.cruise.mean_deg()), 1e-5);
+  EXPECT_LT(std::abs(q.accel.mean_deg()), 2e-3);
+  EXPECT_LT(c->core.interpolation.fit_window, c->core.max_pose_wait);
+}
+
 TEST(AssemblerConfig, ErrorsNameFileKeyAndReason) {
   auto doc = config::load_file(kConfig);
   ASSERT_TRUE(doc.ok());
   doc->root["interpolation"]["lagrange_n"] = 12;
+  doc->root["interpolation"]["fit_degree"] = 4;
   doc->root["echo"] = "loudest";
   doc->root["sweep"]["surprise"] = 1;
   doc->root["lidars"][1]["id"] = "left";
@@ -49,6 +70,7 @@ TEST(AssemblerConfig, ErrorsNameFileKeyAndReason) {
   ASSERT_FALSE(c.ok());
   const std::string& m = c.error().message;
   EXPECT_NE(m.find("assembler.yaml:interpolation.lagrange_n"), std::string::npos) << m;
+  EXPECT_NE(m.find("assembler.yaml:interpolation.fit_degree"), std::string::npos) << m;
   EXPECT_NE(m.find("assembler.yaml:echo"), std::string::npos) << m;
   EXPECT_NE(m.find("assembler.yaml:sweep.surprise"), std::string::npos) << m;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "pitsense/assembly/sweep_assembler.hpp"
 #include "synth.hpp"
@@ -27,6 +28,7 @@ struct Feed {
   double pose_latency_s = 0.02;
   double frame_latency_s = 0.03;  // after the last beam
   double pose_rate_hz = 100;
+  double yaw_sigma_deg = 0;  // white heading noise on the pose samples (fixed seed below)
 };
 
 // Feeds poses and both LiDARs' frames in arrival order for t in [0, t_end), then lets the
@@ -49,19 +51,24 @@ std::vector<Sweep> run(SweepAssembler& a, const Motion& m, double t_end, Feed fe
       ev.push_back({t + spec.beams * spec.beam_dt() + feed.frame_latency_s, 1 + l, t});
     }
   }
-  std::stable_sort(ev.begin(), ev.end(), [](const Ev& x, const Ev& y) { return x.arrival < y.arrival; });
+  std::stable_sort(ev.begin(), ev.end(),
+                   [](const Ev& x, const Ev& y) { return x.arrival < y.arrival; });
   std::vector<Sweep> out;
   const auto& mounts = a.config().lidars;
   uint32_t counter = 0;
+  std::mt19937 rng(20260601);
+  std::normal_distribution<double> n01(0.0, 1.0);
   for (const Ev& e : ev) {
     if (e.kind == 0) {
       PoseSample ps = m(e.t);
+      ps.yaw_rad += feed.yaw_sigma_deg * kDeg * n01(rng);
       ps.yaw_rad = wrap_pi(ps.yaw_rad);  // as reported; the history unwraps
       a.add_pose(ps, steady(e.arrival));
     } else {
       FrameSpec s;
       s.lidar_id = mounts[e.kind - 1].id;
-      a.add_frame(synth_frame(s, mounts[e.kind - 1], m, kGround, e.t, counter++), steady(e.arrival));
+      a.add_frame(synth_frame(s, mounts[e.kind - 1], m, kGround, e.t, counter++),
+                  steady(e.arrival));
     }
     for (auto& s : a.take_sweeps()) out.push_back(std::move(s));
   }
@@ -99,24 +106,31 @@ void expect_consistent(const Sweep& s) {
 TEST(SweepAssembler, SwingWithDwellGivesOneSweepPerPassAndKeepsTheLastOne) {
   auto a = SweepAssembler::create(two_lidars());
   ASSERT_TRUE(a.ok());
-  const SwingProfile p{.from_deg = -30, .to_deg = 30, .rate_deg_s = 20, .accel_deg_s2 = 40,
-                       .dwell_s = 0.5, .start_delay_s = 0.5};
+  const SwingProfile p{.from_deg = -30,
+                       .to_deg = 30,
+                       .rate_deg_s = 20,
+                       .accel_deg_s2 = 40,
+                       .dwell_s = 0.5,
+                       .start_delay_s = 0.5};
   const std::vector<Sweep> sweeps = run(*a, p.motion(), 8.5);
-  // Rest at the start (ends with the first move), pass up, pass down (ended by the idle rule).
+  // Rest + pass up (cut where it arrives at +30, ~3.9 s), dwell at +30 + pass down (cut at
+  // the arrival at -30, ~7.9 s), the dwell at -30 (ended by the idle rule).
   ASSERT_EQ(sweeps.size(), 3u);
-  EXPECT_EQ(sweeps[0].reason, SweepEnd::kDwellEnd);
-  EXPECT_EQ(sweeps[1].reason, SweepEnd::kDwellEnd);
+  EXPECT_EQ(sweeps[0].reason, SweepEnd::kDwell);
+  EXPECT_EQ(sweeps[1].reason, SweepEnd::kDwell);
   EXPECT_EQ(sweeps[2].reason, SweepEnd::kIdle);
   // Only the first sweep begins where the input began; the others begin at a cut.
   EXPECT_TRUE(sweeps[0].partial_start);
   EXPECT_FALSE(sweeps[1].partial_start);
   EXPECT_FALSE(sweeps[2].partial_start);
   EXPECT_EQ(a->counters().sweeps_partial_start, 1u);
-  EXPECT_NEAR(sweeps[1].yaw_start_rad / kDeg, -30, 1.0);
-  EXPECT_NEAR(sweeps[1].yaw_end_rad / kDeg, 30, 1.0);
-  // The up pass lasts from leaving -30 (~0.66 s) to leaving +30 (~4.66 s): ~200 frames each.
-  EXPECT_NEAR(since_t0(sweeps[1].stamp), 0.66, 0.05);
-  for (uint8_t l = 0; l < 2; ++l) EXPECT_NEAR(sweeps[1].frames_per_lidar[l], 200, 3);
+  EXPECT_NEAR(sweeps[1].yaw_start_rad / kDeg, 30, 0.5);
+  EXPECT_NEAR(sweeps[1].yaw_end_rad / kDeg, -30, 0.5);
+  // The pass down runs from arriving at +30 (4.0 s less the last 0.5° of braking) to arriving
+  // at -30 (8.0 s, likewise): ~200 frames per LiDAR.
+  EXPECT_NEAR(since_t0(sweeps[1].stamp), 3.9, 0.1);
+  EXPECT_NEAR(since_t0(sweeps[1].end), 7.9, 0.1);
+  for (uint8_t l = 0; l < 2; ++l) EXPECT_NEAR(sweeps[1].frames_per_lidar[l], 200, 5);
   const auto& c = a->counters();
   uint64_t points = 0;
   for (const auto& s : sweeps) {
@@ -133,6 +147,78 @@ TEST(SweepAssembler, SwingWithDwellGivesOneSweepPerPassAndKeepsTheLastOne) {
               sweeps.size(), static_cast<unsigned long long>(c.points),
               static_cast<unsigned long long>(c.beams),
               static_cast<unsigned long long>(c.frames_waited));
+}
+
+// N limit-to-limit moves with a dwell at every limit, 0.1° white heading noise on the poses:
+// one cut per dwell, so N sweeps each spanning limit to limit, plus the final dwell as the
+// partial last sweep; none shorter than sweep.min_duration except the partial first/last.
+TEST(SweepAssembler, EachDwellGivesOneCutSoSweepsRunLimitToLimitUnderHeadingNoise) {
+  AssemblerConfig cfg = two_lidars();
+  cfg.sweep.min_duration = Duration::from_seconds(2.0);
+  auto a = SweepAssembler::create(cfg);
+  ASSERT_TRUE(a.ok());
+  const SwingProfile p{.from_deg = -40,
+                       .to_deg = 40,
+                       .rate_deg_s = 20,
+                       .accel_deg_s2 = 40,
+                       .dwell_s = 0.5,
+                       .start_delay_s = 0.5};
+  const int moves = 4;
+  const double t_end = p.start_delay_s + moves * (p.move_time() + p.dwell_s);  // 18.5 s
+  const std::vector<Sweep> sweeps = run(*a, p.motion(), t_end, {.yaw_sigma_deg = 0.1});
+  ASSERT_EQ(sweeps.size(), static_cast<size_t>(moves + 1));
+  for (int i = 0; i < moves; ++i) {
+    const Sweep& s = sweeps[i];
+    const double limit = (i % 2 == 0) ? 40 : -40;  // where this move arrives
+    EXPECT_EQ(s.reason, SweepEnd::kDwell) << i;
+    EXPECT_NEAR(s.yaw_end_rad / kDeg, limit, 0.5) << i;
+    // Arrival at the limit: the end of move i, less the last 0.5° of braking (~0.16 s).
+    const double arrival = p.start_delay_s + (i + 1) * p.move_time() + i * p.dwell_s;
+    EXPECT_NEAR(since_t0(s.end), arrival - 0.1, 0.1) << i;
+    if (i > 0) {
+      EXPECT_NEAR(s.yaw_start_rad / kDeg, -limit, 0.5) << i;
+      EXPECT_NEAR((s.end - s.stamp).seconds(), p.move_time() + p.dwell_s, 0.1) << i;
+    }
+  }
+  EXPECT_TRUE(sweeps[0].partial_start);
+  EXPECT_EQ(sweeps[moves].reason, SweepEnd::kIdle);
+  for (size_t i = 1; i + 1 < sweeps.size(); ++i) {
+    EXPECT_GE(sweeps[i].end - sweeps[i].stamp, cfg.sweep.min_duration) << i;
+  }
+  const auto& c = a->counters();
+  EXPECT_EQ(c.cuts_reversal, 0u);
+  EXPECT_EQ(c.cuts_dwell, static_cast<uint64_t>(moves + 1));  // + the rest at the start
+  for (const auto& s : sweeps) expect_consistent(s);
+}
+
+// Reversals every 1 s (no dwell): with sweep.min_duration 1.5 s every second cut is dropped,
+// so no sweep but the partial first and last is shorter than the minimum; with 0 none is.
+TEST(SweepAssembler, NoSweepIsShorterThanTheMinimumDurationUnlessPartial) {
+  const Motion m = [](double t) {
+    PoseSample s;
+    s.stamp = at(t);
+    s.yaw_rad = 10 * kDeg * std::sin(kPi * (t - 0.5));  // extremes at 1, 2, 3, ... s
+    return s;
+  };
+  for (const double min_s : {0.0, 1.5}) {
+    AssemblerConfig cfg = two_lidars();
+    cfg.sweep.min_duration = Duration::from_seconds(min_s);
+    auto a = SweepAssembler::create(cfg);
+    ASSERT_TRUE(a.ok());
+    const std::vector<Sweep> sweeps = run(*a, m, 8.6);
+    ASSERT_GE(sweeps.size(), 3u) << min_s;
+    for (size_t i = 1; i + 1 < sweeps.size(); ++i) {
+      EXPECT_EQ(sweeps[i].reason, SweepEnd::kReversal) << min_s << " " << i;
+      EXPECT_GE((sweeps[i].end - sweeps[i].stamp).seconds(), std::max(min_s, 0.9)) << i;
+    }
+    if (min_s == 0) {
+      EXPECT_EQ(a->counters().cuts_reversal, 8u);  // 1 .. 8 s
+      EXPECT_EQ(a->counters().cuts_suppressed, 0u);
+    } else {
+      EXPECT_EQ(a->counters().cuts_reversal, 4u);  // 1, 3, 5, 7 s
+      EXPECT_EQ(a->counters().cuts_suppressed, 4u);
+    }
+  }
 }
 
 TEST(SweepAssembler, FramesAtTheSameTimeAreOrderedByLidarNotByArrival) {
@@ -295,10 +381,12 @@ TEST(SweepAssembler, RejectsAnInvalidConfigurationNamingTheField) {
   AssemblerConfig cfg = two_lidars();
   cfg.lidars[1].id = "left";
   cfg.interpolation.lagrange_n = 0;
+  cfg.sweep.min_duration = Duration::from_seconds(-1);
   auto a = SweepAssembler::create(cfg);
   ASSERT_FALSE(a.ok());
   EXPECT_NE(a.error().message.find("lidars[1].id: duplicate"), std::string::npos);
   EXPECT_NE(a.error().message.find("interpolation.lagrange_n"), std::string::npos);
+  EXPECT_NE(a.error().message.find("sweep.min_duration"), std::string::npos);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 find_package(nlohmann_json REQUIRED)
 set(cloud_test_sources test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp
-  test_voxel.cpp test_chain.cpp test_neighbours.cpp test_eigen3.cpp)
+  test_voxel.cpp test_chain.cpp test_neighbours.cpp test_eigen3.cpp test_range_aware.cpp)
 pitsense_gtest(NAME cloud_unit_tests
   SOURCES ${cloud_test_sources}
   LIBS pitsense::cloud nlohmann_json::nlohmann_json
@@ -61,4 +61,12 @@ if(TARGET pitsense::conditioner_node)
     LIBS pitsense::conditioner_node
     LABELS unit cloud)
   target_include_directories(cloud_conditioner_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+
+# Measurement tool (not a test): ground-cell retention per 5 m range bin and outlier removal of
+# chain configurations on assembled sweep PCDs (README "Range-aware outlier rules").
+if(TARGET pitsense::io)
+  add_executable(cloud_retention cloud_retention.cpp)
+  target_link_libraries(cloud_retention PRIVATE pitsense::cloud pitsense::io pitsense::config)
+  set_target_properties(cloud_retention PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 endif()

@@ -18,8 +18,8 @@ chain:
   threads: 1
   neighbours: {mode: auto, window_frames: 2, window_beams: 2}
   stages: grid_outliers, statistical_outliers, bilateral, voxel
-  grid_outliers: {cell_m: 0.5, connectivity: 26, min_component_points: 0}
-  statistical_outliers: {k: 16, stddev_mul: 1.0}
+  grid_outliers: {cell_m: 0.5, connectivity: 26, min_component_points: 0, linking: cells, link_spacing_mul: 4.0}
+  statistical_outliers: {mode: global, k: 16, stddev_mul: 1.0, ratio_max: 2.5}
   bilateral: {k: 16, sigma_c_m: 0.1, sigma_s: 0.1, sigma_h_m: 0.03, iterations: 1}
   voxel: {mode: fixed, leaf_m: 0.1, max_points: 8, min_leaf_m: 0.02}
 )";
@@ -94,6 +94,31 @@ TEST(CloudChain, ErrorsNameFileKeyAndReason) {
   EXPECT_TRUE(has("unknown stage 'blur'"));
   EXPECT_TRUE(has("chain.statistical_outliers.kk: unknown key"));
   EXPECT_TRUE(has("chain.statistical_outliers.k: missing required key"));
+}
+
+TEST(CloudChain, ParsesTheRangeAwareModesAndNamesBadValues) {
+  std::string ra = kYaml;
+  ra.replace(ra.find("linking: cells"), 14, "linking: range_aware");
+  ra.replace(ra.find("mode: global"), 12, "mode: range_aware");
+  const auto c = parse(ra);
+  EXPECT_EQ(c.grid_outliers.linking, pc::GridOutlierParams::Linking::kRangeAware);
+  EXPECT_DOUBLE_EQ(c.grid_outliers.link_spacing_mul, 4.0);
+  EXPECT_EQ(c.statistical_outliers.mode, pc::SorParams::Mode::kRangeAware);
+  EXPECT_DOUBLE_EQ(c.statistical_outliers.ratio_max, 2.5);
+  std::string bad = kYaml;
+  bad.replace(bad.find("linking: cells"), 14, "linking: radius");
+  bad.replace(bad.find("ratio_max: 2.5"), 14, "ratio_max: 0.5");
+  bad.replace(bad.find("link_spacing_mul: 4.0"), 21, "link_spacing_mul: 0.9");
+  std::vector<std::string> errors;
+  parse(bad, &errors);
+  auto has = [&](const std::string& s) {
+    for (const auto& e : errors)
+      if (e.find(s) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(has("chain.grid_outliers.linking")) << errors.size();
+  EXPECT_TRUE(has("chain.grid_outliers.link_spacing_mul"));
+  EXPECT_TRUE(has("chain.statistical_outliers.ratio_max"));
 }
 
 TEST(CloudChain, ReportsPointsAndTimePerStageWithTheInjectedClock) {

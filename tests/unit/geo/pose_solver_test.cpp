@@ -206,3 +206,21 @@ TEST(PoseSolver, OdometryCarriesFramesPoseAndCovariance) {
   EXPECT_DOUBLE_EQ(o.pose.covariance[35], p.covariance(5, 5));
   EXPECT_DOUBLE_EQ(o.pose.covariance[1], 0.0);
 }
+
+TEST(PoseSolver, FixFarFromTheSiteOriginIsInvalidAndSaysWhy) {
+  const auto cfg = config_with_antenna({0, 0, 0});
+  const SiteFrame s(cfg.origin);
+  // 19.9 km east: a large mine, still plausible.
+  EXPECT_EQ(solve_pose(cfg, s, epoch_at(s, {19900.0, 0, 0}, 0.0)).status, PoseStatus::kValid);
+  // 20.1 km north: beyond max_site_distance_m.
+  const SitePose far = solve_pose(cfg, s, epoch_at(s, {0, 20100.0, 0}, 0.0));
+  EXPECT_EQ(far.status, PoseStatus::kInvalid);
+  EXPECT_NE(far.reason.find("far from the site origin"), std::string::npos) << far.reason;
+  // 700 km away (a scene elsewhere on Earth with this origin): invalid, not a float32 cloud
+  // 10^5 m from the site frame.
+  GnssEpoch other = epoch_at(s, {0, 0, 0}, 0.0);
+  other.lat_deg += 6.3;
+  EXPECT_EQ(solve_pose(cfg, s, other).status, PoseStatus::kInvalid);
+  // 3.5 km up: beyond max_site_height_m.
+  EXPECT_EQ(solve_pose(cfg, s, epoch_at(s, {0, 0, 3500.0}, 0.0)).status, PoseStatus::kInvalid);
+}

@@ -2,6 +2,7 @@
 if(TARGET pitsense::sim_emit)
   pitsense_gtest(NAME sim_unit_tests
     SOURCES test_scene.cpp test_world.cpp test_trajectory.cpp test_lidar.cpp test_gnss.cpp test_emit.cpp
+            test_random_scene.cpp
     LIBS pitsense::sim pitsense::sim_emit pitsense::codec
     LABELS unit sim)
   target_compile_definitions(sim_unit_tests PRIVATE SIM_REPO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../..")

@@ -1,13 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "pitsense/config/config.hpp"
-
 #include "pitsense/sim/lidar.hpp"
 #include "pitsense/sim/simulator.hpp"
+#include "pitsense/sim/truth.hpp"
 #include "sim_test_util.hpp"
 
 namespace pitsense::sim {
@@ -254,6 +255,88 @@ TEST(SimLidar, RainAddsNearReturnsOnTheFirstEcho) {
   // 3 % of 20 x 285 upward beams ~ 171.
   EXPECT_GT(rain, 100);
   EXPECT_LT(rain, 260);
+}
+
+TEST(SimLidar, RainLabelsEachReportedDropletWithItsRangeAndSitePosition) {
+  auto rig = [](const std::string& cond, const std::string& echoes) {
+    return std::make_unique<Rig>(test::scene_yaml(
+        "  - {name: wall, shape: box, center_m: [40.0, 0.0], size_m: [2.0, 40.0, 30.0]}\n",
+        lidar_line("0.3333", "50", ", echoes: " + echoes),
+        "noise: true\nconditions: " + cond + "\n", kStatic));
+  };
+  const auto day = rig("day", "5"), night = rig("night", "5"), rain = rig("rain", "5");
+  size_t labels = 0, upward_near = 0;
+  for (uint64_t n = 0; n < 20; ++n) {
+    EXPECT_TRUE(day->lidar().scan(n).spurious.empty());
+    EXPECT_TRUE(night->lidar().scan(n).spurious.empty());
+    const LidarFrame f = rain->lidar().scan(n);
+    labels += f.spurious.size();
+    for (int k = 0; k < f.n_beams; ++k) {
+      const float r0 = f.range_m[0][static_cast<size_t>(k)];
+      if (elevation_deg(f, k) > 0 && r0 > 0 && r0 < 6.5) ++upward_near;  // only droplets up there
+    }
+    int last_beam = -1;
+    for (const auto& s : f.spurious) {
+      EXPECT_EQ(s.kind, SpuriousKind::kDroplet);
+      EXPECT_GT(s.beam, last_beam);  // beam order, one label per beam
+      last_beam = s.beam;
+      ASSERT_GE(s.echo, 0);
+      ASSERT_LT(s.echo, f.echoes);
+      EXPECT_EQ(s.range_m, f.range_m[static_cast<size_t>(s.echo)][static_cast<size_t>(s.beam)]);
+      EXPECT_GT(s.range_m, 0.6f);
+      EXPECT_LT(s.range_m, 6.1f);
+      EXPECT_EQ(s.beam_utc, f.first_beam_utc + Duration::from_seconds(s.beam * f.beam_dt_s));
+      // The site point lies at the reported range from the true sensor origin, along the beam.
+      const Eigen::Isometry3d T =
+          rain->sim.trajectory().pose_at(s.beam_utc).transform() * rain->lidar().extrinsic();
+      const Eigen::Vector3d local = T.inverse() * s.site_xyz_m;
+      EXPECT_NEAR(local.norm(), s.range_m, 1e-6);
+      EXPECT_NEAR(local.z(), 0.0, 1e-6);  // in the scan plane
+      EXPECT_NEAR(std::atan2(local.y(), local.x()) / kDeg + 90.0, f.angle_deg(s.beam), 1e-6);
+    }
+  }
+  // 3 % of 20 x 571 beams ~ 343 droplets; every upward near return is one of them.
+  EXPECT_GT(labels, 200u);
+  EXPECT_LT(labels, 500u);
+  EXPECT_GE(labels, upward_near);
+  // One echo channel keeps the last echo: a droplet in front of a target is not reported, and
+  // then not labelled either.
+  const auto single = rig("rain", "1");
+  size_t single_labels = 0, multi_labels = 0;
+  for (uint64_t n = 0; n < 5; ++n) {
+    const LidarFrame f = single->lidar().scan(n);
+    multi_labels += rain->lidar().scan(n).spurious.size();
+    single_labels += f.spurious.size();
+    for (const auto& s : f.spurious) {
+      EXPECT_EQ(s.echo, 0);
+      EXPECT_EQ(s.range_m, f.range_m[0][static_cast<size_t>(s.beam)]);
+    }
+  }
+  EXPECT_GT(single_labels, 0u);
+  EXPECT_LT(single_labels, multi_labels);
+}
+
+TEST(SimTruth, SpuriousRowsHaveTheDocumentedColumns) {
+  Rig r(test::scene_yaml("  []\n", lidar_line("0.3333", "50"), "noise: true\nconditions: rain\n",
+                         kStatic));
+  const LidarFrame f = r.lidar().scan(2);
+  ASSERT_FALSE(f.spurious.empty());
+  const std::string header = truth::spurious_header();
+  EXPECT_EQ(header,
+            "lidar_id,lidar_index,frame,sync_stamp_utc_ns,beam,echo,beam_utc_ns,range_m,kind,x_m,y_"
+            "m,z_m\n");
+  const std::string rows = truth::spurious_rows(r.sim.scene(), f);
+  EXPECT_EQ(static_cast<size_t>(std::count(rows.begin(), rows.end(), '\n')), f.spurious.size());
+  const std::string first = rows.substr(0, rows.find('\n'));
+  EXPECT_EQ(std::count(first.begin(), first.end(), ','),
+            std::count(header.begin(), header.end(), ','));
+  EXPECT_EQ(first.rfind("l,0,2," + std::to_string(f.sync_stamp_utc.ns) + "," +
+                            std::to_string(f.spurious[0].beam) + ",",
+                        0),
+            0u)
+      << first;
+  EXPECT_NE(first.find(",droplet,"), std::string::npos) << first;
+  EXPECT_EQ(truth::spurious_rows(r.sim.scene(), LidarFrame{}), "");
 }
 
 TEST(SimLidar, SameSeedSameFrameDifferentSeedDifferentNoise) {

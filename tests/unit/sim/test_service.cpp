@@ -162,6 +162,100 @@ TEST(SimService, UdpStreamsAreLosslessOnLoopbackAtDefaultSpeed) {
   fs::remove_all(d);
 }
 
+TEST(SimService, RandomSceneWritesAValidSceneWithTheSameBytesForTheSameSeed) {
+  const fs::path d = temp_dir("random");
+  ASSERT_EQ(run({"--random-scene", "42", "--out", (d / "a.yaml").string(), "--quiet"}), 0);
+  ASSERT_EQ(run({"--random-scene", "42", "--out", (d / "b.yaml").string(), "--quiet"}), 0);
+  ASSERT_EQ(run({"--random-scene", "43", "--out", (d / "c.yaml").string(), "--quiet"}), 0);
+  ASSERT_EQ(run({"--random-scene", "42", "--duration-cap", "18", "--out",
+                 (d / "capped.yaml").string(), "--quiet"}),
+            0);
+  const std::string a = slurp(d / "a.yaml");
+  EXPECT_GT(a.size(), 500u);
+  EXPECT_TRUE(a == slurp(d / "b.yaml"));
+  EXPECT_FALSE(a == slurp(d / "c.yaml"));
+  EXPECT_NE(a.find("seed: 42\n"), std::string::npos) << a;
+  for (const char* f : {"a.yaml", "c.yaml", "capped.yaml"}) {
+    EXPECT_EQ(run({"--scene", (d / f).string(), "--validate"}), 0) << f;
+  }
+  const std::string capped = slurp(d / "capped.yaml");
+  const size_t at = capped.find("duration_s: ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_LE(std::stod(capped.substr(at + 12)), 18.0) << capped;
+  fs::remove_all(d);
+}
+
+TEST(SimService, RandomSceneRejectsBadSeedsAndOptionsWithUsageExit) {
+  const fs::path d = temp_dir("random-bad");
+  const std::string out = (d / "x.yaml").string();
+  for (const std::string seed :
+       {"abc", "-1", "18446744073709551616", "1.5", "", "12x", "+3", " 7"}) {
+    const std::string err = (d / "err.txt").string();
+    EXPECT_EQ(run({"--random-scene", seed, "--out", out}, err), 2) << "'" << seed << "'";
+    EXPECT_NE(slurp(err).find("bad seed '" + seed + "' for --random-scene"), std::string::npos)
+        << slurp(err);
+    EXPECT_FALSE(fs::exists(out)) << seed;
+  }
+  EXPECT_EQ(run({"--random-scene", "1"}, (d / "e1.txt").string()), 2);
+  EXPECT_NE(slurp(d / "e1.txt").find("--random-scene needs --out FILE"), std::string::npos);
+  EXPECT_EQ(run({"--random-scene", "1", "--out", out, "--scene", kPaper}), 2);
+  EXPECT_EQ(run({"--random-scene", "1", "--out", out, "--duration-cap", "-4"}), 2);
+  EXPECT_EQ(run({"--random-scene", "1", "--out", out, "--duration-cap", "nan"}), 2);
+  EXPECT_EQ(run({"--scene", kPaper, "--out", out, "--validate"}), 2);
+  EXPECT_EQ(run({"--scene", kPaper, "--seed", "-1", "--validate"}), 2);
+  // A cap too short for two sweeps: the generator refuses, clearly, with exit 1.
+  EXPECT_EQ(
+      run({"--random-scene", "1", "--out", out, "--duration-cap", "2"}, (d / "e2.txt").string()),
+      1);
+  EXPECT_NE(slurp(d / "e2.txt").find("too short"), std::string::npos) << slurp(d / "e2.txt");
+  EXPECT_FALSE(fs::exists(out));
+  // The largest seed is valid.
+  EXPECT_EQ(run({"--random-scene", "18446744073709551615", "--out", out, "--quiet"}), 0);
+  EXPECT_EQ(run({"--scene", out, "--validate"}), 0);
+  fs::remove_all(d);
+}
+
+TEST(SimService, RandomSceneReportsAnUnwritableOutputPath) {
+  const fs::path d = temp_dir("random-unwritable");
+  const std::string err = (d / "err.txt").string();
+  const std::string missing = (d / "no" / "such" / "dir" / "x.yaml").string();
+  EXPECT_EQ(run({"--random-scene", "5", "--out", missing}, err), 3);
+  EXPECT_NE(slurp(err).find("cannot write " + missing), std::string::npos) << slurp(err);
+  fs::create_directories(d / "isdir");
+  EXPECT_EQ(run({"--random-scene", "5", "--out", (d / "isdir").string()}, err), 3);
+  EXPECT_NE(slurp(err).find("cannot write"), std::string::npos) << slurp(err);
+  if (fs::exists("/dev/full")) {  // the write itself fails (ENOSPC)
+    EXPECT_EQ(run({"--random-scene", "5", "--out", "/dev/full"}, err), 3);
+    EXPECT_NE(slurp(err).find("cannot write /dev/full"), std::string::npos) << slurp(err);
+  }
+  fs::remove_all(d);
+}
+
+TEST(SimService, TruthLabelsDropletsInRainAndNoneByDay) {
+  const fs::path d = temp_dir("spurious");
+  const std::string rain = std::string(SIM_REPO_DIR) + "/deploy/scenes/paper_rain.yaml";
+  for (const auto& [name, scene] :
+       {std::pair<std::string, std::string>{"rain", rain}, {"day", kPaper}}) {
+    ASSERT_EQ(run({"--scene", scene, "--duration", "0.3", "--speed", "0", "--sync-udp", "off",
+                   "--nmea-udp", "off", "--quiet", "--truth-dir", (d / name).string()}),
+              0)
+        << name;
+  }
+  const std::string header =
+      "lidar_id,lidar_index,frame,sync_stamp_utc_ns,beam,echo,beam_utc_ns,range_m,kind,x_m,y_m,z_"
+      "m\n";
+  const std::string day = slurp(d / "day" / "spurious.csv");
+  EXPECT_EQ(day, header);
+  const std::string wet = slurp(d / "rain" / "spurious.csv");
+  ASSERT_EQ(wet.rfind(header, 0), 0u) << wet.substr(0, 200);
+  const auto rows = std::count(wet.begin(), wet.end(), '\n') - 1;
+  // Two LiDARs, 6 frames each before 0.3 s, 3 % of 1141 beams ~ 411 droplets.
+  EXPECT_GT(rows, 250);
+  EXPECT_LT(rows, 600);
+  EXPECT_NE(wet.find(",droplet,"), std::string::npos);
+  fs::remove_all(d);
+}
+
 TEST(SimService, ColaServerAnswersTheDriverSequenceAndStreamsScans) {
   namespace cola = codec::cola;
   const uint16_t base = static_cast<uint16_t>(21000 + (::getpid() % 20000));

@@ -12,8 +12,18 @@
 // samples after it have arrived, is then transformed (geometry.hpp) into a FrameCloud and kept
 // as pending. Sweep boundaries ("cuts") come from the pose stream (yaw of base_link):
 //   - reversal: yaw retreats by reversal_hysteresis_deg from its extreme -> cut at the extreme;
-//   - end of dwell: yaw stayed within ±dwell_band_deg for >= dwell_min_s and now leaves it;
+//   - dwell: yaw stays within ±dwell_band_deg of the running mean of the samples since it
+//     entered the band for >= dwell_min -> one cut at the dwell's start (its first sample);
+//     until yaw leaves the band there is no further reversal or dwell cut, and reversal
+//     tracking restarts when it leaves;
 //   - max duration / max yaw span since the sweep's start;
+//   - a reversal or dwell cut within min_duration of the previous cut is dropped (counted in
+//     cuts_suppressed); the first cut after start-up, idle or flush is never dropped.
+// One dwell therefore gives exactly one cut, placed where the swing arrives at the limit: the
+// same place as a reversal without a dwell (its extreme), so a sweep runs limit to limit either
+// way (the dwell's frames open the next sweep), and the finished pass is emitted dwell_min
+// after arrival instead of after the dwell ends. Without the rule a dwell was cut at its
+// reversal extreme and again where it ended, and became a short sweep of its own.
 // and from the frame stream: no frame for idle_timeout (in `now` time) ends the sweep, and
 // flush() ends it at end of input. A frame belongs to the sweep whose interval holds the frame's
 // centre-beam time. A sweep is emitted once its cut is known, no waiting frame precedes the
@@ -44,7 +54,8 @@ namespace pitsense::assembly {
 struct SweepRules {
   double reversal_hysteresis_deg = 1.0;  // retreat from the extreme that marks a reversal
   double dwell_band_deg = 0.5;           // |yaw - anchor| within this counts as standing still
-  Duration dwell_min = Duration::from_ms(300);   // standing still at least this long = a dwell
+  Duration dwell_min = Duration::from_ms(300);  // standing still at least this long = a dwell
+  Duration min_duration{};  // reversal/dwell cuts closer than this to the previous one are dropped
   Duration max_duration = Duration::from_seconds(20.0);
   double max_yaw_span_deg = 360.0;
   Duration idle_timeout = Duration::from_seconds(1.0);  // in `now` (steady) time
@@ -57,25 +68,25 @@ struct AssemblerConfig {
   EchoPolicy echo = EchoPolicy::kFirst;
   SweepRules sweep;
   Duration max_pose_wait = Duration::from_ms(200);  // a frame waits this long (steady) for poses
-  size_t max_waiting_frames = 200;   // frames waiting for poses
+  size_t max_waiting_frames = 200;                  // frames waiting for poses
   size_t max_pending_frames = 4000;  // transformed frames not yet in an emitted sweep
   size_t max_output_sweeps = 8;      // completed sweeps not yet taken
 };
 
-enum class SweepEnd { kReversal, kDwellEnd, kMaxDuration, kMaxSpan, kIdle, kFlush };
+enum class SweepEnd { kReversal, kDwell, kMaxDuration, kMaxSpan, kIdle, kFlush };
 const char* to_string(SweepEnd e);
 
 struct Sweep {
-  uint64_t index = 0;      // 0, 1, ... in emission order
-  UtcTime stamp;           // earliest first-beam time of its frames; time_offset is relative to it
-  UtcTime end;             // the cut (exclusive) or, for idle/flush, the last beam time
+  uint64_t index = 0;  // 0, 1, ... in emission order
+  UtcTime stamp;       // earliest first-beam time of its frames; time_offset is relative to it
+  UtcTime end;         // the cut (exclusive) or, for idle/flush, the last beam time
   SweepEnd reason = SweepEnd::kFlush;
   double yaw_start_rad = 0, yaw_end_rad = 0;  // base_link yaw at the sweep's cuts (unwrapped)
   std::vector<uint32_t> frames_per_lidar;
   // True when the sweep does not begin at a cut: the first sweep after start-up (or after an
   // idle/flush end) begins at whatever frame came first, usually mid-swing, so it is partial.
   bool partial_start = false;
-  cloud::Cloud cloud;      // organized: frame = per-lidar frame index in the sweep
+  cloud::Cloud cloud;  // organized: frame = per-lidar frame index in the sweep
 };
 
 struct AssemblerCounters {
@@ -92,6 +103,7 @@ struct AssemblerCounters {
   uint64_t sweeps_partial_start = 0;  // emitted sweeps with partial_start (see Sweep)
   uint64_t cuts_reversal = 0, cuts_dwell = 0, cuts_max_duration = 0, cuts_max_span = 0;
   uint64_t cuts_idle = 0, cuts_flush = 0;
+  uint64_t cuts_suppressed = 0;  // reversal/dwell cuts within sweep.min_duration of the previous
 };
 
 class SweepAssembler {
@@ -147,9 +159,12 @@ class SweepAssembler {
     int dir = 0;  // +1 / -1 / 0 = unknown
     double extreme_yaw = 0;
     UtcTime extreme_t;
-    double anchor_yaw = 0;
-    UtcTime anchor_t;
-    UtcTime prev_t;
+    double anchor_yaw = 0;  // running mean of the samples since anchor_t [rad]
+    int anchor_n = 0;       // samples in that mean
+    UtcTime anchor_t;       // first sample within the band
+    bool in_dwell = false;  // the still period since anchor_t is a dwell (its cut is pushed)
+    bool have_cut = false;  // a cut since start-up / the last idle or flush end
+    UtcTime last_cut_t;
   };
 
   void segment(const PoseSample& s, SteadyTime now);

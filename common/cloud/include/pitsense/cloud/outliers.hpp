@@ -5,10 +5,21 @@
 //    are joined with their 6- or 26-neighbours by union-find; the component holding the most
 //    points is kept (ties: the one seen first in input order), and optionally every component
 //    with at least min_component_points points. Expected linear time (hash table, no sort).
+//    Linking kRangeAware (organized clouds) also joins the cells of two points adjacent in the
+//    range image (same lidar; frames f, f+1 at beam b, or beams b, b+1 in frame f) when
+//      |p_i - p_j| <= link_spacing_mul * min(s_i, s_j),
+//    s_i = the distance from p_i to its nearest point in the two adjacent pixels of that
+//    direction (its measured spacing there). A sparse far surface, whose points are metres
+//    apart but evenly so, stays one region; an isolated return (rain droplet, debris, a
+//    spurious echo) is far from its image neighbours while their own spacing is small, so it
+//    gains no link. Unorganized input is linked by cells only.
 //  - Local outliers: statistical outlier removal. d_i = mean distance to the k nearest
-//    neighbours (self excluded); mean and sample standard deviation (n-1) over all points with
-//    neighbours; a point is an inlier iff d_i <= mean + stddev_mul * stddev. These are PCL's
+//    neighbours (self excluded).
+//    kGlobal: mean and sample standard deviation (n-1) over all points with neighbours; a
+//    point is an inlier iff d_i <= mean + stddev_mul * stddev. These are PCL's
 //    StatisticalOutlierRemoval rules exactly (reproduced on PCL's bun0.pcd in the tests).
+//    kRangeAware: q_i = d_i / median_{j in kNN(i)} d_j (the local spacing ratio, 1 on any
+//    evenly sampled surface whatever its range or density); inlier iff q_i <= ratio_max.
 // Both return a keep mask in input order; Cloud::filter applies it.
 // Determinism: per-point work runs on `threads` std::threads over contiguous index ranges,
 // reductions run serially in index order, so results are identical for any thread count.
@@ -25,10 +36,13 @@
 namespace pitsense::cloud {
 
 struct GridOutlierParams {
+  enum class Linking { kCells, kRangeAware };
   double cell_m = 0;                // [m] cell side c
   int connectivity = 26;            // 6 (faces) or 26 (faces, edges, corners)
   size_t min_component_points = 0;  // 0: keep only the largest; else also keep every
                                     // component with >= this many points
+  Linking linking = Linking::kCells;
+  double link_spacing_mul = 0;  // kRangeAware: tau in |p_i - p_j| <= tau * min(s_i, s_j), >= 1
 };
 
 struct GridOutlierResult {
@@ -38,25 +52,37 @@ struct GridOutlierResult {
   size_t removed = 0;
 };
 
-/// Errors: "bad_parameter" (cell_m <= 0, connectivity not 6/26), "grid_too_large" (more than
-/// 2^21 cells along an axis). Non-finite points are removed. `threads` > 1 splits the points'
-/// passes into ranges (from 32768 points on); the result does not change.
+/// Errors: "bad_parameter" (cell_m <= 0, connectivity not 6/26, kRangeAware with
+/// link_spacing_mul < 1 or not finite; `where` names it), "grid_too_large" (more than 2^21
+/// cells along an axis). Non-finite points are removed. `threads` > 1 splits the points'
+/// passes into ranges (from 32768 points on); the result does not change. The xyz overload
+/// links by cells only (no range image); the Cloud overload applies params.linking.
 [[nodiscard]] Result<GridOutlierResult> grid_outliers(std::span<const Eigen::Vector3f> xyz,
+                                                      const GridOutlierParams& params,
+                                                      int threads = 1);
+[[nodiscard]] Result<GridOutlierResult> grid_outliers(const Cloud& cloud,
                                                       const GridOutlierParams& params,
                                                       int threads = 1);
 
 struct SorParams {
+  enum class Mode { kGlobal, kRangeAware };
   int k = 0;              // neighbours, 1..kMaxK
-  double stddev_mul = 0;  // alpha
+  double stddev_mul = 0;  // alpha (kGlobal)
+  Mode mode = Mode::kGlobal;
+  double ratio_max = 0;  // kRangeAware: largest kept q_i = d_i / median_j d_j, >= 1
 };
 
 struct SorResult {
   std::vector<bool> keep;
   std::vector<float> mean_distance_m;  // d_i per point (+inf when the point has no neighbour)
-  double mean_m = 0, stddev_m = 0, threshold_m = 0;
+  std::vector<float> spacing_ratio;    // kRangeAware: q_i (+inf without neighbours); else empty
+  double mean_m = 0, stddev_m = 0;     // of d_i, both modes
+  double threshold_m = 0;              // kGlobal: mean + alpha * stddev; kRangeAware: 0
   size_t removed = 0;
 };
 
+/// Errors: "bad_parameter" (k outside 1..kMaxK, stddev_mul not finite, kRangeAware with
+/// ratio_max < 1 or not finite; `where` names it).
 /// `keep_neighbours` (optional): when its k >= params.k, every query asks for that many
 /// neighbours (the mean distance still uses the nearest params.k) and the lists are stored
 /// there, for a following stage (see compact() in neighbours.hpp).

@@ -50,6 +50,12 @@ struct PoseSolverConfig {
   double max_valid_horizontal_sigma_m = 0.05;        // GST above this -> degraded even if fixed
   double velocity_sigma_mps = 0.05;                  // device velocity 1-sigma
   double max_twist_dt_s = 0.5;                       // no finite differences over larger gaps
+  // Plausibility of the site origin: a fix farther than this from the origin (horizontally, or
+  // vertically in the local ENU frame, which the Earth's curvature drops by ~d²/2R) is invalid,
+  // reason "far from the site origin". Site-frame clouds are float32 (DESIGN §3): at 20 km
+  // their resolution is 2 mm, at 700 km 6 cm, so a wrong origin must stop the pose, not pass.
+  double max_site_distance_m = 20000;   // [m] horizontal, from the origin
+  double max_site_height_m = 3000;      // [m] |up| in the site frame
 };
 
 enum class PoseStatus : uint8_t { kValid, kDegraded, kInvalid };

@@ -42,6 +42,20 @@ inline constexpr double kMinRangeM = 0.7;          // closer returns are not rep
 inline constexpr double kEchoSeparationM = 0.6;    // model value: closer returns merge
 inline constexpr int kMaxEchoes = 5;
 
+/// Returns that no scene surface caused (truth labels, truth/spurious.csv).
+enum class SpuriousKind { kDroplet };  // kDroplet: rain drop near the sensor (conditions: rain)
+const char* to_string(SpuriousKind k);
+
+/// A reported echo that is spurious, with where it would land in the site frame.
+struct SpuriousReturn {
+  int beam = 0;  // beam index k in the frame
+  int echo = 0;  // echo channel it is reported in (0 = first)
+  SpuriousKind kind = SpuriousKind::kDroplet;
+  float range_m = 0;                    // as reported: equals range_m[echo][beam] [m]
+  UtcTime beam_utc;                     // true time of the beam
+  Eigen::Vector3d site_xyz_m{0, 0, 0};  // range_m along the nominal beam, true pose and extrinsic
+};
+
 /// One LiDAR frame in physical units (what the device measured), before any wire encoding.
 struct LidarFrame {
   int lidar_index = 0;
@@ -63,6 +77,8 @@ struct LidarFrame {
   /// range_m[e][k]: echo e of beam k [m], 0 = no echo; rssi[e][k] in 0..255.
   std::array<std::vector<float>, kMaxEchoes> range_m;
   std::array<std::vector<float>, kMaxEchoes> rssi;
+  /// Spurious echoes among the reported ones, in beam order (empty unless it rains).
+  std::vector<SpuriousReturn> spurious;
   [[nodiscard]] double angle_deg(int k) const { return (start_1e4deg + static_cast<double>(k) * step_1e4deg) * 1e-4; }
 };
 

@@ -26,6 +26,7 @@ enum class Conditions { kDay, kNight, kRain };
 
 struct GeodeticOrigin {
   double lat_deg = 0, lon_deg = 0, alt_m = 0;  // ellipsoidal height of the site origin [m]
+  bool operator==(const GeodeticOrigin&) const = default;
 };
 
 struct SiteConfig {
@@ -33,6 +34,7 @@ struct SiteConfig {
   double ground_z_m = 0.0;
   double ground_reflectivity = 0.25;  // diffuse remission of the ground [0..1]
   double geoid_separation_m = 0.0;    // N: ellipsoid height = MSL altitude + N (GGA field 11)
+  bool operator==(const SiteConfig&) const = default;
 };
 
 struct ObjectConfig {
@@ -48,6 +50,7 @@ struct ObjectConfig {
   int rail_count = 2;                   // fence
   double height_m = 0;                  // ground-truth top above ground
   double reflectivity = 0.5;            // diffuse remission [0..1]
+  bool operator==(const ObjectConfig&) const = default;
 };
 
 struct SwingConfig {
@@ -56,12 +59,14 @@ struct SwingConfig {
   double accel_deg_s2 = 40;              // acceleration limit
   double dwell_s = 0.5;                  // rest at each limit
   double start_delay_s = 0.5;            // rest at from_deg before the first move
+  bool operator==(const SwingConfig&) const = default;
 };
 
 struct VibrationConfig {
   double amplitude_deg = 0.03;  // roll (and pitch, 0.7x) sinusoid amplitude
   double frequency_hz = 3.2;    // roll frequency; pitch at 1.37x, z at 2x (amplitude_z_m)
   double amplitude_z_m = 0.002; // vertical vibration amplitude
+  bool operator==(const VibrationConfig&) const = default;
 };
 
 struct PlatformConfig {
@@ -69,6 +74,7 @@ struct PlatformConfig {
   std::array<double, 2> rail_velocity_m_s{};  // motion along the rail, constant [m/s]
   SwingConfig swing;
   VibrationConfig vibration;
+  bool operator==(const PlatformConfig&) const = default;
 };
 
 struct LidarConfig {
@@ -88,11 +94,13 @@ struct LidarConfig {
   std::optional<double> clock_offset_s;        // device uptime at sim start (default drawn)
   double phase_s = 0;                          // first scan start after t0
   uint32_t serial = 0;                         // device serial number (0 = derived)
+  bool operator==(const LidarConfig&) const = default;
 };
 
 struct OutageConfig {
   double start_s = 0, duration_s = 0;  // RTK correction outage window (single fix)
   double refix_s = 8.0;                // float solution after the outage before fixed again
+  bool operator==(const OutageConfig&) const = default;
 };
 
 struct GnssConfig {
@@ -110,12 +118,14 @@ struct GnssConfig {
   double hdop = 0.7;
   bool gpfpd = false;                  // also emit $GPFPD
   std::optional<OutageConfig> outage;
+  bool operator==(const GnssConfig&) const = default;
 };
 
 struct SyncConfig {
   double latency_s = 0.040;   // first beam -> arrival at the synchronizer (LMS511 recording)
   double jitter_s = 0.00075;  // uniform [0, jitter_s] added to latency
   double resolution_s = 1e-6; // stamp resolution of the synchronizer clock
+  bool operator==(const SyncConfig&) const = default;
 };
 
 struct Scene {
@@ -132,6 +142,7 @@ struct Scene {
   std::vector<LidarConfig> lidars;
   GnssConfig gnss;
   SyncConfig sync;
+  bool operator==(const Scene&) const = default;
 };
 
 /// Reads and validates a scene. On failure the Error's message holds every problem, one

@@ -19,6 +19,10 @@ std::string trajectory_row(const TruePose& p);
 std::string frames_header();
 std::string frames_row(const Scene& scene, const LidarFrame& f);
 
+/// spurious.csv: one row per spurious echo (rain droplets) of a frame; "" when it has none.
+std::string spurious_header();
+std::string spurious_rows(const Scene& scene, const LidarFrame& f);
+
 /// gnss.csv: one row per epoch, truth next to what was reported.
 std::string gnss_header();
 std::string gnss_row(const GnssSample& g);
