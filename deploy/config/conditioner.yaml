@@ -27,12 +27,17 @@ chain:
     linking: range_aware          # cells | range_aware (cells, plus range-image neighbours i, j with
                                   # |p_i - p_j| <= link_spacing_mul * min(s_i, s_j), s = measured spacing)
     link_spacing_mul: 4.0         # range_aware only, >= 1
-  statistical_outliers:           # local outliers (mean k-NN distance d_i)
-    mode: range_aware             # global: d_i > mean + stddev_mul * sigma (PCL) | range_aware:
-                                  # d_i / median_{j in kNN(i)} d_j > ratio_max
+    min_component_frames: 3       # range_aware only: also keep every region spanning at least
+                                  # this many frames, or this many beams of one frame (a far
+                                  # object whose ground does not return); 0: off
+  statistical_outliers:           # local outliers (k-NN distance d_i)
+    mode: range_aware             # global: mean d_i > mean + stddev_mul * sigma (PCL) | range_aware:
+                                  # median d_i / median_{j in kNN(i)} d_j > ratio_max
     k: 16
     stddev_mul: 2.0               # global only
     ratio_max: 3.0                # range_aware only, >= 1
+    min_neighbours: 4             # range_aware only: a point with fewer neighbours in its window
+                                  # (a droplet in the sky among other droplets) is an outlier; 0..k
   bilateral:                      # eq. 6–12
     k: 16
     sigma_c_m: 0.10               # Wc, spatial [m]

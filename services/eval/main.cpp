@@ -1,12 +1,17 @@
-// pitsense-eval --scene FILE --cloud FILE.pcd [--margin M] [--stray-radius R]
-// Prints per-object heights (measured vs the scene's truth) as one JSON document.
+// pitsense-eval --scene FILE --cloud FILE.pcd [--margin M] [--stray-radius R] [--chain FILE]
+// Prints per-object heights (measured vs the scene's truth) as one JSON document. With
+// --chain (a conditioner config, e.g. deploy/config/conditioner.yaml) the cloud is a raw
+// sweep and each object's points and height are also given after every stage of its chain
+// ("stages"), so a reader sees which stage moves a top or removes an object.
 // The estimator is documented in common/eval/include/pitsense/eval/heights.hpp.
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "pitsense/cloud/chain.hpp"
 #include "pitsense/cloud/pointcloud2.hpp"
+#include "pitsense/config/config.hpp"
 #include "pitsense/eval/heights.hpp"
 #include "pitsense/io/pcd.hpp"
 #include "pitsense/sim/scene.hpp"
@@ -14,7 +19,7 @@
 using namespace pitsense;
 
 int main(int argc, char** argv) {
-  std::string scene_path, cloud_path;
+  std::string scene_path, cloud_path, chain_path;
   eval::EstimatorParams params;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -27,8 +32,12 @@ int main(int argc, char** argv) {
       params.margin_m = std::stod(next());
     } else if (a == "--stray-radius") {
       params.stray_radius_m = std::stod(next());
+    } else if (a == "--chain") {
+      chain_path = next();
     } else if (a == "--help" || a == "-h") {
-      std::cout << "usage: pitsense eval --scene FILE --cloud FILE.pcd [--margin M] [--stray-radius R]\n";
+      std::cout
+          << "usage: pitsense eval --scene FILE --cloud FILE.pcd [--margin M] [--stray-radius R]"
+             " [--chain CONDITIONER.yaml]\n";
       return 0;
     } else {
       std::cerr << "pitsense-eval: unknown argument '" << a << "' (see --help)\n";
@@ -78,6 +87,39 @@ int main(int argc, char** argv) {
       o["error_mm"] = nullptr;
     }
     out["objects"].push_back(o);
+  }
+  if (!chain_path.empty()) {
+    auto doc = config::load_file(chain_path);
+    if (!doc.ok()) {
+      std::cerr << doc.error().message << "\n";
+      return 2;
+    }
+    config::Reader reader(doc.value());
+    auto root = reader.root();
+    const cloud::ChainConfig chain = cloud::parse_chain_config(root.child("chain"));
+    if (!reader.ok()) {
+      std::cerr << reader.as_error().message << "\n";
+      return 2;
+    }
+    out["stages"] = nlohmann::json::array();
+    for (size_t n = 1; n <= chain.stages.size(); ++n) {
+      cloud::ChainConfig upto = chain;
+      upto.stages.resize(n);
+      auto r = cloud::run_chain(cloud.value(), upto);
+      if (!r.ok()) {
+        std::cerr << "pitsense-eval: " << r.error().to_string() << "\n";
+        return 1;
+      }
+      nlohmann::json st = {{"stage", cloud::to_string(chain.stages[n - 1])},
+                           {"points", r->cloud.size()}};
+      for (const auto& h : eval::measure_heights(scene.value(), r->cloud.xyz, params)) {
+        st["objects"][h.name] = {
+            {"points", h.points},
+            {"error_mm", h.measured_m ? nlohmann::json(std::round(h.error_mm * 10) / 10)
+                                      : nlohmann::json(nullptr)}};
+      }
+      out["stages"].push_back(st);
+    }
   }
   out["summary"] = {{"measured", summary.measured},
                     {"objects", summary.objects},

@@ -17,6 +17,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "assembler_node.hpp"
 #include "pitsense/assembly/pose.hpp"
 #include "pitsense/cloud/bilateral.hpp"
 #include "pitsense/cloud/chain.hpp"
@@ -361,6 +362,33 @@ int main(int argc, char** argv) {
           bins.push_back({{"from_m", b.from_m}, {"to_m", b.to_m}, {"raw_cells", b.raw_cells},
                           {"kept_cells", b.kept_cells}, {"share", r3(b.share(), 1e4)}});
         }
+        // Rain: the simulator's labelled droplet returns within the sweep's time span.
+        const Csv sp = read_csv(dir + "/truth/spurious.csv");
+        const int st = sp.col("beam_utc_ns"), sx = sp.col("x_m"), sy = sp.col("y_m"), sz = sp.col("z_m");
+        const auto it_stamp = std::find_if(clouds.begin(), clouds.end(), [&](const CloudEntry& e) {
+          return e.kind == "assembled" && e.index == ch.index;
+        });
+        if (st >= 0 && sx >= 0 && sy >= 0 && sz >= 0 && it_stamp != clouds.end() && ch.raw_cloud.size() > 0) {
+          const auto [lo, hi] = std::minmax_element(ch.raw_cloud.time_offset.begin(), ch.raw_cloud.time_offset.end());
+          const int64_t t0 = it_stamp->stamp_ns + static_cast<int64_t>(static_cast<double>(*lo) * 1e9);
+          const int64_t t1 = it_stamp->stamp_ns + static_cast<int64_t>(static_cast<double>(*hi) * 1e9);
+          std::vector<Eigen::Vector3f> drops;
+          for (const auto& r : sp.rows) {
+            const int64_t t = std::stoll(r[static_cast<size_t>(st)]);
+            if (t < t0 || t > t1) continue;
+            drops.emplace_back(std::stof(r[static_cast<size_t>(sx)]), std::stof(r[static_cast<size_t>(sy)]),
+                               std::stof(r[static_cast<size_t>(sz)]));
+          }
+          constexpr double kMatch = 0.1;  // [m] a conditioned point this close: the droplet survived
+          const size_t in_raw = eval::spurious_surviving(drops, ch.raw_cloud.xyz, kMatch);
+          const size_t left = eval::spurious_surviving(drops, cond->xyz, kMatch);
+          rep["spurious"] = {{"labelled", drops.size()}, {"in_raw", in_raw}, {"surviving", left},
+                             {"removed_share", drops.empty() ? json(nullptr)
+                                                             : json(r3(1.0 - static_cast<double>(left) /
+                                                                             static_cast<double>(drops.size()), 1e4))},
+                             {"definition", "simulator-labelled droplet returns of the reported sweep with a "
+                                            "conditioned point within 0.1 m (voxel centroids move a survivor)"}};
+        }
         rep["ground_retention"] = {{"definition", "share of the raw sweep's occupied 0.5 m ground cells "
                                                   "(>= 1 m from objects) still occupied after conditioning, "
                                                   "per 5 m ring around the swing axis"},
@@ -525,6 +553,20 @@ int main(int argc, char** argv) {
       methods.push_back({"lagrange" + std::to_string(n),
                          {.method = assembly::InterpolationMethod::kLagrange, .lagrange_n = n}});
     }
+    // The method the run's assembler used (its config in the pass folder), e.g. local_fit.
+    std::string configured;
+    if (auto ac = assembler::load_config(dir + "/config/assembler.yaml"); ac.ok()) {
+      const auto m = ac->core.interpolation.method;
+      configured = std::string("configured (") +
+                   (m == assembly::InterpolationMethod::kLocalFit  ? "local_fit"
+                    : m == assembly::InterpolationMethod::kLagrange ? "lagrange"
+                    : m == assembly::InterpolationMethod::kLinear   ? "linear"
+                                                                    : "nearest") +
+                   ")";
+      methods.push_back({configured, ac->core.interpolation});
+    } else {
+      errors += "interpolation: " + ac.error().message + "\n";
+    }
     for (auto& m : methods) m.cfg.capacity = 1 << 20;
     std::vector<int64_t> frame_t;
     const int ft = frames.col("stamp_ns");
@@ -580,8 +622,8 @@ int main(int argc, char** argv) {
                        {"position_rms_m", r3(rms(pos_err), 1e4)},
                        {"method_only_yaw_rms_deg", r3(rms(err_ideal), 1e6)},
                        {"method_only_yaw_max_deg", r3(max_abs(err_ideal), 1e6)}});
-      if (m.name == "lagrange3") {
-        rep["interpolation"] = {{"method", "lagrange3"},
+      if (m.name == "lagrange3" || m.name == configured) {
+        rep[m.name == "lagrange3" ? "interpolation_lagrange3" : "interpolation"] = {{"method", m.name},
                                 {"yaw_rms_deg", r3(rms(err), 1e4)},
                                 {"yaw_max_deg", r3(max_abs(err), 1e4)},
                                 {"yaw_rms_static_deg", r3(rms(err_static), 1e4)},
@@ -759,6 +801,12 @@ int main(int argc, char** argv) {
          << rep["night"]["summary"]["max_abs_error_mm"] << " mm (conditioned).\n";
     }
     md << "\n![heights](heights.png)\n\n![clouds](cloud.png)\n\n";
+  }
+  if (rep.contains("spurious") && rep["spurious"]["labelled"].get<size_t>() > 0) {
+    md << "## Rain\n\n" << rep["spurious"]["labelled"] << " droplet returns labelled by the simulator in the sweep ("
+       << rep["spurious"]["in_raw"] << " matched in the raw cloud); " << rep["spurious"]["surviving"]
+       << " survive conditioning (removed: " << r3(100.0 * rep["spurious"]["removed_share"].get<double>(), 10)
+       << " %).\n\n";
   }
   if (rep.contains("ground_retention")) {
     md << "## Far field\n\n" << rep["ground_retention"]["definition"].get<std::string>()

@@ -65,6 +65,8 @@ ChainConfig parse_chain_config(config::Node node) {
     c.grid_outliers.linking = linking == "range_aware" ? GridOutlierParams::Linking::kRangeAware
                                                        : GridOutlierParams::Linking::kCells;
     c.grid_outliers.link_spacing_mul = g.get<double>("link_spacing_mul", Range{1, 100}, 1.0);
+    c.grid_outliers.min_component_frames =
+        static_cast<uint32_t>(g.get<int64_t>("min_component_frames", Range{0, 1e6}, 0));
     g.finish();
   }
   {
@@ -75,6 +77,7 @@ ChainConfig parse_chain_config(config::Node node) {
     c.statistical_outliers.k = s.get<int>("k", Range{1, kMaxK}, 16);
     c.statistical_outliers.stddev_mul = s.get<double>("stddev_mul", Range{-10, 100}, 1.0);
     c.statistical_outliers.ratio_max = s.get<double>("ratio_max", Range{1, 100}, 1.0);
+    c.statistical_outliers.min_neighbours = s.get<int>("min_neighbours", Range{0, kMaxK}, 0);
     s.finish();
   }
   {

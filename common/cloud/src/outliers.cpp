@@ -324,16 +324,16 @@ Result<GridOutlierResult> grid_impl(std::span<const Eigen::Vector3f> xyz,
       for (const auto& [a, b] : range_pairs) uf.unite(a, b);
     }
   }
-  if (organized != nullptr && p.linking == GridOutlierParams::Linking::kRangeAware) {
-    const auto cell = [&](size_t i) -> uint32_t {
-      const uint32_t c = cell_of[i];
-      if (c == UINT32_MAX || ranges == 1) return c;
-      const size_t r =
-          static_cast<size_t>(std::upper_bound(bound.begin(), bound.end(), i) - bound.begin()) - 1;
-      return r == 0 ? c : global[r][c];
-    };
-    link_range_image(*organized, p.link_spacing_mul, threads, cell, uf);
-  }
+  const auto cell = [&](size_t i) -> uint32_t {
+    const uint32_t c = cell_of[i];
+    if (c == UINT32_MAX || ranges == 1) return c;
+    const size_t r =
+        static_cast<size_t>(std::upper_bound(bound.begin(), bound.end(), i) - bound.begin()) - 1;
+    return r == 0 ? c : global[r][c];
+  };
+  const bool range_aware =
+      organized != nullptr && p.linking == GridOutlierParams::Linking::kRangeAware;
+  if (range_aware) link_range_image(*organized, p.link_spacing_mul, threads, cell, uf);
   std::vector<size_t> comp_points(cells, 0);
   size_t components = 0;
   for (uint32_t cid = 0; cid < cells; ++cid) {
@@ -345,11 +345,35 @@ Result<GridOutlierResult> grid_impl(std::span<const Eigen::Vector3f> xyz,
   for (uint32_t cid = 0; cid < cells; ++cid) {
     if (comp_points[cid] > comp_points[best]) best = cid;  // ties: first seen (smaller id)
   }
+  // Frame support (range-aware linking): the (lidar, frame) runs of each component's points,
+  // in scan order. A surface, however far and sparse, returns in consecutive frames; a droplet
+  // or a spurious echo in one.
+  // The extent of a component = max(its runs, the most points it has in one run): a sparse
+  // far surface spans frames, a one-frame-wide pole spans beams of one frame.
+  std::vector<uint32_t> comp_extent;
+  if (range_aware && p.min_component_frames > 0) {
+    comp_extent.assign(cells, 0);
+    std::vector<uint64_t> last(cells, UINT64_MAX);
+    std::vector<uint32_t> runs(cells, 0), in_run(cells, 0);
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t c = cell(i);
+      if (c == UINT32_MAX) continue;
+      const uint32_t root = uf.find(c);
+      const uint64_t key = (uint64_t{organized->lidar[i]} << 32) | organized->frame[i];
+      if (last[root] != key) {
+        last[root] = key;
+        ++runs[root];
+        in_run[root] = 0;
+      }
+      comp_extent[root] = std::max({comp_extent[root], runs[root], ++in_run[root]});
+    }
+  }
   std::vector<bool> keep_comp(cells, false);
   for (uint32_t cid = 0; cid < cells; ++cid) {
     const uint32_t r = uf.parent[cid] == cid ? cid : uf.find(cid);
     keep_comp[cid] =
-        r == best || (p.min_component_points > 0 && comp_points[r] >= p.min_component_points);
+        r == best || (p.min_component_points > 0 && comp_points[r] >= p.min_component_points) ||
+        (!comp_extent.empty() && comp_extent[r] >= p.min_component_frames);
   }
   // 4. The points' mask, each range on its thread (its bounds are whole words of the mask).
   std::vector<size_t> removed(ranges, 0);
@@ -401,6 +425,9 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
   if (ratio_mode && !(p.ratio_max >= 1 && std::isfinite(p.ratio_max))) {
     return make_error("bad_parameter", "ratio_max must be >= 1 and finite", "ratio_max");
   }
+  if (ratio_mode && (p.min_neighbours < 0 || p.min_neighbours > p.k)) {
+    return make_error("bad_parameter", "min_neighbours must be in [0, k]", "min_neighbours");
+  }
   const size_t n = cloud.size();
   SorResult out;
   out.mean_distance_m.assign(n, std::numeric_limits<float>::infinity());
@@ -433,6 +460,12 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
       // Square roots first (a loop GCC vectorises), then the double sum in PCL's order.
       float dist_r[kMaxK];
       for (int r = 0; r < got; ++r) dist_r[r] = std::sqrt(d2[r]);
+      if (ratio_mode) {
+        // The lower median: a silhouette point (a crown's top, a box edge) has a minority of
+        // its window on the background behind it, which must not make it an outlier.
+        dist[i] = dist_r[(got - 1) / 2];
+        continue;
+      }
       double sum = 0;
       for (int r = 0; r < got; ++r) sum += dist_r[r];
       dist[i] = static_cast<float>(sum / got);
@@ -465,6 +498,7 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
         if (!std::isfinite(dist[i])) continue;
         const uint32_t* row = rows->idx.data() + i * static_cast<size_t>(kq);
         const int got = std::min<int>(rows->cnt[i], p.k);
+        if (got < p.min_neighbours) continue;  // q_i stays +inf: too few returns around it
         int m = 0;
         for (int r = 0; r < got; ++r) {
           const float d = dist[row[r]];

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -25,7 +26,8 @@ double rect_distance(const Eigen::Vector2d& c, double yaw_deg, double half_l, do
 std::string EstimatorParams::describe() const {
   std::ostringstream os;
   os << "top = highest object point with >= " << stray_min_neighbours << " neighbours within "
-     << stray_radius_m << " m, inside the footprint + " << margin_m
+     << "max(" << stray_radius_m << " m, " << stray_spacing_mul
+     << " sampling spacings at the object's range), inside the footprint + " << margin_m
      << " m and > " << min_above_ground_m << " m above the local ground; local ground = median z "
      << "in a ring " << ring_inner_m << ".." << ring_outer_m << " m outside the footprint";
   return os.str();
@@ -93,7 +95,14 @@ std::vector<ObjectHeight> measure_heights(const sim::Scene& scene,
     h.points = obj.size();
     std::sort(obj.begin(), obj.end(),
               [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a.z() > b.z(); });
-    const float r2 = static_cast<float>(prm.stray_radius_m * prm.stray_radius_m);
+    double spacing = std::numeric_limits<double>::infinity();
+    for (const auto& l : scene.lidars) {
+      const double angle = std::max(l.step_deg, scene.platform.swing.rate_deg_s / l.rate_hz) * kDeg;
+      spacing = std::min(spacing, h.range_m * angle);
+    }
+    h.stray_radius_m = std::max(prm.stray_radius_m,
+                                std::isfinite(spacing) ? prm.stray_spacing_mul * spacing : 0.0);
+    const float r2 = static_cast<float>(h.stray_radius_m * h.stray_radius_m);
     for (size_t i = 0; i < obj.size(); ++i) {
       int neighbours = 0;
       for (size_t j = 0; j < obj.size() && neighbours < prm.stray_min_neighbours; ++j) {

@@ -375,8 +375,14 @@ Result<Scene> draw_scene(uint64_t seed, const RandomSceneOptions& opt, uint64_t 
       const double r = bounding_radius_m(o);
       const LidarConfig& l = sc.lidars[static_cast<size_t>(rng.next() % sc.lidars.size())];
       const double d_min = std::max(fam::kMinObjectRangeM, r + fam::kMinNearEdgeM);
-      if (d_min > fam::kMaxObjectRangeM) continue;
-      const double d = rng.uniform(d_min, fam::kMaxObjectRangeM);
+      // A fence's 5 cm rails and 8 cm posts need beams at most kFenceMaxBeamSpacingM apart at
+      // its far end, or it returns a handful of points a method cannot tell from noise.
+      const double d_max =
+          shape == Shape::kFence
+              ? std::min(fam::kMaxObjectRangeM, fam::kFenceMaxBeamSpacingM / (l.step_deg * kDeg) - r)
+              : fam::kMaxObjectRangeM;
+      if (d_min > d_max) continue;
+      const double d = rng.uniform(d_min, d_max);
       const Crossing c = crossing(l, d, r + fam::kCoverMarginM);
       if (!c.ok) continue;
       const double psi_lo = sw.from_deg + fam::kCoverMarginDeg - c.lo_deg;
@@ -389,7 +395,7 @@ Result<Scene> draw_scene(uint64_t seed, const RandomSceneOptions& opt, uint64_t 
       // Checks on the rounded centre: range, clearance, then visibility of all objects.
       const double dr =
           std::hypot(o.center_m[0] - pf.position_m[0], o.center_m[1] - pf.position_m[1]);
-      if (dr < d_min || dr > fam::kMaxObjectRangeM) continue;
+      if (dr < d_min || dr > d_max) continue;
       bool clear = true;
       for (size_t j = 0; j < sc.objects.size() && clear; ++j) {
         const double dc = std::hypot(o.center_m[0] - sc.objects[j].center_m[0],

@@ -297,3 +297,82 @@ TEST(CloudRangeAware, RejectsBadParametersNamingThem) {
   EXPECT_TRUE(
       pc::grid_outliers(sc.cloud, {0.5, 26, 0, pc::GridOutlierParams::Linking::kCells, 0.0}).ok());
 }
+
+// A far object standing where the ground no longer returns is an island in the grid: 10 frames
+// x 4 beams of a post 38 m out, next to a large near component and single-frame strays.
+TEST(CloudRangeAware, FarIslandSpanningFramesIsKeptSingleFrameStraysAreNot) {
+  pc::Cloud c;
+  c.organized = true;
+  uint32_t frame = 0;
+  for (; frame < 40; ++frame) {  // the near surface: 40 frames x 40 beams, 5 cm apart
+    for (uint16_t b = 0; b < 40; ++b) {
+      c.push_back({0.05f * static_cast<float>(frame), 0.05f * b, 0.0f}, 1, 0, 0, frame, b, 0);
+    }
+    if (frame >= 10 && frame < 20) {  // the post: 0.25 m between frames, 0.2 m between beams
+      for (uint16_t b = 0; b < 4; ++b) {
+        c.push_back({38.0f, 0.25f * static_cast<float>(frame - 10), 0.2f * b}, 1, 0, 0, frame,
+                    static_cast<uint16_t>(100 + b), 0);
+      }
+    }
+    if (frame % 7 == 3) {  // a stray 10 m up, alone in its frame
+      c.push_back({10.0f + static_cast<float>(frame), -5.0f, 10.0f}, 1, 0, 0, frame, 200, 0);
+    }
+  }
+  auto g = range_grid();
+  g.min_component_frames = 5;
+  auto with = pc::grid_outliers(c, g);
+  ASSERT_TRUE(with.ok());
+  g.min_component_frames = 0;
+  auto without = pc::grid_outliers(c, g);
+  ASSERT_TRUE(without.ok());
+  size_t post_with = 0, post_without = 0, strays = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (c.beam[i] >= 100 && c.beam[i] < 200) {
+      post_with += with->keep[i];
+      post_without += without->keep[i];
+    }
+    if (c.beam[i] == 200) strays += with->keep[i];
+  }
+  EXPECT_EQ(post_with, 40u);
+  EXPECT_EQ(post_without, 0u);
+  EXPECT_EQ(strays, 0u);
+}
+
+// Droplets in the upward beams have nothing but other droplets around them in the range image;
+// two of them side by side pass the spacing ratio (q = 1) but not the neighbour count.
+TEST(CloudRangeAware, DropletPairsInTheSkyFailTheNeighbourCountSurfacesPass) {
+  pc::Cloud c;
+  c.organized = true;
+  for (uint32_t f = 0; f < 30; ++f) {
+    for (uint16_t b = 0; b < 30; ++b) {  // a wall 5 m away, 2 cm spacing
+      c.push_back({5.0f, 0.02f * static_cast<float>(f), 0.02f * b}, 1, 0, 0, f, b, 0);
+    }
+    if (f % 6 == 0) {  // a droplet pair 3 m up, in adjacent beams of one frame
+      for (uint16_t b = 0; b < 2; ++b) {
+        c.push_back({1.0f, 0.02f * static_cast<float>(f), 3.0f + 0.05f * b}, 1, 0, 0, f,
+                    static_cast<uint16_t>(200 + b), 0);
+      }
+    }
+  }
+  auto sor = ratio_sor();
+  sor.min_neighbours = 0;
+  auto loose = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
+  sor.min_neighbours = 5;
+  auto strict = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
+  ASSERT_TRUE(loose.ok() && strict.ok());
+  size_t drops_loose = 0, drops_strict = 0, wall_strict = 0, walls = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (c.beam[i] >= 200) {
+      drops_loose += loose->keep[i];
+      drops_strict += strict->keep[i];
+    } else {
+      ++walls;
+      wall_strict += strict->keep[i];
+    }
+  }
+  EXPECT_EQ(drops_loose, 10u);  // every pair vouches for itself
+  EXPECT_EQ(drops_strict, 0u);
+  EXPECT_EQ(wall_strict, walls);  // corners included: a 3x3 corner window has 8 neighbours
+  sor.min_neighbours = 17;
+  EXPECT_FALSE(pc::statistical_outliers(c, sor, pc::NeighbourOptions{}).ok());
+}

@@ -106,3 +106,38 @@ TEST(Footprint, SignedDistanceOfARotatedBox) {
   EXPECT_NEAR(eval::footprint_distance(b, {0, 3}), 1.0, 1e-12);  // length now along y
   EXPECT_NEAR(eval::footprint_distance(b, {2, 0}), 1.0, 1e-12);
 }
+
+TEST(Heights, StrayRadiusGrowsWithTheSamplingSpacingAtRange) {
+  // A 1.5 m post 35 m out, sampled as a LiDAR at 0.3333 deg / 20 deg/s / 50 Hz would: the scan
+  // planes lie 0.24 m apart there, so no top point has a neighbour within 0.15 m.
+  sim::Scene s;
+  sim::LidarConfig l;
+  l.step_deg = 0.3333;
+  l.rate_hz = 50;
+  s.lidars.push_back(l);
+  s.platform.swing.rate_deg_s = 20;
+  sim::ObjectConfig post;
+  post.name = "post";
+  post.shape = sim::Shape::kCylinder;
+  post.center_m = {35.0, 0.0};
+  post.radius_m = 0.6;
+  post.height_m = 1.5;
+  s.objects.push_back(post);
+  const double spacing = 35.0 * 0.4 * M_PI / 180.0;  // 0.244 m between scan planes
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = -2; i <= 2; ++i) {
+    for (double z = 0.2; z <= 1.5 + 1e-9; z += 0.2) {
+      pts.emplace_back(34.45f, static_cast<float>(i * spacing), static_cast<float>(z));
+    }
+  }
+  pts.emplace_back(34.45f, 0.0f, 2.4f);  // one stray 0.9 m above the top: still skipped
+  const auto h = eval::measure_heights(s, pts);
+  ASSERT_TRUE(h[0].measured_m.has_value());
+  EXPECT_NEAR(*h[0].measured_m, 1.4, 1e-5);  // the highest sampled row (z = 1.4)
+  EXPECT_EQ(h[0].strays_skipped, 1u);
+  EXPECT_NEAR(h[0].stray_radius_m, 1.5 * spacing, 1e-9);
+  // With the fixed 0.15 m radius of near objects, nothing would count as the top.
+  eval::EstimatorParams fixed;
+  fixed.stray_spacing_mul = 0;
+  EXPECT_FALSE(eval::measure_heights(s, pts, fixed)[0].measured_m.has_value());
+}

@@ -12,14 +12,25 @@
 //    direction (its measured spacing there). A sparse far surface, whose points are metres
 //    apart but evenly so, stays one region; an isolated return (rain droplet, debris, a
 //    spurious echo) is far from its image neighbours while their own spacing is small, so it
-//    gains no link. Unorganized input is linked by cells only.
+//    gains no link. With range-aware linking a component is also kept when its range-image
+//    extent reaches min_component_frames: it spans that many (lidar, frame) runs, or has that
+//    many points in one run. A far object standing where the ground no longer returns
+//    (grazing incidence) is an island of few points, but a surface returns in consecutive
+//    frames (a one-frame-wide pole in consecutive beams), a droplet or spurious echo in one
+//    pixel. Unorganized input is linked by cells only.
 //  - Local outliers: statistical outlier removal. d_i = mean distance to the k nearest
 //    neighbours (self excluded).
 //    kGlobal: mean and sample standard deviation (n-1) over all points with neighbours; a
 //    point is an inlier iff d_i <= mean + stddev_mul * stddev. These are PCL's
 //    StatisticalOutlierRemoval rules exactly (reproduced on PCL's bun0.pcd in the tests).
-//    kRangeAware: q_i = d_i / median_{j in kNN(i)} d_j (the local spacing ratio, 1 on any
-//    evenly sampled surface whatever its range or density); inlier iff q_i <= ratio_max.
+//    kRangeAware: d_i = the lower median of the k distances instead of their mean (a point on
+//    a silhouette, a minority of whose window lies on the background, keeps a surface-like
+//    d_i); q_i = d_i / median_{j in kNN(i)} d_j (the local spacing ratio, 1 on any evenly
+//    sampled surface whatever its range or density); inlier iff q_i <= ratio_max and at least
+//    min_neighbours neighbours were found. The second rule is for returns with almost nothing
+//    around them in the range image: rain droplets in the upward beams, whose only neighbours
+//    are other droplets (two droplets vouch for each other under the ratio alone), while a
+//    surface point, even on a silhouette or a one-frame-wide pole, has most of its window filled.
 // Both return a keep mask in input order; Cloud::filter applies it.
 // Determinism: per-point work runs on `threads` std::threads over contiguous index ranges,
 // reductions run serially in index order, so results are identical for any thread count.
@@ -43,6 +54,8 @@ struct GridOutlierParams {
                                     // component with >= this many points
   Linking linking = Linking::kCells;
   double link_spacing_mul = 0;  // kRangeAware: tau in |p_i - p_j| <= tau * min(s_i, s_j), >= 1
+  uint32_t min_component_frames = 0;  // kRangeAware: also keep components whose range-image
+                                      // extent (runs, or points in one run) is >= this (0: off)
 };
 
 struct GridOutlierResult {
@@ -70,6 +83,7 @@ struct SorParams {
   double stddev_mul = 0;  // alpha (kGlobal)
   Mode mode = Mode::kGlobal;
   double ratio_max = 0;  // kRangeAware: largest kept q_i = d_i / median_j d_j, >= 1
+  int min_neighbours = 0;  // kRangeAware: fewer neighbours found (in the organized window): outlier
 };
 
 struct SorResult {

@@ -11,8 +11,11 @@
 //  3. Object points: inside the grown footprint and more than `min_above_ground_m` above the
 //     local ground.
 //  4. Top: walking down from the highest object point, the first point with at least
-//     `stray_min_neighbours` other object points within `stray_radius_m` (so a few stray
-//     points above the object are ignored).
+//     `stray_min_neighbours` other object points within the stray radius (so a few stray
+//     points above the object are ignored). The radius grows with range so that it means the
+//     same at 5 m and at 40 m: max(stray_radius_m, stray_spacing_mul * s(r)), with s(r) the
+//     sampling spacing at the object's range r of the scene's finest LiDAR,
+//     s = r * max(beam step, swing rate / scan rate) (adjacent beams or adjacent scan planes).
 //  Height = top - local ground. The estimator's parameters are printed with every result.
 #pragma once
 
@@ -35,6 +38,7 @@ struct EstimatorParams {
   double min_above_ground_m = 0.15;
   double stray_radius_m = 0.15;
   int stray_min_neighbours = 2;
+  double stray_spacing_mul = 1.5;  // the stray radius at range, in sampling spacings
 
   [[nodiscard]] std::string describe() const;
 };
@@ -50,6 +54,7 @@ struct ObjectHeight {
   size_t ground_points = 0;
   size_t strays_skipped = 0;
   double range_m = 0;                // horizontal distance from the swing axis
+  double stray_radius_m = 0;         // the radius used for this object (see 4.)
 };
 
 /// Measures every object of the scene in `points` (site frame).
