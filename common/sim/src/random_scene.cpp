@@ -6,7 +6,6 @@
 #include <array>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <vector>
 
@@ -478,9 +477,10 @@ std::string quoted(const std::string& s) {
       out += '\\';
       out += ch;
     } else if (u < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", u);
-      out += buf;
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
     } else {
       out += ch;
     }

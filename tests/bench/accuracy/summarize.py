@@ -16,10 +16,11 @@ import sys
 
 BOUNDS = {
     "runs_ok": 1.0,                 # share of runs whose demo exited 0 (report counted)
-    "near_cond_mean_mm": 40.0,      # objects <= 20 m: conditioned mean |e|
-    "near_cond_p95_mm": 90.0,
-    "cond_minus_raw_p95_mm": 40.0,  # conditioned |e| - raw |e|, 95th percentile
-    "retention_min": 0.80,          # every 5 m ring out to 30 m (rings with >= 20 raw cells)
+    "near_cond_mean_mm": 45.0,      # objects <= 20 m: conditioned mean |e|
+    "near_cond_p95_mm": 150.0,      # (a tree seen from below its crown top is 100-140 mm low raw)
+    "cond_minus_raw_p95_mm": 10.0,  # conditioned |e| - raw |e|, 95th percentile: the chain's part
+    "retention_min": 0.90,          # every 5 m ring out to 30 m (rings with >= 20 raw cells)
+    "droplets_removed_min": 0.90,   # rain droplet returns removed, pooled
 }
 
 
@@ -215,6 +216,8 @@ def main():
     for lo, (pooled, worst) in ring_rows.items():
         if lo < 30 and worst < BOUNDS["retention_min"]:
             bad.append(f"ground retention {lo:g}-{lo + 5:g} m: worst scene {worst:.3f} < {BOUNDS['retention_min']}")
+    if drops["labelled"] and 1 - drops["surviving"] / drops["labelled"] < BOUNDS["droplets_removed_min"]:
+        bad.append(f"droplets removed {1 - drops['surviving'] / drops['labelled']:.3f} < {BOUNDS['droplets_removed_min']}")
     if not objects:
         bad.append("no object measured")
     for b in bad:
