@@ -2,7 +2,7 @@
 # Pure library: Eigen and domain types in, cloud::Cloud out; no I/O, no clock.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 pitsense_library(NAME assembly
-  SOURCES src/pose.cpp src/geometry.cpp src/sweep_assembler.cpp
+  SOURCES src/pose.cpp src/geometry.cpp src/edge.cpp src/sweep_assembler.cpp
   PUBLIC_LIBS pitsense::core pitsense::msgs Eigen3::Eigen)
 # common/cloud is added after this folder (alphabetical); a target name resolves at generate
 # time, so linking pitsense::cloud is fine once common/cloud has a CMakeLists.txt. Until then

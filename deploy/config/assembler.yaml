@@ -17,6 +17,15 @@ deskew:
   per_beam: true                  # false: one pose per frame (the paper), at the centre beam
   knot_spacing_beams: 16          # exact pose every N beams, linear between; 1 = every beam
 echo: first                       # first | last | strongest | all (after range gating)
+edge:                             # edge returns (common/assembly/include/pitsense/assembly/edge.hpp)
+  enabled: true                   # move silhouette returns with a partial footprint onto the edge
+  rssi_counts_per_db: 7.142       # RSSI counts per dB of received power (pitsense-sim's LMS5xx:
+                                  # 254 counts over 35.56 dB; calibrate for a real device)
+  beam_sigma_mrad: 0.90           # power profile across the scan direction, 1 sigma (pitsense-sim:
+                                  # five sub-rays of the 4.7 mrad LMS511 PRO HR beam)
+  min_drop_db: 1.0                # smaller RSSI drops below the neighbour are not a partial footprint
+  same_surface_m: 0.1             # neighbours within max(this, same_surface_steps x r x step) in
+  same_surface_steps: 3.0         # range are on the same surface
 sweep:
   reversal_hysteresis_deg: 1.0    # yaw retreat from its extreme that marks a swing reversal
   dwell_band_deg: 0.5             # yaw within +-this counts as standing still

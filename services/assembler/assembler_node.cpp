@@ -64,6 +64,17 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
                                    : EchoPolicy::kFirst;
   }
   {
+    config::Node n = root.child("edge");
+    auto& e = core.edge;
+    e.enabled = n.get<bool>("enabled");
+    e.rssi_counts_per_db = n.get<double>("rssi_counts_per_db", {1e-3, 1e4});
+    e.beam_sigma_rad = n.get<double>("beam_sigma_mrad", {0, 100}) * 1e-3;
+    e.min_drop_db = n.get<double>("min_drop_db", {0, 100});
+    e.same_surface_m = n.get<double>("same_surface_m", {0, 100});
+    e.same_surface_steps = n.get<double>("same_surface_steps", {0, 1000});
+    n.finish();
+  }
+  {
     config::Node n = root.child("sweep");
     auto& s = core.sweep;
     s.reversal_hysteresis_deg = n.get<double>("reversal_hysteresis_deg", {1e-3, 90});
@@ -239,6 +250,8 @@ void AssemblerNode::publish_diagnostics() {
   kv("points", n.points);
   kv("values_invalid", n.values_invalid);
   kv("values_gated", n.values_gated);
+  kv("edge_beams", n.edge_beams);
+  kv("edge_moved", n.edge_moved);
   kv("sweeps_emitted", n.sweeps_emitted);
   kv("sweeps_published", published_);
   kv("sweeps_dropped_overflow", n.sweeps_dropped_overflow);

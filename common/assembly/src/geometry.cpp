@@ -49,8 +49,8 @@ UtcTime frame_end_time(const msg::ScanFrame& f) {
   return beam_time(f, static_cast<double>(n - 1));
 }
 
-FrameTransformer::FrameTransformer(DeskewConfig deskew, EchoPolicy echo)
-    : deskew_(deskew), echo_(echo) {
+FrameTransformer::FrameTransformer(DeskewConfig deskew, EchoPolicy echo, EdgeConfig edge)
+    : deskew_(deskew), echo_(echo), edge_(edge) {
   if (deskew_.knot_spacing_beams < 1) deskew_.knot_spacing_beams = 1;
 }
 
@@ -138,9 +138,64 @@ FrameStatus FrameTransformer::transform(const msg::ScanFrame& f, uint8_t lidar,
 
   const float rmin = mount.min_range_m, rmax = mount.max_range_m;
   const double dt = f.beam_dt_s;
+  // The return a beam contributes under the single-echo policies (-1: none); gated and
+  // invalid values are counted by the caller.
+  const auto choose = [&](int k, bool* any_finite) {
+    int chosen = -1;
+    float best_i = -std::numeric_limits<float>::infinity();
+    for (size_t e = 0; e < n_echo; ++e) {
+      const float r = f.echoes[e].ranges[k];
+      if (!std::isfinite(r)) continue;
+      *any_finite = true;
+      if (r < rmin || r > rmax) continue;
+      if (echo_ == EchoPolicy::kFirst) return static_cast<int>(e);
+      if (echo_ == EchoPolicy::kLast) {
+        chosen = static_cast<int>(e);
+      } else {  // strongest
+        const auto& in = f.echoes[e].intensities;
+        const float i = in.empty() ? 0.0f : in[k];
+        if (chosen < 0 || i > best_i) {
+          chosen = static_cast<int>(e);
+          best_i = i;
+        }
+      }
+    }
+    return chosen;
+  };
+  // Edge returns (edge.hpp): scan-angle offsets of the beams at a silhouette.
+  o.edge_beams = o.edge_moved = 0;
+  bool offsets = false;
+  if (edge_.enabled && echo_ != EchoPolicy::kAll) {
+    edge_r_.assign(static_cast<size_t>(n), std::numeric_limits<float>::quiet_NaN());
+    edge_i_.assign(static_cast<size_t>(n), 0.0f);
+    bool have_rssi = true;
+    for (int k = 0; k < n; ++k) {
+      bool any = false;
+      const int e = choose(k, &any);
+      if (e < 0) continue;
+      const auto& in = f.echoes[static_cast<size_t>(e)].intensities;
+      have_rssi &= !in.empty();
+      edge_r_[static_cast<size_t>(k)] = f.echoes[static_cast<size_t>(e)].ranges[k];
+      edge_i_[static_cast<size_t>(k)] = in.empty() ? 0.0f : in[k];
+    }
+    if (have_rssi) {
+      const EdgeStats es = edge_offsets(edge_r_, edge_i_, f.angle_increment_rad, edge_, edge_du_);
+      o.edge_beams = es.edge_beams;
+      o.edge_moved = es.moved;
+      offsets = es.moved > 0;
+    }
+  }
   auto emit = [&](int k, size_t e, double r, const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
                   const Eigen::Vector3d& tr) {
-    const Eigen::Vector3d p = tr + r * (dir.c[k] * c0 + dir.s[k] * c1);
+    double ck = dir.c[k], sk = dir.s[k];
+    if (offsets && edge_du_[static_cast<size_t>(k)] != 0.0f) {
+      const double u = edge_du_[static_cast<size_t>(k)];  // rotate the beam by u in its plane
+      const double cu = std::cos(u), su = std::sin(u);
+      const double c2 = ck * cu - sk * su;
+      sk = sk * cu + ck * su;
+      ck = c2;
+    }
+    const Eigen::Vector3d p = tr + r * (ck * c0 + sk * c1);
     o.xyz.push_back(p.cast<float>());
     const auto& in = f.echoes[e].intensities;
     o.intensity.push_back(in.empty() ? 0.0f : in[k]);
@@ -177,29 +232,8 @@ FrameStatus FrameTransformer::transform(const msg::ScanFrame& f, uint8_t lidar,
         }
         continue;
       }
-      int chosen = -1;
       bool any_finite = false;
-      float best_i = -std::numeric_limits<float>::infinity();
-      for (size_t e = 0; e < n_echo; ++e) {
-        const float r = f.echoes[e].ranges[k];
-        if (!std::isfinite(r)) continue;
-        any_finite = true;
-        if (r < rmin || r > rmax) continue;
-        if (echo_ == EchoPolicy::kFirst) {
-          chosen = static_cast<int>(e);
-          break;
-        }
-        if (echo_ == EchoPolicy::kLast) {
-          chosen = static_cast<int>(e);
-        } else {  // strongest
-          const auto& in = f.echoes[e].intensities;
-          const float i = in.empty() ? 0.0f : in[k];
-          if (chosen < 0 || i > best_i) {
-            chosen = static_cast<int>(e);
-            best_i = i;
-          }
-        }
-      }
+      const int chosen = choose(k, &any_finite);
       if (chosen >= 0) {
         emit(k, static_cast<size_t>(chosen), f.echoes[chosen].ranges[k], c0, c1, tr);
       } else if (any_finite) {

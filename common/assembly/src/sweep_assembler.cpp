@@ -69,7 +69,7 @@ Result<SweepAssembler> SweepAssembler::create(AssemblerConfig c) {
 SweepAssembler::SweepAssembler(AssemblerConfig config)
     : config_(std::move(config)),
       history_(config_.interpolation),
-      transformer_(config_.deskew, config_.echo),
+      transformer_(config_.deskew, config_.echo, config_.edge),
       lidars_(config_.lidars.size()) {}
 
 int SweepAssembler::lidar_index(const std::string& id) const {
@@ -297,6 +297,8 @@ void SweepAssembler::process_waiting(SteadyTime now, bool force) {
       counters_.points += fc.size();
       counters_.values_invalid += fc.invalid;
       counters_.values_gated += fc.gated;
+      counters_.edge_beams += fc.edge_beams;
+      counters_.edge_moved += fc.edge_moved;
       // Ordered by (centre-beam time, LiDAR index): equal times (both LiDARs fire together)
       // must not keep their arrival order, or the point order would depend on scheduling.
       const auto pos = std::upper_bound(

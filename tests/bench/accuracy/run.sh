@@ -5,15 +5,17 @@
 # object by range bin and LiDAR mode next to the error that sampling alone allows, far-field
 # ground retention per range ring, rain droplets removed. Numbers, not pass/fail.
 # Usage: tests/bench/accuracy/run.sh [BIN_DIR] [--seeds N] [--first S] [--out DIR]
-#          [--duration-cap S] [--jobs J] [--bounds]
+#          [--duration-cap S] [--jobs J] [--config-dir DIR] [--bounds]
 #   --duration-cap S  random scenes short enough for S seconds of simulated time (CI: ~25)
+#   --config-dir DIR  service config templates for `pitsense demo` (default deploy/config), e.g.
+#                     to compare two chains on the same scenes
 #   --bounds          exit 1 when the loose CI bounds (summarize.py --bounds) are not met
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../../.." && pwd)"
 bin="$root/build/bin"
 if [[ $# -gt 0 && "$1" != --* ]]; then bin="$1"; shift; fi
-seeds=30 first=1 out="$root/out/accuracy" cap="" bounds="" jobs=1
+seeds=30 first=1 out="$root/out/accuracy" cap="" bounds="" jobs=1 cfg=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seeds) seeds="$2"; shift 2 ;;
@@ -21,8 +23,9 @@ while [[ $# -gt 0 ]]; do
     --out) out="$2"; shift 2 ;;
     --duration-cap) cap="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
+    --config-dir) cfg=(--config-dir "$2"); shift 2 ;;
     --bounds) bounds="--bounds"; shift ;;
-    *) echo "usage: $0 [BIN_DIR] [--seeds N] [--first S] [--out DIR] [--duration-cap S] [--jobs J] [--bounds]" >&2; exit 2 ;;
+    *) echo "usage: $0 [BIN_DIR] [--seeds N] [--first S] [--out DIR] [--duration-cap S] [--jobs J] [--config-dir DIR] [--bounds]" >&2; exit 2 ;;
   esac
 done
 [[ -x "$bin/pitsense" ]] || { echo "missing $bin/pitsense (build first)" >&2; exit 2; }
@@ -37,7 +40,7 @@ run_one() {  # seed -> out/seed-N (scene.yaml, the demo's output, demo.log)
   if ! "${gen[@]}" >"$d/demo.log" 2>&1; then echo "seed $seed: scene generation failed"; return; fi
   local t0=$SECONDS
   # The demo's own timeouts bound it; the outer timeout only guards against a hang.
-  timeout 1800 "$bin/pitsense" demo --scene "$d/scene.yaml" --out "$d/run" --no-night \
+  timeout 1800 "$bin/pitsense" demo --scene "$d/scene.yaml" --out "$d/run" --no-night "${cfg[@]}" \
     >>"$d/demo.log" 2>&1
   local rc=$?
   echo "$rc" >"$d/exit_code"

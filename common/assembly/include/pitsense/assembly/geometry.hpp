@@ -27,6 +27,7 @@
 
 #include <Eigen/Geometry>
 
+#include "pitsense/assembly/edge.hpp"
 #include "pitsense/assembly/pose.hpp"
 #include "pitsense/msgs/msgs.hpp"
 
@@ -71,6 +72,7 @@ struct FrameCloud {
   uint32_t invalid = 0;     // NaN / non-finite values (per beam, or per echo for kAll)
   uint32_t gated = 0;       // finite but outside [min, max] range
   uint32_t extrapolated_knots = 0;
+  uint32_t edge_beams = 0, edge_moved = 0;  // edge.hpp: silhouette beams found, moved
   [[nodiscard]] size_t size() const { return xyz.size(); }
 };
 
@@ -87,7 +89,7 @@ UtcTime frame_end_time(const msg::ScanFrame& f);
 /// Stateful only for a per-LiDAR cache of beam directions (one owner, not thread-safe).
 class FrameTransformer {
  public:
-  FrameTransformer(DeskewConfig deskew, EchoPolicy echo);
+  FrameTransformer(DeskewConfig deskew, EchoPolicy echo, EdgeConfig edge = {});
 
   /// Transforms `f` (of the LiDAR mounted as `mount`, index `lidar`) with poses from `h`.
   /// allow_extrapolation as in PoseHistory::evaluate: false -> kWait while the poses after
@@ -109,6 +111,8 @@ class FrameTransformer {
 
   DeskewConfig deskew_;
   EchoPolicy echo_;
+  EdgeConfig edge_;
+  std::vector<float> edge_r_, edge_i_, edge_du_;  // per-beam scratch of the edge correction
   std::vector<DirCache> cache_;
   std::vector<int> knot_beam_;
   std::vector<Eigen::Matrix<double, 3, 4>> knot_m_;  // site <- lidar at each knot

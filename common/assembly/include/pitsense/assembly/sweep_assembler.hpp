@@ -66,6 +66,7 @@ struct AssemblerConfig {
   InterpolationConfig interpolation;
   DeskewConfig deskew;
   EchoPolicy echo = EchoPolicy::kFirst;
+  EdgeConfig edge;  // edge returns (edge.hpp), off by default
   SweepRules sweep;
   Duration max_pose_wait = Duration::from_ms(200);  // a frame waits this long (steady) for poses
   size_t max_waiting_frames = 200;                  // frames waiting for poses
@@ -99,6 +100,7 @@ struct AssemblerCounters {
   uint64_t frames_extrapolation_refused = 0;  // dropped: pose beyond the extrapolation bound
   uint64_t frames_dropped_overflow = 0;       // dropped: waiting/pending queue full
   uint64_t beams = 0, points = 0, values_invalid = 0, values_gated = 0;
+  uint64_t edge_beams = 0, edge_moved = 0;  // edge.hpp: silhouette beams found, moved onto the edge
   uint64_t sweeps_emitted = 0, sweeps_dropped_overflow = 0;
   uint64_t sweeps_partial_start = 0;  // emitted sweeps with partial_start (see Sweep)
   uint64_t cuts_reversal = 0, cuts_dwell = 0, cuts_max_duration = 0, cuts_max_span = 0;
