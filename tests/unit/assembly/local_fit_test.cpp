@@ -25,13 +25,7 @@ InterpolationConfig fit(double half_window_s, int degree = 2) {
           .capacity = 4000};
 }
 
-PoseSample sample(double t, double yaw_deg, Eigen::Vector3d p = Eigen::Vector3d::Zero()) {
-  PoseSample s;
-  s.stamp = at(t);
-  s.yaw_rad = yaw_deg * kDeg;
-  s.position = p;
-  return s;
-}
+using test::sample;
 
 double poly(const std::array<double, 4>& c, int degree, double t) {
   double v = 0;

@@ -12,13 +12,7 @@ namespace {
 using test::at;
 using test::kDeg;
 
-PoseSample sample(double t, double yaw_deg, Eigen::Vector3d p = Eigen::Vector3d::Zero()) {
-  PoseSample s;
-  s.stamp = at(t);
-  s.yaw_rad = yaw_deg * kDeg;
-  s.position = p;
-  return s;
-}
+using test::sample;
 
 TEST(LagrangeWeights, MatchPaperEquation3ForThreeNodes) {
   const std::array<double, 3> t{0.0, 0.01, 0.025};

@@ -28,6 +28,15 @@ inline const UtcTime kT0 = utc_from_civil(2026, 6, 1, 0, 0, 0.0);
 inline UtcTime at(double t_s) { return kT0 + Duration::from_seconds(t_s); }
 inline double since_t0(UtcTime t) { return static_cast<double>((t - kT0).ns) * 1e-9; }
 
+/// A pose sample at t_s with the given yaw [deg] and position.
+inline PoseSample sample(double t_s, double yaw_deg, Eigen::Vector3d p = Eigen::Vector3d::Zero()) {
+  PoseSample s;
+  s.stamp = at(t_s);
+  s.yaw_rad = yaw_deg * M_PI / 180.0;
+  s.position = p;
+  return s;
+}
+
 /// True pose of base_link in site as a function of t [s since kT0].
 using Motion = std::function<PoseSample(double t)>;
 

@@ -24,6 +24,12 @@ chain:
   voxel: {mode: fixed, leaf_m: 0.1, max_points: 8, min_leaf_m: 0.02}
 )";
 
+bool has_error(const std::vector<std::string>& errors, const std::string& s) {
+  for (const auto& e : errors)
+    if (e.find(s) != std::string::npos) return true;
+  return false;
+}
+
 pc::ChainConfig parse(const std::string& text, std::vector<std::string>* errors = nullptr) {
   auto doc = cfg::load_string(text, "conditioner.yaml");
   EXPECT_TRUE(doc.ok());
@@ -85,11 +91,7 @@ TEST(CloudChain, ErrorsNameFileKeyAndReason) {
   bad.replace(bad.find("k: 16, stddev"), 5, "kk: 16");
   std::vector<std::string> errors;
   parse(bad, &errors);
-  auto has = [&](const std::string& s) {
-    for (const auto& e : errors)
-      if (e.find(s) != std::string::npos) return true;
-    return false;
-  };
+  const auto has = [&](const std::string& s) { return has_error(errors, s); };
   EXPECT_TRUE(has("conditioner.yaml:chain.grid_outliers.connectivity")) << errors.size();
   EXPECT_TRUE(has("unknown stage 'blur'"));
   EXPECT_TRUE(has("chain.statistical_outliers.kk: unknown key"));
@@ -111,11 +113,7 @@ TEST(CloudChain, ParsesTheRangeAwareModesAndNamesBadValues) {
   bad.replace(bad.find("link_spacing_mul: 4.0"), 21, "link_spacing_mul: 0.9");
   std::vector<std::string> errors;
   parse(bad, &errors);
-  auto has = [&](const std::string& s) {
-    for (const auto& e : errors)
-      if (e.find(s) != std::string::npos) return true;
-    return false;
-  };
+  const auto has = [&](const std::string& s) { return has_error(errors, s); };
   EXPECT_TRUE(has("chain.grid_outliers.linking")) << errors.size();
   EXPECT_TRUE(has("chain.grid_outliers.link_spacing_mul"));
   EXPECT_TRUE(has("chain.statistical_outliers.ratio_max"));
