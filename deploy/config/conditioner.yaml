@@ -37,7 +37,9 @@ chain:
     stddev_mul: 2.0               # global only
     ratio_max: 3.0                # range_aware only, >= 1
     min_neighbours: 4             # range_aware only: a point with fewer neighbours in its window
-                                  # (a droplet in the sky among other droplets) is an outlier; 0..k
+    sparse_spacing_m: 0.15        # and a median neighbour distance above this [m] is an outlier
+                                  # (a droplet in the sky among other droplets metres away; a thin
+                                  # pole's top has few neighbours, a beam step away); 0..k, >= 0
   bilateral:                      # eq. 6–12
     k: 16
     sigma_c_m: 0.10               # Wc, spatial [m]

@@ -78,6 +78,7 @@ ChainConfig parse_chain_config(config::Node node) {
     c.statistical_outliers.stddev_mul = s.get<double>("stddev_mul", Range{-10, 100}, 1.0);
     c.statistical_outliers.ratio_max = s.get<double>("ratio_max", Range{1, 100}, 1.0);
     c.statistical_outliers.min_neighbours = s.get<int>("min_neighbours", Range{0, kMaxK}, 0);
+    c.statistical_outliers.sparse_spacing_m = s.get<double>("sparse_spacing_m", Range{0, 100}, 0.0);
     s.finish();
   }
   {

@@ -371,9 +371,9 @@ Result<GridOutlierResult> grid_impl(std::span<const Eigen::Vector3f> xyz,
   std::vector<bool> keep_comp(cells, false);
   for (uint32_t cid = 0; cid < cells; ++cid) {
     const uint32_t r = uf.parent[cid] == cid ? cid : uf.find(cid);
-    keep_comp[cid] =
-        r == best || (p.min_component_points > 0 && comp_points[r] >= p.min_component_points) ||
-        (!comp_extent.empty() && comp_extent[r] >= p.min_component_frames);
+    keep_comp[cid] = r == best ||
+                     (p.min_component_points > 0 && comp_points[r] >= p.min_component_points) ||
+                     (!comp_extent.empty() && comp_extent[r] >= p.min_component_frames);
   }
   // 4. The points' mask, each range on its thread (its bounds are whole words of the mask).
   std::vector<size_t> removed(ranges, 0);
@@ -427,6 +427,10 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
   }
   if (ratio_mode && (p.min_neighbours < 0 || p.min_neighbours > p.k)) {
     return make_error("bad_parameter", "min_neighbours must be in [0, k]", "min_neighbours");
+  }
+  if (ratio_mode && !(p.sparse_spacing_m >= 0 && std::isfinite(p.sparse_spacing_m))) {
+    return make_error("bad_parameter", "sparse_spacing_m must be >= 0 and finite",
+                      "sparse_spacing_m");
   }
   const size_t n = cloud.size();
   SorResult out;
@@ -498,7 +502,9 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
         if (!std::isfinite(dist[i])) continue;
         const uint32_t* row = rows->idx.data() + i * static_cast<size_t>(kq);
         const int got = std::min<int>(rows->cnt[i], p.k);
-        if (got < p.min_neighbours) continue;  // q_i stays +inf: too few returns around it
+        // Too few returns around it, and those not close: q_i stays +inf (a droplet in the sky;
+        // a thin pole's top has few neighbours too, but they lie a beam step away).
+        if (got < p.min_neighbours && !(dist[i] <= p.sparse_spacing_m)) continue;
         int m = 0;
         for (int r = 0; r < got; ++r) {
           const float d = dist[row[r]];

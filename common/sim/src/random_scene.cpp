@@ -376,12 +376,17 @@ Result<Scene> draw_scene(uint64_t seed, const RandomSceneOptions& opt, uint64_t 
       const double d_min = std::max(fam::kMinObjectRangeM, r + fam::kMinNearEdgeM);
       // A fence's 5 cm rails and 8 cm posts need beams at most kFenceMaxBeamSpacingM apart at
       // its far end, or it returns a handful of points a method cannot tell from noise.
-      const double d_max =
-          shape == Shape::kFence
-              ? std::min(fam::kMaxObjectRangeM, fam::kFenceMaxBeamSpacingM / (l.step_deg * kDeg) - r)
-              : fam::kMaxObjectRangeM;
+      const double d_max = shape == Shape::kFence
+                               ? std::min(fam::kMaxObjectRangeM,
+                                          fam::kFenceMaxBeamSpacingM / (l.step_deg * kDeg) - r)
+                               : fam::kMaxObjectRangeM;
       if (d_min > d_max) continue;
       const double d = rng.uniform(d_min, d_max);
+      // Detectable: the LMS5xx sees 10 % remission at 40 m at normal incidence
+      // (common/sim/src/lidar.cpp); a cone's or a tree's flank meets the beam at 60-70 deg, so
+      // a far object keeps twice that margin (at 40 m: remission >= 0.2).
+      o.reflectivity = std::max(
+          o.reflectivity, round_to(fam::kDetectableRemission40m * (d / 40.0) * (d / 40.0), 0.01));
       const Crossing c = crossing(l, d, r + fam::kCoverMarginM);
       if (!c.ok) continue;
       const double psi_lo = sw.from_deg + fam::kCoverMarginDeg - c.lo_deg;

@@ -19,7 +19,7 @@ chain:
   neighbours: {mode: auto, window_frames: 2, window_beams: 2}
   stages: grid_outliers, statistical_outliers, bilateral, voxel
   grid_outliers: {cell_m: 0.5, connectivity: 26, min_component_points: 0, linking: cells, link_spacing_mul: 4.0, min_component_frames: 5}
-  statistical_outliers: {mode: global, k: 16, stddev_mul: 1.0, ratio_max: 2.5, min_neighbours: 5}
+  statistical_outliers: {mode: global, k: 16, stddev_mul: 1.0, ratio_max: 2.5, min_neighbours: 5, sparse_spacing_m: 0.3}
   bilateral: {k: 16, sigma_c_m: 0.1, sigma_s: 0.1, sigma_h_m: 0.03, iterations: 1}
   voxel: {mode: fixed, leaf_m: 0.1, max_points: 8, min_leaf_m: 0.02}
 )";

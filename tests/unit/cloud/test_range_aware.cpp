@@ -347,9 +347,9 @@ TEST(CloudRangeAware, DropletPairsInTheSkyFailTheNeighbourCountSurfacesPass) {
     for (uint16_t b = 0; b < 30; ++b) {  // a wall 5 m away, 2 cm spacing
       c.push_back({5.0f, 0.02f * static_cast<float>(f), 0.02f * b}, 1, 0, 0, f, b, 0);
     }
-    if (f % 6 == 0) {  // a droplet pair 3 m up, in adjacent beams of one frame
+    if (f % 6 == 0) {  // a droplet pair 3 m up, 1.5 m apart, in adjacent beams of one frame
       for (uint16_t b = 0; b < 2; ++b) {
-        c.push_back({1.0f, 0.02f * static_cast<float>(f), 3.0f + 0.05f * b}, 1, 0, 0, f,
+        c.push_back({1.0f, 0.02f * static_cast<float>(f), 3.0f + 1.5f * b}, 1, 0, 0, f,
                     static_cast<uint16_t>(200 + b), 0);
       }
     }
@@ -373,6 +373,21 @@ TEST(CloudRangeAware, DropletPairsInTheSkyFailTheNeighbourCountSurfacesPass) {
   EXPECT_EQ(drops_loose, 10u);  // every pair vouches for itself
   EXPECT_EQ(drops_strict, 0u);
   EXPECT_EQ(wall_strict, walls);  // corners included: a 3x3 corner window has 8 neighbours
+  // A thin pole's top: few neighbours, but a beam step (2 cm) away: kept with sparse_spacing_m.
+  pc::Cloud pole = c;
+  for (uint16_t b = 0; b < 3; ++b) {
+    pole.push_back({2.0f, 0.0f, 1.0f + 0.02f * b}, 1, 0, 0, 100, static_cast<uint16_t>(300 + b), 0);
+  }
+  sor.sparse_spacing_m = 0.3;
+  auto thin = pc::statistical_outliers(pole, sor, pc::NeighbourOptions{});
+  ASSERT_TRUE(thin.ok());
+  size_t pole_kept = 0, drops_kept = 0;
+  for (size_t i = 0; i < pole.size(); ++i) {
+    if (pole.beam[i] >= 300) pole_kept += thin->keep[i];
+    if (pole.beam[i] >= 200 && pole.beam[i] < 300) drops_kept += thin->keep[i];
+  }
+  EXPECT_EQ(pole_kept, 3u);
+  EXPECT_EQ(drops_kept, 0u);  // the droplets of a pair lie 1.5 m apart
   sor.min_neighbours = 17;
   EXPECT_FALSE(pc::statistical_outliers(c, sor, pc::NeighbourOptions{}).ok());
 }

@@ -26,11 +26,12 @@
 //    kRangeAware: d_i = the lower median of the k distances instead of their mean (a point on
 //    a silhouette, a minority of whose window lies on the background, keeps a surface-like
 //    d_i); q_i = d_i / median_{j in kNN(i)} d_j (the local spacing ratio, 1 on any evenly
-//    sampled surface whatever its range or density); inlier iff q_i <= ratio_max and at least
-//    min_neighbours neighbours were found. The second rule is for returns with almost nothing
-//    around them in the range image: rain droplets in the upward beams, whose only neighbours
-//    are other droplets (two droplets vouch for each other under the ratio alone), while a
-//    surface point, even on a silhouette or a one-frame-wide pole, has most of its window filled.
+//    sampled surface whatever its range or density); inlier iff q_i <= ratio_max and either at
+//    least min_neighbours neighbours were found or d_i <= sparse_spacing_m. The second rule is
+//    for returns with almost nothing around them in the range image: rain droplets in the
+//    upward beams, whose only neighbours are other droplets metres away (two droplets vouch for
+//    each other under the ratio alone); the top of a thin pole also has few neighbours, but a
+//    beam step away.
 // Both return a keep mask in input order; Cloud::filter applies it.
 // Determinism: per-point work runs on `threads` std::threads over contiguous index ranges,
 // reductions run serially in index order, so results are identical for any thread count.
@@ -83,7 +84,8 @@ struct SorParams {
   double stddev_mul = 0;  // alpha (kGlobal)
   Mode mode = Mode::kGlobal;
   double ratio_max = 0;  // kRangeAware: largest kept q_i = d_i / median_j d_j, >= 1
-  int min_neighbours = 0;  // kRangeAware: fewer neighbours found (in the organized window): outlier
+  int min_neighbours = 0;  // kRangeAware: fewer neighbours found (in the organized window) ...
+  double sparse_spacing_m = 0;  // ... and d_i above this [m]: outlier
 };
 
 struct SorResult {

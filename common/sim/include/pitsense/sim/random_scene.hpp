@@ -32,6 +32,7 @@ inline constexpr int kMinObjects = 4, kMaxObjects = 8;
 inline constexpr double kMinObjectRangeM = 5.0;  // object centre from the swing axis, horizontal
 inline constexpr double kMaxObjectRangeM = 40.0;
 inline constexpr double kFenceMaxBeamSpacingM = 0.1;  // beam spacing at a fence's far end
+inline constexpr double kDetectableRemission40m = 0.2;  // least remission at 40 m, x (r/40)^2
 inline constexpr double kMinNearEdgeM = 3.0;  // bounding circle's nearest point from the axis
 inline constexpr double kClearanceM = 1.5;    // between bounding circles (eval ground ring)
 inline constexpr double kMinReflectivity = 0.1, kMaxReflectivity = 0.9;
