@@ -452,6 +452,8 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
     rows->idx.resize(n * static_cast<size_t>(kq));  // not zeroed: rows are read up to cnt[i]
     rows->cnt.assign(n, 0);
   }
+  // kRangeAware: each point's nearest neighbour distance, for the sparse rule.
+  std::vector<float> nearest(ratio_mode ? n : 0, std::numeric_limits<float>::infinity());
   detail::parallel_for(n, threads, [&](size_t b, size_t e) {
     uint32_t local[kMaxK];
     float d2[kMaxK];
@@ -468,6 +470,7 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
         // The lower median: a silhouette point (a crown's top, a box edge) has a minority of
         // its window on the background behind it, which must not make it an outlier.
         dist[i] = dist_r[(got - 1) / 2];
+        nearest[i] = dist_r[0];
         continue;
       }
       double sum = 0;
@@ -504,7 +507,7 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
         const int got = std::min<int>(rows->cnt[i], p.k);
         // Too few returns around it, and those not close: q_i stays +inf (a droplet in the sky;
         // a thin pole's top has few neighbours too, but they lie a beam step away).
-        if (got < p.min_neighbours && !(dist[i] <= p.sparse_spacing_m)) continue;
+        if (got < p.min_neighbours && !(nearest[i] <= p.sparse_spacing_m)) continue;
         int m = 0;
         for (int r = 0; r < got; ++r) {
           const float d = dist[row[r]];
