@@ -53,4 +53,7 @@ for ((s = first; s < first + seeds; ++s)); do
   if ((${#pids[@]} >= jobs)); then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
 for p in "${pids[@]}"; do wait "$p"; done
-python3 "$here/summarize.py" "$out" $bounds
+# Debian's python3 (python3-matplotlib from install-deps.sh) for the plot, not a user's pyenv.
+py=python3
+[[ -x /usr/bin/python3 ]] && py=/usr/bin/python3
+"$py" "$here/summarize.py" "$out" $bounds
