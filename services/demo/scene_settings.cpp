@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "pitsense/sim/trajectory.hpp"
+
 namespace pitsense::demo {
 
 namespace {
@@ -34,15 +36,6 @@ std::string port_plus(const std::string& endpoint, int add) {
   } catch (const std::exception&) {
     return endpoint;
   }
-}
-
-/// Time of one limit-to-limit swing [s]: trapezoidal rate profile plus the dwell.
-double swing_time_s(const sim::SwingConfig& s) {
-  const double span = std::abs(s.to_deg - s.from_deg);
-  const double rate = std::max(s.rate_deg_s, 1e-6), accel = std::max(s.accel_deg_s2, 1e-6);
-  const double ramp = rate * rate / accel;  // [deg] spent accelerating and braking
-  const double move = span >= ramp ? span / rate + rate / accel : 2.0 * std::sqrt(span / accel);
-  return move + s.dwell_s;
 }
 
 }  // namespace
@@ -126,7 +119,7 @@ Status apply_scene(const sim::Scene& scene, ServiceTemplates& t) {
   t.assembler["lidars"] = asm_lidars;
   YAML::Node sweep = t.assembler["sweep"];
   if (sweep && sweep["max_duration_s"]) {
-    const double need = 1.5 * swing_time_s(scene.platform.swing);
+    const double need = 1.5 * (sim::swing_move_s(scene.platform.swing) + scene.platform.swing.dwell_s);
     sweep["max_duration_s"] = std::max(sweep["max_duration_s"].as<double>(), std::ceil(need));
   }
   return Ok{};

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pitsense/sim/rng.hpp"
+#include "pitsense/sim/trajectory.hpp"
 
 namespace pitsense::sim {
 namespace {
@@ -236,14 +237,6 @@ bool seen_completely(const Scene& sc, size_t i) {
 Result<Scene> fail(const std::string& msg) { return make_error("random_scene", msg); }
 
 }  // namespace
-
-double swing_move_s(const SwingConfig& sw) {
-  const double D = sw.to_deg - sw.from_deg;
-  const double a = sw.accel_deg_s2, v = sw.rate_deg_s;
-  if (D <= 0) return 0;
-  if (D >= v * v / a) return D / v + v / a;
-  return 2 * std::sqrt(D / a);
-}
 
 double two_sweeps_end_s(const SwingConfig& sw) {
   return sw.start_delay_s + 2 * swing_move_s(sw) + sw.dwell_s;

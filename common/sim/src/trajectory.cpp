@@ -35,12 +35,19 @@ Trajectory::Trajectory(const Scene& scene)
   if (D > 0 && D >= v * v / a) {  // trapezoid
     t_acc_ = v / a;
     v_peak_ = v;
-    move_s_ = D / v + v / a;
   } else if (D > 0) {  // triangle: never reaches the cruise rate
     t_acc_ = std::sqrt(D / a);
     v_peak_ = a * t_acc_;
-    move_s_ = 2 * t_acc_;
   }
+  move_s_ = swing_move_s(sw_);
+}
+
+double swing_move_s(const SwingConfig& sw) {
+  const double D = sw.to_deg - sw.from_deg;
+  const double a = sw.accel_deg_s2, v = sw.rate_deg_s;
+  if (D <= 0) return 0;
+  if (D >= v * v / a) return D / v + v / a;
+  return 2 * std::sqrt(D / a);
 }
 
 void Trajectory::swing_at(double s, double& yaw_deg, double& rate_deg_s) const {

@@ -60,8 +60,6 @@ struct RandomSceneOptions {
 /// The result always passes parse_scene (scene.file is "random-<seed>.yaml").
 [[nodiscard]] Result<Scene> random_scene(uint64_t seed, const RandomSceneOptions& options = {});
 
-/// Time [s] for one move between the swing limits (trapezoid or triangle; as Trajectory).
-[[nodiscard]] double swing_move_s(const SwingConfig& swing);
 /// Time [s] from t = 0 until two complete sweeps (from -> to -> from) have ended.
 [[nodiscard]] double two_sweeps_end_s(const SwingConfig& swing);
 

@@ -27,6 +27,10 @@ struct TruePose {
   [[nodiscard]] Eigen::Isometry3d transform() const;  // site <- base_link
 };
 
+/// Time [s] for one move between the swing limits: trapezoidal rate profile, or a triangle
+/// when the span is too short to reach the cruise rate (0 when to_deg <= from_deg).
+[[nodiscard]] double swing_move_s(const SwingConfig& swing);
+
 class Trajectory {
  public:
   Trajectory(const Scene& scene);
