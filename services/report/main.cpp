@@ -194,16 +194,25 @@ struct Coverage {
 /// sweep cut short (end of input, a dwell, a restart) is not.
 constexpr double kCompleteToleranceDeg = 2.0;
 
-Coverage sweep_coverage(const cloud::Cloud& raw, int64_t stamp_ns, const Truth& truth,
-                        const sim::SwingConfig& swing) {
+/// A sweep's time span: its first and last point [UTC ns] (empty when it has no point).
+struct Span {
+  int64_t t0_ns = 0, t1_ns = -1;
+  [[nodiscard]] bool empty() const { return t1_ns < t0_ns; }
+};
+
+Span sweep_span(const cloud::Cloud& raw, int64_t stamp_ns) {
+  if (raw.size() == 0) return {};
+  const auto [lo, hi] = std::minmax_element(raw.time_offset.begin(), raw.time_offset.end());
+  return {stamp_ns + static_cast<int64_t>(static_cast<double>(*lo) * 1e9),
+          stamp_ns + static_cast<int64_t>(static_cast<double>(*hi) * 1e9)};
+}
+
+Coverage sweep_coverage(const Span& span, const Truth& truth, const sim::SwingConfig& swing) {
   Coverage c;
   c.required_deg = std::abs(swing.to_deg - swing.from_deg) - kCompleteToleranceDeg;
-  if (raw.size() == 0 || truth.t.empty()) return c;
-  const auto [lo, hi] = std::minmax_element(raw.time_offset.begin(), raw.time_offset.end());
-  const int64_t t0 = stamp_ns + static_cast<int64_t>(static_cast<double>(*lo) * 1e9);
-  const int64_t t1 = stamp_ns + static_cast<int64_t>(static_cast<double>(*hi) * 1e9);
-  auto b = std::lower_bound(truth.t.begin(), truth.t.end(), t0);
-  auto e = std::upper_bound(truth.t.begin(), truth.t.end(), t1);
+  if (span.empty() || truth.t.empty()) return c;
+  auto b = std::lower_bound(truth.t.begin(), truth.t.end(), span.t0_ns);
+  auto e = std::upper_bound(truth.t.begin(), truth.t.end(), span.t1_ns);
   if (b >= e) return c;
   const auto [ymin, ymax] = std::minmax_element(truth.yaw.begin() + (b - truth.t.begin()),
                                                 truth.yaw.begin() + (e - truth.t.begin()));
@@ -217,8 +226,8 @@ Coverage sweep_coverage(const cloud::Cloud& raw, int64_t stamp_ns, const Truth& 
 struct Chosen {
   int index = -1;
   std::vector<eval::ObjectHeight> conditioned, raw;
-  cloud::Cloud raw_cloud;
-  size_t conditioned_points = 0;
+  cloud::Cloud raw_cloud, conditioned_cloud;
+  Span span;  // of the raw sweep (empty without its stamp)
   Coverage coverage;
   size_t sweeps_complete = 0, sweeps_incomplete = 0;
 };
@@ -241,9 +250,9 @@ Chosen choose_sweep(const std::string& dir, const sim::Scene& scene, const std::
       *err += "sweep " + std::to_string(idx) + ": " + raw.error().to_string() + "\n";
       continue;
     }
-    const Coverage cov = have_truth && stamp.count(idx)
-                             ? sweep_coverage(raw.value(), stamp[idx], truth, scene.platform.swing)
-                             : Coverage{};
+    const Span span = stamp.count(idx) ? sweep_span(raw.value(), stamp[idx]) : Span{};
+    const Coverage cov =
+        have_truth ? sweep_coverage(span, truth, scene.platform.swing) : Coverage{};
     (cov.complete ? best.sweeps_complete : best.sweeps_incomplete)++;
     if (best.index >= 0 || (have_truth && !cov.complete)) continue;
     auto cond = load_cloud(pcd_name(dir, "conditioned", idx));
@@ -253,10 +262,11 @@ Chosen choose_sweep(const std::string& dir, const sim::Scene& scene, const std::
     }
     Chosen c;
     c.index = idx;
+    c.span = span;
     c.coverage = cov;
     c.conditioned = eval::measure_heights(scene, cond->xyz);
     c.raw = eval::measure_heights(scene, raw->xyz);
-    c.conditioned_points = cond->size();
+    c.conditioned_cloud = std::move(cond.value());
     c.raw_cloud = std::move(raw.value());
     if (!have_truth && eval::summarize(c.conditioned).measured != scene.objects.size()) continue;
     c.sweeps_complete = best.sweeps_complete;
@@ -355,49 +365,41 @@ int main(int argc, char** argv) {
     }
     // Far field: raw-occupied ground cells still occupied after conditioning, per range ring.
     {
-      auto cond = load_cloud(pcd_name(dir, "conditioned", ch.index));
-      if (cond.ok()) {
-        json bins = json::array();
-        for (const auto& b : eval::ground_retention(scene, ch.raw_cloud.xyz, cond->xyz)) {
-          bins.push_back({{"from_m", b.from_m}, {"to_m", b.to_m}, {"raw_cells", b.raw_cells},
-                          {"kept_cells", b.kept_cells}, {"share", r3(b.share(), 1e4)}});
-        }
-        // Rain: the simulator's labelled droplet returns within the sweep's time span.
-        const Csv sp = read_csv(dir + "/truth/spurious.csv");
-        const int st = sp.col("beam_utc_ns"), sx = sp.col("x_m"), sy = sp.col("y_m"), sz = sp.col("z_m");
-        const auto it_stamp = std::find_if(clouds.begin(), clouds.end(), [&](const CloudEntry& e) {
-          return e.kind == "assembled" && e.index == ch.index;
-        });
-        if (st >= 0 && sx >= 0 && sy >= 0 && sz >= 0 && it_stamp != clouds.end() && ch.raw_cloud.size() > 0) {
-          const auto [lo, hi] = std::minmax_element(ch.raw_cloud.time_offset.begin(), ch.raw_cloud.time_offset.end());
-          const int64_t t0 = it_stamp->stamp_ns + static_cast<int64_t>(static_cast<double>(*lo) * 1e9);
-          const int64_t t1 = it_stamp->stamp_ns + static_cast<int64_t>(static_cast<double>(*hi) * 1e9);
-          std::vector<Eigen::Vector3f> drops;
-          for (const auto& r : sp.rows) {
-            const int64_t t = std::stoll(r[static_cast<size_t>(st)]);
-            if (t < t0 || t > t1) continue;
-            drops.emplace_back(std::stof(r[static_cast<size_t>(sx)]), std::stof(r[static_cast<size_t>(sy)]),
-                               std::stof(r[static_cast<size_t>(sz)]));
-          }
-          constexpr double kMatch = 0.1;  // [m] a conditioned point this close: the droplet survived
-          const size_t in_raw = eval::spurious_surviving(drops, ch.raw_cloud.xyz, kMatch);
-          const size_t left = eval::spurious_surviving(drops, cond->xyz, kMatch);
-          rep["spurious"] = {{"labelled", drops.size()}, {"in_raw", in_raw}, {"surviving", left},
-                             {"removed_share", drops.empty() ? json(nullptr)
-                                                             : json(r3(1.0 - static_cast<double>(left) /
-                                                                             static_cast<double>(drops.size()), 1e4))},
-                             {"definition", "simulator-labelled droplet returns of the reported sweep with a "
-                                            "conditioned point within 0.1 m (voxel centroids move a survivor)"}};
-        }
-        rep["ground_retention"] = {{"definition", "share of the raw sweep's occupied 0.5 m ground cells "
-                                                  "(>= 1 m from objects) still occupied after conditioning, "
-                                                  "per 5 m ring around the swing axis"},
-                                   {"bins", bins}};
+      const cloud::Cloud& cond = ch.conditioned_cloud;
+      json bins = json::array();
+      for (const auto& b : eval::ground_retention(scene, ch.raw_cloud.xyz, cond.xyz)) {
+        bins.push_back({{"from_m", b.from_m}, {"to_m", b.to_m}, {"raw_cells", b.raw_cells},
+                        {"kept_cells", b.kept_cells}, {"share", r3(b.share(), 1e4)}});
       }
+      // Rain: the simulator's labelled droplet returns within the sweep's time span.
+      const Csv sp = read_csv(dir + "/truth/spurious.csv");
+      const int st = sp.col("beam_utc_ns"), sx = sp.col("x_m"), sy = sp.col("y_m"), sz = sp.col("z_m");
+      if (st >= 0 && sx >= 0 && sy >= 0 && sz >= 0 && !ch.span.empty()) {
+        std::vector<Eigen::Vector3f> drops;
+        for (const auto& r : sp.rows) {
+          const int64_t t = std::stoll(r[static_cast<size_t>(st)]);
+          if (t < ch.span.t0_ns || t > ch.span.t1_ns) continue;
+          drops.emplace_back(std::stof(r[static_cast<size_t>(sx)]), std::stof(r[static_cast<size_t>(sy)]),
+                             std::stof(r[static_cast<size_t>(sz)]));
+        }
+        constexpr double kMatch = 0.1;  // [m] a conditioned point this close: the droplet survived
+        const size_t in_raw = eval::spurious_surviving(drops, ch.raw_cloud.xyz, kMatch);
+        const size_t left = eval::spurious_surviving(drops, cond.xyz, kMatch);
+        rep["spurious"] = {{"labelled", drops.size()}, {"in_raw", in_raw}, {"surviving", left},
+                           {"removed_share", drops.empty() ? json(nullptr)
+                                                           : json(r3(1.0 - static_cast<double>(left) /
+                                                                           static_cast<double>(drops.size()), 1e4))},
+                           {"definition", "simulator-labelled droplet returns of the reported sweep with a "
+                                          "conditioned point within 0.1 m (voxel centroids move a survivor)"}};
+      }
+      rep["ground_retention"] = {{"definition", "share of the raw sweep's occupied 0.5 m ground cells "
+                                                "(>= 1 m from objects) still occupied after conditioning, "
+                                                "per 5 m ring around the swing axis"},
+                                 {"bins", bins}};
     }
     rep["objects_summary"] = {{"conditioned", summary_json(ch.conditioned)}, {"raw", summary_json(ch.raw)}};
     rep["estimator"] = eval::EstimatorParams{}.describe();
-    rep["points"] = {{"assembled", ch.raw_cloud.size()}, {"conditioned", ch.conditioned_points}};
+    rep["points"] = {{"assembled", ch.raw_cloud.size()}, {"conditioned", ch.conditioned_cloud.size()}};
   }
 
   // --- Night (Fig. 10-11).
