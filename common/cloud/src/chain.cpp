@@ -111,9 +111,9 @@ Result<ChainOutput> run_chain(Cloud cloud, const ChainConfig& cfg, const Clock& 
   // bilateral needs, and the filter's first iteration reuses the survivors' lists instead of
   // searching again: the same output, one neighbour search (and one index build) less. A row
   // that lost a neighbour to the SOR is queried again on the SOR's search, before the cloud is
-  // filtered (compact()). On the 1M-point bench sweep 2031 of 983k rows need that. Before
-  // session 8 the SOR kept 4 spare neighbours per row instead, which still left ~1400 rows
-  // stale, so the bilateral filter had to build a search of its own for them.
+  // filtered (compact()). On the 1M-point bench sweep 2031 of 983k rows need that. Spare
+  // neighbours per row (4 more than the bilateral's k) would still leave ~1400 rows stale, and
+  // the bilateral filter would need a search of its own for them.
   NeighbourTable handover;
   for (size_t si = 0; si < cfg.stages.size(); ++si) {
     const Stage s = cfg.stages[si];

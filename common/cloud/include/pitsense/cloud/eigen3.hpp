@@ -179,10 +179,9 @@ inline void fast_normal(const Sym3T<T>& a, Vec3<T>& u, M& ok) {
 /// The fallback on the trace-scaled matrix: cyclic Jacobi rotations in double until the
 /// off-diagonal part is negligible (at most 16 sweeps; a 3×3 takes 3–5), then the column of the
 /// smallest diagonal entry. Square roots and the four basic operations in a fixed order, so the
-/// same bits on every CPU: Eigen's computeDirect, used here before session 8, takes acos, cos
-/// and sin from the platform's libm and sums 3-vectors in an order that follows its SIMD packet
-/// size, and gave different normals on aarch64 (tests/cross). False when degenerate or not
-/// finite.
+/// same bits on every CPU: Eigen's computeDirect takes acos, cos and sin from the platform's
+/// libm and sums 3-vectors in an order that follows its SIMD packet size, and gives different
+/// normals on aarch64 (tests/cross). False when degenerate or not finite.
 inline bool full_normal(const Sym3& s, Eigen::Vector3f& out) {
   double a[3][3] = {{s.xx, s.xy, s.xz}, {s.xy, s.yy, s.yz}, {s.xz, s.yz, s.zz}};
   double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
