@@ -266,6 +266,7 @@ struct Pass {
       const Vec<V> ni = load(normal, bt.self, V{});
       // Distances along the normal and the weights' exponents, then the weighted sums
       // (separate loops: fewer registers live in each).
+      Vec<V> os[kMaxK];
       for (int r = 0; r < bt.cmax; ++r) {
         bt.neighbour(r, j);
         const Vec<V> pj = load(xyz, j, V{});
@@ -279,19 +280,33 @@ struct Pass {
           arg += y * y * inv_2s2;
         }
         hs[r] = h;
+        os[r] = o;
         es[r] = r < bt.cnt ? arg : V{} + kNoWeight;
       }
-      V num{}, den{};
+      V num{}, den{}, lat2{};
+      Vec<V> mo{};
       for (int r = 0; r < bt.cmax; ++r) {
         const V w = detail::exp_neg(es[r]);
         num += w * hs[r];
         den += w;
+        mo = {mo.x + w * os[r].x, mo.y + w * os[r].y, mo.z + w * os[r].z};
+        lat2 += w * (dot(os[r], os[r]) - hs[r] * hs[r]);
       }
       // p_i itself is in the average with weight 1 and height 0, as it is in the plane fit
       // ({p_i} ∪ N(p_i), eq. 7): a point whose neighbours all lie well off its plane (an
       // apex, a crown's top, the last line on a box edge) has little weight around it and
       // stays near where it was measured, instead of moving the whole way to them.
-      const V alpha = num / (1.f + den);
+      V alpha = num / (1.f + den);
+      // One-sidedness rho^2 = |m|^2 / (W * sum w |o_t|^2) of the weighted neighbourhood in the
+      // tangent plane (m = sum w o_t, W = 1 + sum w; rho in [0, 1) by Cauchy-Schwarz): 0 where
+      // p_i lies amid its neighbours, near 1 where they all lie to one side (an apex, a
+      // silhouette). There the plane below p_i is an extrapolation, not an average: alpha is
+      // scaled by 1 - rho^2.
+      const V mh = dot(mo, ni);
+      const V mt2 = dot(mo, mo) - mh * mh;
+      const V wl = (1.f + den) * lat2;
+      const V rho2 = wl > 0.f ? mt2 / wl : V{};
+      alpha = alpha * (1.f - rho2);
       for (int q = 0; q < lanes; ++q) {
         const size_t i = i0 + static_cast<size_t>(q);
         next[i] = xyz[i];

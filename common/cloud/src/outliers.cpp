@@ -425,19 +425,37 @@ Result<GridOutlierResult> grid_impl(std::span<const Eigen::Vector3f> xyz,
 
 /// The range-aware SOR's inputs for its second pass (q_i, outliers.hpp OVERVIEW).
 struct RatioInputs {
+  const Eigen::Vector3f* xyz;
   const float* dist;     // d_i
   const float* nearest;  // nearest neighbour distance
   const uint32_t* idx;   // neighbour rows, kq per point
   const uint8_t* cnt;    // neighbours per row
   int kq, k, min_neighbours;
-  float sparse_spacing_m;
+  float sparse_spacing_m, ratio_max;
 };
 
+/// The sparse rule (outliers.hpp OVERVIEW): fewer than min_neighbours returns around p_i, the
+/// nearest farther than sparse_spacing_m, and none of them a surface point that vouches for it
+/// (p_j with min_neighbours of its own and |p_i - p_j| <= ratio_max * d_j).
+bool sparse_outlier(const RatioInputs& in, size_t i) {
+  const int got = std::min<int>(in.cnt[i], in.k);
+  if (got >= in.min_neighbours || in.nearest[i] <= in.sparse_spacing_m) return false;
+  const uint32_t* row = in.idx + i * static_cast<size_t>(in.kq);
+  for (int r = 0; r < got; ++r) {
+    const uint32_t j = row[r];
+    if (std::min<int>(in.cnt[j], in.k) >= in.min_neighbours &&
+        (in.xyz[i] - in.xyz[j]).norm() <= in.ratio_max * in.dist[j]) {
+      return false;
+    }
+  }
+  return true;
+}
+
 #if PITSENSE_X86_SIMD
-/// q[i0 .. i0 + 8) for k <= 16, one point per lane: the neighbours' d_j gathered (+inf where
-/// absent or not finite), the 16-input network on the lanes, each lane's lower median picked
-/// from its count of finite d_j. Equal to the scalar rule bit for bit: the median is one of the
-/// inputs and the division is IEEE's in both.
+/// q[i0 .. i0 + 8) for k <= 16, one point per lane, before the sparse rule: the neighbours' d_j
+/// gathered (+inf where absent or not finite), the 16-input network on the lanes, each lane's
+/// lower median picked from its count of finite d_j. Equal to the scalar rule bit for bit: the
+/// median is one of the inputs and the division is IEEE's in both.
 __attribute__((target("avx2"))) void spacing_ratio8_avx2(const RatioInputs& in, size_t i0,
                                                           float* q) {
   const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
@@ -445,12 +463,7 @@ __attribute__((target("avx2"))) void spacing_ratio8_avx2(const RatioInputs& in, 
   const __m256i got = _mm256_min_epi32(
       _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(in.cnt + i0))),
       _mm256_set1_epi32(in.k));
-  // Active lanes: d_i finite, and enough neighbours or the nearest close (else q_i = +inf).
-  const __m256 few = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(in.min_neighbours), got));
-  const __m256 close =
-      _mm256_cmp_ps(_mm256_loadu_ps(in.nearest + i0), _mm256_set1_ps(in.sparse_spacing_m), _CMP_LE_OQ);
-  const __m256 active =
-      _mm256_andnot_ps(_mm256_andnot_ps(close, few), _mm256_cmp_ps(di, inf, _CMP_LT_OQ));
+  const __m256 active = _mm256_cmp_ps(di, inf, _CMP_LT_OQ);  // d_i finite (else q_i = +inf)
   const int* rows = reinterpret_cast<const int*>(in.idx + i0 * static_cast<size_t>(in.kq));
   const __m256i lane_row = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
                                               _mm256_set1_epi32(in.kq));
@@ -486,16 +499,13 @@ __attribute__((target("avx2"))) void spacing_ratio8_avx2(const RatioInputs& in, 
 }
 #endif
 
-/// q_i for one point (any k), as spacing_ratio8_avx2 computes eight.
+/// q_i for one point (any k) before the sparse rule, as spacing_ratio8_avx2 computes eight.
 float spacing_ratio_one(const RatioInputs& in, size_t i) {
   const float inf = std::numeric_limits<float>::infinity();
   const float di = in.dist[i];
   if (!std::isfinite(di)) return inf;
   const uint32_t* row = in.idx + i * static_cast<size_t>(in.kq);
   const int got = std::min<int>(in.cnt[i], in.k);
-  // Too few returns around it, and those not close: q_i stays +inf (a droplet in the sky;
-  // a thin pole's top has few neighbours too, but they lie a beam step away).
-  if (got < in.min_neighbours && !(in.nearest[i] <= in.sparse_spacing_m)) return inf;
   float dj[kMaxK];
   int m = 0;
   for (int r = 0; r < got; ++r) {
@@ -619,8 +629,9 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
     out.spacing_ratio.assign(n, std::numeric_limits<float>::infinity());
     float* q = out.spacing_ratio.data();
     const float q_max = static_cast<float>(p.ratio_max);
-    const RatioInputs in{dist, nearest.data(), rows->idx.data(), rows->cnt.data(),
-                         kq,   p.k,            p.min_neighbours,  static_cast<float>(p.sparse_spacing_m)};
+    const RatioInputs in{cloud.xyz.data(), dist, nearest.data(), rows->idx.data(), rows->cnt.data(),
+                         kq,   p.k,            p.min_neighbours,  static_cast<float>(p.sparse_spacing_m),
+                         q_max};
 #if PITSENSE_X86_SIMD
     const bool wide = p.k <= 16 && simd_level() == SimdLevel::kAvx2;
 #endif
@@ -630,6 +641,10 @@ Result<SorResult> statistical_outliers(const Cloud& cloud, const SorParams& p,
       for (; wide && i + 8 <= e; i += 8) spacing_ratio8_avx2(in, i, q);
 #endif
       for (; i < e; ++i) q[i] = spacing_ratio_one(in, i);
+      // Reads only cnt, nearest and d_j (all final): no order between the threads' ranges.
+      for (i = b; i < e; ++i) {
+        if (sparse_outlier(in, i)) q[i] = std::numeric_limits<float>::infinity();
+      }
     });
     // The mask serially: std::vector<bool> packs bits, so threads may not write it.
     for (size_t i = 0; i < n; ++i) {

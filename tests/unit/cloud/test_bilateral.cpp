@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "pitsense/cloud/bilateral.hpp"
 #include "pitsense/cloud/simd.hpp"
@@ -186,4 +189,53 @@ TEST(CloudBilateral, AnApexMovesByItsOwnShareOfTheWeightOnly) {
   EXPECT_NEAR(c.xyz[0].x(), 0.0, 1e-6);
   EXPECT_NEAR(c.xyz[0].y(), 0.0, 1e-6);
   EXPECT_LT(c.xyz[0].z(), -0.5 * h);  // it does move: 8 w = 4.8 here
+}
+
+TEST(CloudBilateral, APointAtTheEdgeOfItsNeighbourhoodMovesByTheTwoSidedShareOnly) {
+  // p_i at height d over a half ring of 5 points at radius r in the plane z = 0 (angles -90..90
+  // degrees, 45 apart): its neighbours all lie to one side (+x). Ws and Wh off, so every weight
+  // is w_j = Wc(|o_j|), o_j = p_j - p_i. Written out in double with Eigen: the plane fit over
+  // {p_i} ∪ N (eq. 7-9), h_j = <o_j, n>, alpha0 = Σ w h / (1 + Σ w), the tangent parts
+  // t_j = o_j - h_j n, rho² = |Σ w t|² / ((1 + Σ w) Σ w |t|²); p_i moves by alpha0 (1 - rho²)
+  // along n.
+  const double r = 0.10, d = 0.01, sc = 0.10;
+  pc::Cloud c;
+  c.push_back(Eigen::Vector3f(0, 0, float(d)), 0, 0, 0, 0, 0, 0);
+  for (int q = 0; q < 5; ++q) {
+    const double a = -M_PI / 2 + q * M_PI / 4;
+    c.push_back(Eigen::Vector3f(float(r * std::cos(a)), float(r * std::sin(a)), 0.f), 0, 0, 0, 0,
+                0, 0);
+  }
+  std::vector<Eigen::Vector3d> o;
+  std::vector<double> w;
+  for (size_t j = 1; j < c.size(); ++j) {
+    o.push_back((c.xyz[j] - c.xyz[0]).cast<double>());
+    w.push_back(std::exp(-o.back().squaredNorm() / (2 * sc * sc)));
+  }
+  double W = 1;
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  for (size_t j = 0; j < o.size(); ++j) {
+    W += w[j];
+    g += w[j] * o[j];
+  }
+  g /= W;
+  Eigen::Matrix3d cov = -g * g.transpose();  // about the centroid; p_i is the offset 0
+  for (size_t j = 0; j < o.size(); ++j) cov += w[j] / W * o[j] * o[j].transpose();
+  const Eigen::Vector3d n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+  double num = 0, lat = 0;
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (size_t j = 0; j < o.size(); ++j) {
+    const double h = o[j].dot(n);
+    num += w[j] * h;
+    m += w[j] * (o[j] - h * n);
+    lat += w[j] * (o[j] - h * n).squaredNorm();
+  }
+  const double alpha0 = num / W, rho2 = m.squaredNorm() / (W * lat);
+  const Eigen::Vector3d expect = c.xyz[0].cast<double>() + alpha0 * (1 - rho2) * n;
+  pc::NeighbourOptions opt;
+  opt.mode = pc::NeighbourOptions::Mode::kKdTree;
+  ASSERT_TRUE(pc::bilateral_filter(c, {5, sc, 0.0, 0.0, 1}, opt).ok());
+  EXPECT_NEAR((c.xyz[0].cast<double>() - expect).norm(), 0.0, 2e-6);
+  EXPECT_GT(rho2, 0.15);  // without the factor it would move 1 / (1 - rho²) as far
+  EXPECT_GT(std::abs(alpha0), 2e-3);
 }

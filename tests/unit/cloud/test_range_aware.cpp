@@ -397,6 +397,38 @@ TEST(CloudRangeAware, DropletPairsInTheSkyFailTheNeighbourCountSurfacesPass) {
   EXPECT_FALSE(pc::statistical_outliers(c, sor, pc::NeighbourOptions{}).ok());
 }
 
+// A far thin pole (one frame wide, 30 m away, beams 0.4 m apart) has 2-3 returns in the window
+// of its ends, the nearest 0.4 m away (beyond sparse_spacing_m): its end points are vouched for
+// by a neighbour with min_neighbours of its own, within ratio_max times that neighbour's d_j.
+// A droplet 3 m from the sensor in the next beam is one beam away in the image but 27 m from
+// every pole point: nothing vouches for it.
+TEST(CloudRangeAware, AFarPolesEndsAreVouchedForByTheirSupportedNeighboursADropletIsNot) {
+  pc::Cloud c;
+  c.organized = true;
+  for (uint16_t b = 0; b < 10; ++b) c.push_back({30.0f, 0.0f, 0.4f * b}, 1, 0, 0, 0, b, 0);
+  auto sor = ratio_sor();  // ratio_max 3
+  sor.min_neighbours = 4;
+  sor.sparse_spacing_m = 0.15;
+  auto pole = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
+  ASSERT_TRUE(pole.ok());
+  // Beams 2..7 have 4 returns in their +-2 window, d_j = 0.4 m; beam 9's nearest supported
+  // neighbour is beam 7, 0.8 m <= 3 * 0.4 m away; beam 8 is 0.4 m from beam 7.
+  for (size_t i = 0; i < c.size(); ++i) EXPECT_TRUE(pole->keep[i]) << "beam " << c.beam[i];
+  EXPECT_EQ(pole->removed, 0u);
+  c.push_back({3.0f, 0.0f, 4.0f}, 1, 0, 0, 0, 10, 0);
+  auto drop = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
+  ASSERT_TRUE(drop.ok());
+  EXPECT_FALSE(drop->keep[10]);  // beam 8 now has 4 returns, but lies 27 m away
+  for (size_t i = 0; i < 10; ++i) EXPECT_TRUE(drop->keep[i]) << "beam " << c.beam[i];
+  // A sparse_spacing_m beyond the beam spacing keeps the ends by the spacing alone; the droplet
+  // still goes.
+  sor.sparse_spacing_m = 0.5;
+  auto loose = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
+  ASSERT_TRUE(loose.ok());
+  EXPECT_EQ(loose->removed, 1u);
+  EXPECT_FALSE(loose->keep[10]);
+}
+
 namespace {
 
 /// The range-aware grid rule written out from its definition (outliers.hpp OVERVIEW), with

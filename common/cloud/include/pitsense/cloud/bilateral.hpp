@@ -12,7 +12,12 @@
 //      was measured instead of moving the whole way onto them;
 //      Wc(x) = exp(-x²/2σc²) (eq. 11), Ws(y) = exp(-y²/2σs²) (eq. 12, the normal term of eq. 10),
 //      Wh(h) = exp(-h²/2σh²) (the "pixel value" term of the §4.1 text; off when sigma_h_m = 0);
-//   3. p_i' = p_i + alpha · n_i (eq. 6).
+//   3. alpha *= 1 - rho², rho² = |Σ_j w_ij t_ij|² / ((1 + Σ_j w_ij) Σ_j w_ij |t_ij|²), t_ij the
+//      part of p_j - p_i in the tangent plane: how one-sided the weighted neighbourhood is
+//      (0 when p_i lies amid its neighbours, towards 1 when they all lie to one side; < 1 by
+//      Cauchy-Schwarz). At an apex, a silhouette or a sweep's last line the plane under p_i is
+//      an extrapolation from one side, and a convex top would be pulled down onto it;
+//   4. p_i' = p_i + alpha · n_i (eq. 6).
 // Sign: eq. 10 prints (p_i - p_j, n_i); with p' = p + alpha·n that would push points away from
 // the surface, so we use h = <p_j - p_i, n_i> (Fleishman's convention): points move onto the
 // weighted local plane. Normals are unoriented, hence |<n_i, n_j>|.
