@@ -26,6 +26,8 @@ const std::map<std::string, std::string>& known() {
       {"launch", "start and supervise services from a launch file"},
       {"eval", "measure object heights in a PCD against a scene"},
       {"decode", "decode CoLa/NMEA/sync captures to JSON"},
+      {"capture", "run a launch file with raw capture of every device stream"},
+      {"replay-raw", "play a raw capture back into the services as the devices sent it"},
       {"sim", "the simulator"},
       {"report", "write a report"},
   };

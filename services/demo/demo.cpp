@@ -159,14 +159,21 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
   std::string lidar_list;
   for (const auto& id : lidar_ids) lidar_list += (lidar_list.empty() ? "" : ",") + id;
 
+  auto with_capture = [&](std::vector<std::string> args) {
+    if (!o.capture_dir.empty()) {
+      args.push_back("--capture");
+      args.push_back(o.capture_dir);
+    }
+    return args;
+  };
   const std::map<std::string, std::string> env = {{"PITSENSE_DDS", o.dds},
                                                   {"PITSENSE_DOMAIN", std::to_string(domain)}};
   std::vector<launch::ProcessSpec> specs = {
       spec("recorder", "pitsense-recorder", {"--out", pass.dir, "--lidars", lidar_list}, env, true),
       spec("conditioner", "pitsense-conditioner", {"--config", cfg + "/conditioner.yaml"}, env, true),
       spec("assembler", "pitsense-assembler", {"--config", cfg + "/assembler.yaml"}, env, true),
-      spec("pose", "pitsense-pose", {"--config", cfg + "/pose.yaml"}, env, true),
-      spec("timesync", "pitsense-timesync", {"--config", cfg + "/timesync.yaml"}, env, true)};
+      spec("pose", "pitsense-pose", with_capture({"--config", cfg + "/pose.yaml"}), env, true),
+      spec("timesync", "pitsense-timesync", with_capture({"--config", cfg + "/timesync.yaml"}), env, true)};
   std::vector<std::string> sim_args = {"--scene", scene_file, "--truth-dir", pass.dir + "/truth",
                                        "--sync-udp", "127.0.0.1:" + sync_port, "--nmea-udp",
                                        "127.0.0.1:" + nmea_port, "--time", o.real_time ? "real" : "sim"};
@@ -175,7 +182,11 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
     sim_args.push_back(std::to_string(*o.speed));
   }
   specs.back().ready_delay_s = 1.5;  // let discovery settle before data flows
-  specs.push_back(spec("sim", "pitsense-sim", sim_args, env, false));
+  if (o.replay_raw_dir.empty()) {
+    specs.push_back(spec("sim", "pitsense-sim", sim_args, env, false));
+  } else {  // the devices' bytes from a capture instead of the simulator (same ports)
+    specs.push_back(spec("sim", "pitsense-replay-raw", {o.replay_raw_dir}, env, false));
+  }
 
   for (const auto& s : specs) {
     if (auto st = sup.start(s); !st.ok()) {
@@ -259,6 +270,9 @@ std::string usage() {
   return "usage: pitsense demo [--scene FILE] [--out DIR] [--duration S] [--dds cyclone|fastdds]\n"
          "                     [--domain N] [--port-base P] [--time sim|real] [--speed X]\n"
          "                     [--conditions day|night|rain] [--no-night] [--no-report]\n"
+         "                     [--capture DIR | --replay-raw DIR]\n"
+         "  --capture DIR: timesync and pose record every raw device byte into DIR (docs/capture.md)\n"
+         "  --replay-raw DIR: play such a capture instead of the simulator (same --port-base)\n"
          "defaults: --scene deploy/scenes/paper.yaml --out out/demo --dds cyclone --time sim\n";
 }
 
@@ -323,6 +337,10 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
       o.night_pass = false;
     } else if (a == "--no-report") {
       o.report = false;
+    } else if (a == "--capture" || a == "--replay-raw") {
+      auto v = value();
+      if (!v) return bad(a + " needs a folder");
+      (a == "--capture" ? o.capture_dir : o.replay_raw_dir) = *v;
     } else if (a == "--config-dir") {
       auto v = value();
       if (!v) return bad("--config-dir needs a folder");
@@ -385,7 +403,22 @@ int run(const Options& options) {
   std::cout << "[demo] scene " << o.scene << ", output " << o.out_dir << ", DDS " << o.dds
             << " domain " << domain << "\n";
   std::vector<Pass> passes = {{"day", o.out_dir, o.conditions}};
-  if (o.night_pass && o.conditions.empty()) passes.push_back({"night", o.out_dir + "/night", "night"});
+  // A capture is of one pass, and a replay plays one.
+  const bool raw = !o.capture_dir.empty() || !o.replay_raw_dir.empty();
+  if (o.night_pass && o.conditions.empty() && !raw) {
+    passes.push_back({"night", o.out_dir + "/night", "night"});
+  }
+  bool report = o.report;
+  if (!o.replay_raw_dir.empty()) {
+    // The capture of a simulated run carries the simulator's truth: the report can use it.
+    if (fs::is_directory(o.replay_raw_dir + "/truth", ec)) {
+      fs::copy(o.replay_raw_dir + "/truth", o.out_dir + "/truth",
+               fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+    } else if (report) {
+      std::cout << "[demo] " << o.replay_raw_dir << " has no truth/ (not a simulated run): no report\n";
+      report = false;
+    }
+  }
   int rc = 0;
   for (size_t i = 0; i < passes.size(); ++i) {
     // Each pass on its own domain and ports: a straggler of one cannot feed the next.
@@ -400,7 +433,12 @@ int run(const Options& options) {
       rc = 1;
     }
   }
-  if (o.report) {
+  if (!o.capture_dir.empty()) {
+    fs::copy(o.out_dir + "/truth", o.capture_dir + "/truth",
+             fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+    std::cout << "[demo] raw capture in " << o.capture_dir << "\n";
+  }
+  if (report) {
     const std::string bin = launch::self_exe_dir();
     std::vector<std::string> report = {bin + "/pitsense-report", "--scene", o.scene, "--dir", o.out_dir};
     if (passes.size() > 1) {

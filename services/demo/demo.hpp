@@ -25,6 +25,8 @@ struct Options {
   bool report = true;
   double settle_timeout_s = 60;         // wait for the last conditioned sweep after the sim ends
   std::string config_dir = "deploy/config";
+  std::string capture_dir;     // --capture DIR: timesync and pose record their raw inputs there
+  std::string replay_raw_dir;  // --replay-raw DIR: pitsense-replay-raw plays DIR instead of the sim
 };
 
 Result<Options> parse_args(const std::vector<std::string>& args);

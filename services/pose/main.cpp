@@ -1,4 +1,4 @@
-// pitsense-pose [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]
+// pitsense-pose [--config FILE] [--validate] [--capture DIR] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]
 // GNSS/INS (NMEA 0183, $GPFPD, $GPCHC, #INSPVAA over UDP, a TCP client or serial) -> /pitsense/pose
 // (nav_msgs/Odometry, site -> base_link), /pitsense/gnss/fix, /pitsense/diagnostics.
 // See services/pose/README.md. Ends cleanly on SIGINT/SIGTERM.
@@ -29,5 +29,8 @@ int main(int argc, char** argv) {
                     std::to_string(node.stream_counters().faults()) + ", link losses " +
                     std::to_string(n.link_losses) + ", watchdog timeouts " +
                     std::to_string(n.watchdog_timeouts);
-           }});
+           },
+       .options = {{"--capture", "DIR",
+                    "record every raw device byte into DIR (docs/capture.md; also PITSENSE_CAPTURE_DIR)",
+                    [](Config& c, const std::string& v) { c.capture_dir = v; }}}});
 }

@@ -190,7 +190,24 @@ Status PoseNode::start() {
   auto d = bus_->advertise<msg::DiagnosticArray>("/pitsense/diagnostics", bus::qos::stream(50));
   if (!d.ok()) return d.error();
   diag_pub_ = std::move(d.value());
+  if (const auto dir = io::capture_dir(cfg_.capture_dir)) {
+    namespace cap = codec::capture;
+    const auto& in = cfg_.input;
+    const cap::StreamHeader h =
+        in.kind == InputConfig::Kind::kTcp    ? cap::StreamHeader{cap::Kind::nmea_tcp, "gnss", in.tcp_connect.to_string()}
+        : in.kind == InputConfig::Kind::kUdp ? cap::StreamHeader{cap::Kind::nmea_udp, "gnss", in.udp_bind.to_string()}
+                                              : cap::StreamHeader{cap::Kind::nmea_serial, "gnss", in.serial_device};
+    auto f = io::CaptureFile::create(*dir, h);
+    if (!f.ok()) return f.error();
+    std::cout << "pitsense-pose: capturing raw bytes into " << f->path() << std::endl;
+    capture_ = std::move(f.value());
+  }
   return Ok{};
+}
+
+void PoseNode::capture(codec::capture::Direction d, std::span<const uint8_t> bytes) {
+  if (!capture_) return;
+  ++(capture_->write(d, bytes).ok() ? n_.capture_records : n_.capture_errors);
 }
 
 void PoseNode::feed(std::string_view bytes, SteadyTime arrival) {
@@ -282,6 +299,10 @@ void PoseNode::publish_diagnostics(SteadyTime now) {
   kv(in.values, "setup_lines_sent", n_.setup_lines_sent);
   kv(in.values, "setup_errors", n_.setup_errors);
   kv(in.values, "udp_errors", n_.udp_errors);
+  if (capture_) {
+    kv(in.values, "capture_records", n_.capture_records);
+    kv(in.values, "capture_errors", n_.capture_errors);
+  }
   for (const auto& [t, c] : s.by_type) kv(in.values, "sentences_" + t, c);
   if (!mapper_.last_error().empty()) kv(in.values, "last_error", mapper_.last_error());
   if (!last_link_error_.empty()) kv(in.values, "last_link_error", last_link_error_);
@@ -352,6 +373,7 @@ void PoseNode::run_udp() {
         ++n_.udp_errors;
         last_link_error_ = n.error().to_string();
       } else if (n.value() > 0) {
+        capture(codec::capture::Direction::from_device, std::span<const uint8_t>(buf.data(), n.value()));
         feed(std::string_view(reinterpret_cast<const char*>(buf.data()), n.value()), now);
       }
       tick(now);
@@ -364,6 +386,7 @@ void PoseNode::send_setup_lines(Link& link) {
   for (const auto& line : cfg_.input.setup_lines) {
     const std::string wire = line + "\r\n";
     const auto bytes = std::span(reinterpret_cast<const uint8_t*>(wire.data()), wire.size());
+    capture(codec::capture::Direction::to_device, bytes);
     if (auto s = link.write_all(bytes); !s.ok()) {
       ++n_.setup_errors;
       last_link_error_ = "set-up line '" + line + "': " + s.error().to_string();
@@ -391,6 +414,7 @@ void PoseNode::read_link(Link& link) {
     }
     if (n.value() > 0) {
       last_byte = now;
+      capture(codec::capture::Direction::from_device, std::span<const uint8_t>(buf.data(), n.value()));
       feed(std::string_view(reinterpret_cast<const char*>(buf.data()), n.value()), now);
     } else if ((now - last_byte).seconds() > cfg_.input.watchdog_s) {
       ++n_.watchdog_timeouts;

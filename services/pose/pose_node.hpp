@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pitsense/io/capture.hpp"
 #include "pitsense/bus/bus.hpp"
 #include "pitsense/core/result.hpp"
 #include "pitsense/geo/nmea_mapper.hpp"
@@ -44,6 +45,7 @@ struct PoseNodeConfig {
   geo::PoseSolverConfig solver;
   std::string pose_topic, fix_topic, fix_frame_id;
   double diagnostics_period_s = 1.0;
+  std::optional<std::string> capture_dir;  // --capture DIR (not in the YAML; docs/capture.md)
 };
 
 /// Reads and validates deploy/config/pose.yaml; errors are "file:key: reason" lines.
@@ -59,6 +61,7 @@ struct LinkCounters {
   uint64_t watchdog_timeouts = 0;  ///< links closed by the staleness watchdog
   uint64_t setup_lines_sent = 0, setup_errors = 0;
   uint64_t udp_errors = 0;  ///< UDP receive errors (e.g. oversize datagram)
+  uint64_t capture_records = 0, capture_errors = 0;  ///< raw capture (--capture DIR)
   uint64_t epochs = 0, poses_valid = 0, poses_degraded = 0, poses_invalid = 0;
 };
 
@@ -90,8 +93,10 @@ class PoseNode {
   template <class Link>
   void read_link(Link& link);
   void tick(SteadyTime now);
+  void capture(codec::capture::Direction d, std::span<const uint8_t> bytes);
 
   PoseNodeConfig cfg_;
+  std::optional<io::CaptureFile> capture_;
   std::shared_ptr<bus::Participant> bus_;
   std::unique_ptr<bus::Publisher<msg::Odometry>> pose_pub_;
   std::unique_ptr<bus::Publisher<msg::NavSatFix>> fix_pub_;

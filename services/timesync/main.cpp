@@ -1,10 +1,12 @@
-// pitsense-timesync [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N]
+// pitsense-timesync [--config FILE] [--validate] [--capture DIR] [--dds cyclone|fastdds] [--domain N]
 // [--dds-xml FILE] LiDAR frames in GPS-derived UTC: /pitsense/lidar/<id>/frame (ScanFrame), /scan
 // (LaserScan), /pitsense/time/status, /pitsense/diagnostics. See services/timesync/README.md. Ends
 // cleanly on SIGINT/SIGTERM.
 #include <iostream>
+#include <optional>
 #include <string>
 
+#include "pitsense/io/capture.hpp"
 #include "pitsense/io/signals.hpp"
 #include "timesync_node.hpp"
 
@@ -19,20 +21,24 @@ int main(int argc, char** argv) {
   }
   std::string config_file = "deploy/config/timesync.yaml";
   bool validate_only = false;
+  std::optional<std::string> capture_flag;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--config" && i + 1 < argc) {
       config_file = argv[++i];
+    } else if (a == "--capture" && i + 1 < argc) {
+      capture_flag = argv[++i];
     } else if (a == "--validate") {
       validate_only = true;
     } else if (a == "-h" || a == "--help") {
       std::cout
-          << "usage: pitsense-timesync [--config FILE] [--validate] [--dds cyclone|fastdds] "
-             "[--domain N] [--dds-xml FILE]\n";
+          << "usage: pitsense-timesync [--config FILE] [--validate] [--capture DIR] "
+             "[--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n"
+             "  --capture DIR: record every raw device byte into DIR (also PITSENSE_CAPTURE_DIR)\n";
       return 0;
     } else {
       std::cerr << "pitsense-timesync: unknown argument '" << a
-                << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml)\n";
+                << "' (allowed: --config FILE, --validate, --capture DIR, --dds, --domain, --dds-xml)\n";
       return 2;
     }
   }
@@ -53,6 +59,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   timesync_service::TimesyncNode node(std::move(cfg.value()), participant.value());
+  node.set_capture_dir(io::capture_dir(capture_flag));
   if (auto s = node.start(); !s.ok()) {
     std::cerr << "pitsense-timesync: " << s.error().to_string() << "\n";
     node.stop();

@@ -228,19 +228,39 @@ Status TimesyncNode::start() {
     if (!st.ok()) return st.error();
     l->status_pub = std::move(st.value());
   }
+  namespace cap = codec::capture;
+  // One raw capture file per device stream, opened here so that a capture folder that cannot
+  // be written fails the start instead of a worker.
+  auto open_capture = [&](cap::Kind kind, std::string name, std::string endpoint)
+      -> Result<std::optional<io::CaptureFile>> {
+    if (!capture_dir_) return std::optional<io::CaptureFile>{};
+    auto f = io::CaptureFile::create(*capture_dir_, {kind, std::move(name), std::move(endpoint)});
+    if (!f.ok()) return f.error();
+    std::cout << "timesync: capturing raw bytes into " << f->path() << std::endl;
+    return std::optional<io::CaptureFile>(std::move(f.value()));
+  };
   const bool need_nmea = cfg_.direct || cfg_.time_valid_from_nmea;
   if (need_nmea) {
     auto n = io::UdpSocket::bind(cfg_.nmea_udp, 1 << 20);
     if (!n.ok()) return n.error();
+    auto c = open_capture(cap::Kind::nmea_udp, "timesync-nmea", cfg_.nmea_udp.to_string());
+    if (!c.ok()) return c.error();
     std::cout << "timesync: NMEA time on udp " << cfg_.nmea_udp.to_string() << std::endl;
-    workers_.emplace_back(&TimesyncNode::nmea_worker, this, std::move(n.value()));
+    workers_.emplace_back(&TimesyncNode::nmea_worker, this, std::move(n.value()), std::move(c.value()));
   }
   if (!cfg_.direct) {
     auto u = io::UdpSocket::bind(cfg_.sync_udp, 8 << 20);
     if (!u.ok()) return u.error();
+    auto c = open_capture(cap::Kind::sync_udp, "sync", cfg_.sync_udp.to_string());
+    if (!c.ok()) return c.error();
     std::cout << "timesync: hardware-sync frames on udp " << cfg_.sync_udp.to_string() << std::endl;
-    workers_.emplace_back(&TimesyncNode::sync_worker, this, std::move(u.value()));
+    workers_.emplace_back(&TimesyncNode::sync_worker, this, std::move(u.value()), std::move(c.value()));
   } else {
+    for (auto& l : lidars_) {
+      auto c = open_capture(cap::Kind::cola_tcp, "lidar-" + l->cfg.id, l->cfg.cola_tcp.to_string());
+      if (!c.ok()) return c.error();
+      l->capture = std::move(c.value());
+    }
     for (size_t i = 0; i < lidars_.size(); ++i) workers_.emplace_back(&TimesyncNode::cola_worker, this, i);
   }
   return Ok{};
@@ -254,7 +274,15 @@ void TimesyncNode::stop() {
   workers_.clear();
 }
 
-void TimesyncNode::sync_worker(io::UdpSocket sock) {
+void TimesyncNode::capture(std::optional<io::CaptureFile>& f, codec::capture::Direction d,
+                           std::span<const uint8_t> bytes) {
+  if (!f) return;
+  const bool ok = f->write(d, bytes).ok();
+  std::lock_guard lk(mu_);
+  ++(ok ? capture_records_ : capture_errors_);
+}
+
+void TimesyncNode::sync_worker(io::UdpSocket sock, std::optional<io::CaptureFile> cap) {
   std::vector<uint8_t> buf(codec::sync::kMaxDatagramBytes + 1);
   while (running()) {
     auto n = sock.recv(buf, 100);
@@ -265,7 +293,9 @@ void TimesyncNode::sync_worker(io::UdpSocket sock) {
       continue;
     }
     if (n.value() == 0) continue;
-    on_sync_datagram(std::span<const uint8_t>(buf.data(), n.value()), now);
+    const std::span<const uint8_t> d(buf.data(), n.value());
+    capture(cap, codec::capture::Direction::from_device, d);
+    on_sync_datagram(d, now);
   }
 }
 
@@ -339,7 +369,7 @@ void TimesyncNode::on_scan(Lidar& l, const cola::ScanData& scan, std::span<const
   ++l.published;
 }
 
-void TimesyncNode::nmea_worker(io::UdpSocket sock) {
+void TimesyncNode::nmea_worker(io::UdpSocket sock, std::optional<io::CaptureFile> cap) {
   std::vector<uint8_t> buf(65536);
   nmea::LineSplitter split;
   nmea::TimeAssembler time(cfg_.reference_year, cfg_.leap_seconds);
@@ -347,6 +377,7 @@ void TimesyncNode::nmea_worker(io::UdpSocket sock) {
     auto n = sock.recv(buf, 100);
     if (!n.ok() || n.value() == 0) continue;
     const SteadyTime arrival = SteadyTime::now();
+    capture(cap, codec::capture::Direction::from_device, std::span<const uint8_t>(buf.data(), n.value()));
     split.push(std::span<const uint8_t>(buf.data(), n.value()));
     while (auto line = split.pop()) {
       if (!line->ok()) continue;
@@ -419,6 +450,10 @@ void TimesyncNode::cola_worker(size_t index) {
         reason = n.error().message;
         break;
       }
+      if (n.value() > 0) {
+        capture(l.capture, codec::capture::Direction::from_device,
+                std::span<const uint8_t>(buf.data(), n.value()));
+      }
       timesync::LmsActions a;
       {
         std::lock_guard lk(mu_);
@@ -456,6 +491,7 @@ bool TimesyncNode::perform(Lidar& l, io::TcpStream& tcp, timesync::LmsActions a,
   for (const auto& line : a.log)
     std::cout << "timesync: lidar " << l.cfg.id << ": " << line << std::endl;
   for (const auto& t : a.send) {
+    capture(l.capture, codec::capture::Direction::to_device, t);
     if (auto w = tcp.write_all(t, 1000); !w.ok()) {
       std::lock_guard lk(mu_);
       reason = "write failed: " + w.error().message;
@@ -511,6 +547,9 @@ void TimesyncNode::publish_status() {
   g.unknown_lidar = unknown_lidar_;
   g.nmea_messages = nmea_messages_;
   g.nmea_errors = nmea_errors_;
+  g.capturing = capture_dir_.has_value();
+  g.capture_records = capture_records_;
+  g.capture_errors = capture_errors_;
   std::vector<timesync::LidarStatusInput> in;
   for (const auto& lp : lidars_) {
     const Lidar& l = *lp;

@@ -23,6 +23,7 @@
 #include "pitsense/bus/bus.hpp"
 #include "pitsense/codec/cola.hpp"
 #include "pitsense/core/result.hpp"
+#include "pitsense/io/capture.hpp"
 #include "pitsense/io/socket.hpp"
 #include "pitsense/timesync/direct_stamper.hpp"
 #include "pitsense/timesync/frame_sequence.hpp"
@@ -72,6 +73,8 @@ class TimesyncNode {
  public:
   TimesyncNode(TimesyncConfig cfg, std::shared_ptr<bus::Participant> bus);
   ~TimesyncNode();
+  /// Raw capture of every device stream into DIR (docs/capture.md); before start().
+  void set_capture_dir(std::optional<std::string> dir) { capture_dir_ = std::move(dir); }
   Status start();   // advertise, bind, spawn workers
   void stop();      // joins workers (they poll io::shutdown_requested() and stop_)
   void publish_status();
@@ -94,12 +97,16 @@ class TimesyncNode {
     std::optional<timesync::DirectStamper> stamper;
     bool discontinuity_pending = false;  // flag the next published frame
     double backoff_s = 0;                // current reconnect delay
+    std::optional<io::CaptureFile> capture;  // raw CoLa bytes, both directions (worker only)
     Lidar(LidarConfig c, timesync::FrameSequenceConfig s, timesync::TickToUtcConfig e)
         : cfg(std::move(c)), seq(s), est(e) {}
   };
 
-  void sync_worker(io::UdpSocket sock);
-  void nmea_worker(io::UdpSocket sock);
+  void sync_worker(io::UdpSocket sock, std::optional<io::CaptureFile> cap);
+  void nmea_worker(io::UdpSocket sock, std::optional<io::CaptureFile> cap);
+  /// Appends to a capture file (worker thread) and counts the outcome.
+  void capture(std::optional<io::CaptureFile>& f, codec::capture::Direction d,
+               std::span<const uint8_t> bytes);
   void cola_worker(size_t lidar);
   /// Performs a session's actions (writes, scans, log); false (and why) when the connection
   /// must close.
@@ -120,6 +127,8 @@ class TimesyncNode {
   timesync::GnssTimeGate gate_;
   uint64_t sync_crc_errors_ = 0, sync_decode_errors_ = 0, unknown_lidar_ = 0;
   uint64_t nmea_messages_ = 0, nmea_errors_ = 0;
+  std::optional<std::string> capture_dir_;
+  uint64_t capture_records_ = 0, capture_errors_ = 0;
   std::optional<UtcTime> last_utc_;
   std::atomic<bool> stop_{false};
   std::vector<std::thread> workers_;

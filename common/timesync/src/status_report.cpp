@@ -30,6 +30,14 @@ StatusReport build_status_report(const GlobalStatusInput& g,
                {"unknown_lidar", std::to_string(g.unknown_lidar)},
                {"nmea_messages", std::to_string(g.nmea_messages)},
                {"nmea_errors", std::to_string(g.nmea_errors)}};
+  if (g.capturing) {
+    gd.values.push_back({"capture_records", std::to_string(g.capture_records)});
+    gd.values.push_back({"capture_errors", std::to_string(g.capture_errors)});
+    if (g.capture_errors > 0 && gd.level == msg::DiagnosticStatus::kOk) {
+      gd.level = msg::DiagnosticStatus::kWarn;
+      gd.message += "; raw capture failed to write " + std::to_string(g.capture_errors) + " record(s)";
+    }
+  }
   diag.status.push_back(gd);
   for (const LidarStatusInput& l : lidars) {
     const FrameCounters& c = l.sequence;

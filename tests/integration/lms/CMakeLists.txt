@@ -18,6 +18,13 @@ if(TARGET pitsense::bus AND TARGET pitsense::io)
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/config_errors.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}
               ${CMAKE_CURRENT_BINARY_DIR}/config)
     set_tests_properties(integration.lms.ConfigErrorsNameFileKeyAndReason PROPERTIES LABELS "integration;lms" TIMEOUT 60)
+    if(TARGET pitsense-replay-raw)
+      add_test(NAME integration.lms.CapturedDialogueReplaysIntoAFreshClient
+        COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_lms_replay.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}
+                ${CMAKE_CURRENT_BINARY_DIR}/replay)
+      set_tests_properties(integration.lms.CapturedDialogueReplaysIntoAFreshClient PROPERTIES
+        LABELS "integration;lms;capture" TIMEOUT 150 RUN_SERIAL TRUE)
+    endif()
     foreach(c ${_cases})
       string(REPLACE ":" ";" _p ${c})
       list(GET _p 0 _name)

@@ -1,6 +1,6 @@
 find_package(nlohmann_json REQUIRED)
 pitsense_gtest(NAME codec_unit_tests
-  SOURCES test_crc_sync.cpp test_cola.cpp test_cola_framer.cpp test_nmea.cpp
+  SOURCES test_crc_sync.cpp test_cola.cpp test_cola_framer.cpp test_nmea.cpp test_capture.cpp
   LIBS pitsense::codec
   LABELS unit codec)
 

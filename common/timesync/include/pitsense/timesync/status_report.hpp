@@ -27,6 +27,9 @@ struct GlobalStatusInput {
   UtcTime stamp{};
   uint64_t time_messages = 0, time_invalid = 0, sync_crc_errors = 0, sync_decode_errors = 0;
   uint64_t unknown_lidar = 0, nmea_messages = 0, nmea_errors = 0;
+  /// Raw capture (`--capture DIR`): records written and write failures (keys only when on).
+  bool capturing = false;
+  uint64_t capture_records = 0, capture_errors = 0;
 };
 
 struct LidarStatusInput {

@@ -20,12 +20,23 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pitsense/bus/bus.hpp"
 #include "pitsense/core/memory.hpp"
 #include "pitsense/io/signals.hpp"
 
 namespace pitsense::service {
+
+/// A service's own command-line option `FLAG VALUE`, applied to the loaded config.
+template <class Config>
+struct Option {
+  std::string flag;        // e.g. "--capture"
+  std::string value_name;  // e.g. "DIR"
+  std::string help;
+  std::function<void(Config&, const std::string&)> apply;
+};
 
 template <class Config, class Node>
 struct Spec {
@@ -34,6 +45,7 @@ struct Spec {
   std::function<Result<Config>(const std::string&)> load;
   std::function<std::string(const Config&)> describe_valid;  // for --validate
   std::function<std::string(Node&)> describe_stopped;  // the final counters line
+  std::vector<Option<Config>> options = {};             // beyond the common flags
 };
 
 template <class Config, class Node>
@@ -47,19 +59,33 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
   }
   std::string config_file = spec.default_config;
   bool validate_only = false;
+  std::vector<std::pair<const Option<Config>*, std::string>> given;
+  std::string usage = " [--config FILE] [--validate]";
+  std::string allowed = "--config FILE, --validate";
+  for (const auto& o : spec.options) {
+    usage += " [" + o.flag + " " + o.value_name + "]";
+    allowed += ", " + o.flag + " " + o.value_name;
+  }
+  usage += " [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]";
+  allowed += ", --dds, --domain, --dds-xml";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    const Option<Config>* own = nullptr;
+    for (const auto& o : spec.options) {
+      if (a == o.flag) own = &o;
+    }
     if (a == "--config" && i + 1 < argc) {
       config_file = argv[++i];
     } else if (a == "--validate") {
       validate_only = true;
+    } else if (own != nullptr && i + 1 < argc) {
+      given.emplace_back(own, argv[++i]);
     } else if (a == "-h" || a == "--help") {
-      std::cout << "usage: " << spec.name
-                << " [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n";
+      std::cout << "usage: " << spec.name << usage << "\n";
+      for (const auto& o : spec.options) std::cout << "  " << o.flag << " " << o.value_name << ": " << o.help << "\n";
       return 0;
     } else {
-      std::cerr << spec.name << ": unknown argument '" << a
-                << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml)\n";
+      std::cerr << spec.name << ": unknown argument '" << a << "' (allowed: " << allowed << ")\n";
       return 2;
     }
   }
@@ -68,6 +94,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
     std::cerr << spec.name << ": invalid configuration:\n" << cfg.error().message << "\n";
     return 2;
   }
+  for (const auto& [o, v] : given) o->apply(cfg.value(), v);
   if (validate_only) {
     std::cout << config_file << ": valid (" << spec.describe_valid(cfg.value()) << ")\n";
     return 0;
