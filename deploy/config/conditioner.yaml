@@ -38,7 +38,7 @@ chain:
     ratio_max: 3.0                # range_aware only, >= 1
     min_neighbours: 4             # range_aware only: a point with fewer neighbours in its window,
     sparse_spacing_m: 0.15        # the nearest of them farther than this [m] and none with
-                                  # min_neighbours of its own within ratio_max times its d_j, is
+                                  # 2 * min_neighbours of its own within ratio_max times its d_j, is
                                   # an outlier (a droplet in the sky among other droplets metres
                                   # away; a thin pole's top has few neighbours, but its pole
                                   # below it); 0..k, >= 0

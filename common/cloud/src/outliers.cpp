@@ -436,14 +436,15 @@ struct RatioInputs {
 
 /// The sparse rule (outliers.hpp OVERVIEW): fewer than min_neighbours returns around p_i, the
 /// nearest farther than sparse_spacing_m, and none of them a surface point that vouches for it
-/// (p_j with min_neighbours of its own and |p_i - p_j| <= ratio_max * d_j).
+/// (p_j with 2 * min_neighbours returns of its own and |p_i - p_j| <= ratio_max * d_j).
 bool sparse_outlier(const RatioInputs& in, size_t i) {
   const int got = std::min<int>(in.cnt[i], in.k);
   if (got >= in.min_neighbours || in.nearest[i] <= in.sparse_spacing_m) return false;
+  const int deep = std::min(in.k, 2 * in.min_neighbours);
   const uint32_t* row = in.idx + i * static_cast<size_t>(in.kq);
   for (int r = 0; r < got; ++r) {
     const uint32_t j = row[r];
-    if (std::min<int>(in.cnt[j], in.k) >= in.min_neighbours &&
+    if (std::min<int>(in.cnt[j], in.k) >= deep &&
         (in.xyz[i] - in.xyz[j]).norm() <= in.ratio_max * in.dist[j]) {
       return false;
     }

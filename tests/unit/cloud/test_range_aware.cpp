@@ -397,36 +397,48 @@ TEST(CloudRangeAware, DropletPairsInTheSkyFailTheNeighbourCountSurfacesPass) {
   EXPECT_FALSE(pc::statistical_outliers(c, sor, pc::NeighbourOptions{}).ok());
 }
 
-// A far thin pole (one frame wide, 30 m away, beams 0.4 m apart) has 2-3 returns in the window
-// of its ends, the nearest 0.4 m away (beyond sparse_spacing_m): its end points are vouched for
-// by a neighbour with min_neighbours of its own, within ratio_max times that neighbour's d_j.
-// A droplet 3 m from the sensor in the next beam is one beam away in the image but 27 m from
-// every pole point: nothing vouches for it.
-TEST(CloudRangeAware, AFarPolesEndsAreVouchedForByTheirSupportedNeighboursADropletIsNot) {
+// A far object's top in the range image (30 m, beams and frames 0.4 m apart): beams 0-5 over
+// frames 3-7, beam 6 over frames 4-6, beam 7 at frame 5, then a one-frame spike of beams 8 and 9
+// (an apex). The spike's top (beam 9) has 2 returns in its +-2 window, the nearest 0.4 m away,
+// beyond sparse_spacing_m: it is vouched for by beam 7, which has 10 returns (>= 2 *
+// min_neighbours) and lies 0.8 m <= ratio_max * d_7 = 3 * 0.8 m away. A droplet 3 m from the
+// sensor in beam 10 is one pixel up but 27 m from every point of the object: nothing vouches
+// for it. Without the vouching rule the spike's top goes with the droplet.
+TEST(CloudRangeAware, AFarApexIsVouchedForByAWellSupportedNeighbourADropletIsNot) {
   pc::Cloud c;
   c.organized = true;
-  for (uint16_t b = 0; b < 10; ++b) c.push_back({30.0f, 0.0f, 0.4f * b}, 1, 0, 0, 0, b, 0);
+  auto put = [&](uint32_t f, uint16_t b) { c.push_back({30.0f, 0.4f * f, 0.4f * b}, 1, 0, 0, f, b, 0); };
+  for (uint16_t b = 0; b <= 5; ++b) {
+    for (uint32_t f = 3; f <= 7; ++f) put(f, b);
+  }
+  for (uint32_t f = 4; f <= 6; ++f) put(f, 6);
+  for (uint16_t b = 7; b <= 9; ++b) put(5, b);
+  const size_t top = c.size() - 1;
   auto sor = ratio_sor();  // ratio_max 3
   sor.min_neighbours = 4;
   sor.sparse_spacing_m = 0.15;
-  auto pole = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
-  ASSERT_TRUE(pole.ok());
-  // Beams 2..7 have 4 returns in their +-2 window, d_j = 0.4 m; beam 9's nearest supported
-  // neighbour is beam 7, 0.8 m <= 3 * 0.4 m away; beam 8 is 0.4 m from beam 7.
-  for (size_t i = 0; i < c.size(); ++i) EXPECT_TRUE(pole->keep[i]) << "beam " << c.beam[i];
-  EXPECT_EQ(pole->removed, 0u);
-  c.push_back({3.0f, 0.0f, 4.0f}, 1, 0, 0, 0, 10, 0);
+  auto apex = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
+  ASSERT_TRUE(apex.ok());
+  EXPECT_TRUE(apex->keep[top]);
+  EXPECT_EQ(apex->removed, 0u);
+  c.push_back({3.0f, 2.0f, 4.0f}, 1, 0, 0, 5, 10, 0);
   auto drop = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
   ASSERT_TRUE(drop.ok());
-  EXPECT_FALSE(drop->keep[10]);  // beam 8 now has 4 returns, but lies 27 m away
-  for (size_t i = 0; i < 10; ++i) EXPECT_TRUE(drop->keep[i]) << "beam " << c.beam[i];
-  // A sparse_spacing_m beyond the beam spacing keeps the ends by the spacing alone; the droplet
-  // still goes.
-  sor.sparse_spacing_m = 0.5;
-  auto loose = pc::statistical_outliers(c, sor, pc::NeighbourOptions{});
-  ASSERT_TRUE(loose.ok());
-  EXPECT_EQ(loose->removed, 1u);
-  EXPECT_FALSE(loose->keep[10]);
+  EXPECT_FALSE(drop->keep[top + 1]);
+  EXPECT_TRUE(drop->keep[top]);
+  EXPECT_EQ(drop->removed, 1u);
+  // A neighbour with min_neighbours returns but fewer than twice that does not vouch: with the
+  // body cut to beams 6-7 the spike's top has no well-supported neighbour and goes.
+  pc::Cloud thin;
+  thin.organized = true;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (c.beam[i] >= 6 && c.beam[i] <= 9) {
+      thin.push_back(c.xyz[i], 1, 0, 0, c.frame[i], c.beam[i], 0);
+    }
+  }
+  auto cut = pc::statistical_outliers(thin, sor, pc::NeighbourOptions{});
+  ASSERT_TRUE(cut.ok());
+  EXPECT_FALSE(cut->keep[thin.size() - 1]);
 }
 
 namespace {

@@ -28,12 +28,13 @@
 //    d_i); q_i = d_i / median_{j in kNN(i)} d_j (the local spacing ratio, 1 on any evenly
 //    sampled surface whatever its range or density); inlier iff q_i <= ratio_max and either at
 //    least min_neighbours neighbours were found, or the nearest lies within sparse_spacing_m,
-//    or a neighbour p_j vouches for p_i: p_j has min_neighbours neighbours of its own and
-//    |p_i - p_j| <= ratio_max * d_j. The second rule is for returns with almost nothing
+//    or a neighbour p_j vouches for p_i: p_j has 2 * min_neighbours neighbours of its own
+//    (capped at k) and |p_i - p_j| <= ratio_max * d_j. The second rule is for returns with almost nothing
 //    around them in the range image: rain droplets in the upward beams, whose only neighbours
 //    are other droplets metres away (two droplets pass the ratio alone, but neither is
-//    supported); the top of a thin pole or a cone's apex also has few neighbours, but one of
-//    them on the surface below, at that surface's own spacing, at any range.
+//    supported; a droplet amid a few others is, hence twice the count); a cone's apex also has
+//    few neighbours, but one of them deep in the surface below, at that surface's own spacing,
+//    at any range.
 // Both return a keep mask in input order; Cloud::filter applies it.
 // Determinism: per-point work runs on `threads` std::threads over contiguous index ranges,
 // reductions run serially in index order, so results are identical for any thread count.
@@ -87,8 +88,8 @@ struct SorParams {
   Mode mode = Mode::kGlobal;
   double ratio_max = 0;  // kRangeAware: largest kept q_i = d_i / median_j d_j, >= 1
   int min_neighbours = 0;  // kRangeAware: fewer neighbours found (in the organized window) ...
-  double sparse_spacing_m = 0;  // ... the nearest farther than this [m] and no supported
-                                // neighbour within ratio_max * its d_j: outlier
+  double sparse_spacing_m = 0;  // ... the nearest farther than this [m] and no neighbour with
+                                // 2 * min_neighbours of its own within ratio_max * its d_j: outlier
 };
 
 struct SorResult {
