@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package pitsense needs. Idempotent: when everything is present it
 # prints nothing and takes well under a second; it runs `apt-get update` only when something
-# is missing. Usage: deploy/install-deps.sh [--bench | --cross]
+# is missing. Usage: deploy/install-deps.sh [--bench | --cross | --containers]
 #   --bench adds the benchmark peers; --cross the aarch64 cross compiler, qemu-user and the arm64
 #   libraries of tests/cross (Debian multiarch: adds the arm64 architecture to dpkg).
 set -euo pipefail
@@ -21,6 +21,12 @@ packages=(
   # systemd-analyze verify of deploy/systemd (tests/integration/systemd)
   systemd
 )
+# --containers: the container tier (deploy/container, tests/integration/container): podman with
+# runc (crun cannot raise rlimits on hybrid cgroups v1), mmdebstrap for the base image,
+# podman-compose for compose.yaml; ~30 s to install. deploy/test.sh asks for it.
+if [[ "${1:-}" == "--containers" ]]; then
+  packages+=(podman runc mmdebstrap podman-compose)
+fi
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libopen3d-dev)
 fi

@@ -17,6 +17,9 @@ if [[ "${PITSENSE_SANITIZE:-0}" == 1 || "${PITSENSE_SANITIZE:-}" == ON ]]; then
 fi
 build="${PITSENSE_BUILD_DIR:-$root/build}"
 "$root/deploy/build.sh"
+# The container tier (tests/integration/container) needs podman, runc and mmdebstrap; its tests
+# skip (exit 77) where podman cannot run. PITSENSE_NO_CONTAINERS=1 leaves them uninstalled.
+if [[ -z "${PITSENSE_NO_CONTAINERS:-}" ]]; then "$root/deploy/install-deps.sh" --containers; fi
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600 "$@"
 if [[ -x "$root/tests/fuzz/run.sh" && -z "${PITSENSE_NO_FUZZ:-}" ]]; then
   "$root/tests/fuzz/run.sh" --seconds "${PITSENSE_FUZZ_SECONDS:-30}"

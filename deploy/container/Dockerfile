@@ -1,15 +1,63 @@
-# pitsense on Debian 12: the project's own install script, then a Release build.
-# Build from the repository root:   docker build -f deploy/container/Dockerfile -t pitsense .
-# One image serves every service; the compose file picks the command per container.
-FROM debian:12
+# pitsense images from Debian 12 packages alone (no registry needed). Two images:
+#   pitsense      (target runtime)  the services, the simulator, launch; runtime libraries only
+#   pitsense-pcd  (target pcd)      + PCL's PCD I/O (VTK) for pitsense-recorder, -eval, -report
+# Both start FROM the base image that deploy/container/build.sh makes with mmdebstrap
+# (minbase, the host's apt sources) and imports as localhost/pitsense-base:bookworm.
+# A site that has a registry may replace that one line: build with --build-arg BASE=debian:12.
+#
+# The binaries come from one of two stages, chosen by --build-arg BINARIES=...:
+#   compiled (default)  compiled here, in the `compile` stage (Release; ~15+ min on 2 cores)
+#   prebuilt            taken from prebuilt/ in the build context: deploy/container/build.sh
+#                       --prebuilt stages build/bin (a host build on the same Debian 12) there.
+# Unused stages are skipped (podman/buildah --skip-unused-stages, the default; docker BuildKit).
+#
+#   deploy/container/build.sh                       # everything, compiled inside (sites)
+#   deploy/container/build.sh --prebuilt            # from build/bin (CI, developers)
+#   podman build -f deploy/container/Dockerfile --target runtime -t pitsense .
+#   docker build -f deploy/container/Dockerfile --target pcd -t pitsense-pcd .
+ARG BASE=localhost/pitsense-base:bookworm
+ARG BINARIES=compiled
+
+FROM ${BASE} AS compile
 ENV DEBIAN_FRONTEND=noninteractive
-WORKDIR /opt/pitsense
-COPY deploy/install-deps.sh deploy/install-deps.sh
-RUN ./deploy/install-deps.sh && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
 COPY . .
-RUN CMAKE_BUILD_TYPE=Release PITSENSE_BUILD_DIR=/opt/pitsense/build ./deploy/build.sh \
- && install -m 0755 build/bin/pitsense* /usr/local/bin/
-# Large clouds: raise the socket buffer limits on the host (see docs/deployment.md);
-# containers share the host's net.core.rmem_max.
+RUN ./deploy/install-deps.sh \
+ && CMAKE_BUILD_TYPE=Release PITSENSE_BUILD_DIR=/src/build-image ./deploy/build.sh \
+ && ./deploy/container/stage-binaries.sh /src/build-image/bin /out
+
+FROM scratch AS compiled
+COPY --from=compile /out/ /
+
+FROM scratch AS prebuilt
+COPY prebuilt/ /
+
+FROM ${BINARIES} AS binaries
+
+FROM ${BASE} AS runtime
+ENV DEBIAN_FRONTEND=noninteractive
+COPY deploy/container/packages-runtime.txt /usr/local/share/pitsense/
+RUN apt-get update -qq \
+ && grep -v '^#' /usr/local/share/pitsense/packages-runtime.txt \
+    | xargs apt-get install -y -qq --no-install-recommends -o Dpkg::Options::=--force-unsafe-io >/dev/null \
+ && { mountpoint -q /var/cache/apt/archives || apt-get clean; } && rm -rf /var/lib/apt/lists/* \
+ && useradd --uid 10001 --user-group --home-dir /var/lib/pitsense --create-home \
+      --shell /usr/sbin/nologin pitsense \
+ && mkdir -p /etc/pitsense /var/lib/pitsense/clouds && chown pitsense:pitsense /var/lib/pitsense/clouds
+COPY --from=binaries /runtime/ /usr/local/bin/
+# (build.sh mounts the host's apt cache at /var/cache/apt/archives: then it is left as it is)
+# Configs and DDS XML are mounted (compose.yaml): /etc/pitsense/*.yaml, /etc/pitsense/dds/*.xml
 ENV PITSENSE_DDS=cyclone
-ENTRYPOINT ["pitsense"]
+USER 10001:10001
+WORKDIR /var/lib/pitsense
+ENTRYPOINT ["/usr/local/bin/pitsense"]
+
+FROM runtime AS pcd
+USER root
+COPY deploy/container/packages-pcd.txt /usr/local/share/pitsense/
+RUN apt-get update -qq \
+ && grep -v '^#' /usr/local/share/pitsense/packages-pcd.txt \
+    | xargs apt-get install -y -qq --no-install-recommends -o Dpkg::Options::=--force-unsafe-io >/dev/null \
+ && { mountpoint -q /var/cache/apt/archives || apt-get clean; } && rm -rf /var/lib/apt/lists/*
+COPY --from=binaries /pcd/ /usr/local/bin/
+USER 10001:10001

@@ -7,13 +7,19 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
 #include <dds/ddsi/q_protocol.h>
+#include <netdb.h>
+#include <sys/socket.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "builtin_interfaces/msg/Time.h"
@@ -431,6 +437,76 @@ constexpr const char* kDefaultConfig = R"(<CycloneDDS><Domain id="any">
   </Internal>
 </Domain></CycloneDDS>)";
 
+/// The host part of every <Peer address="..."/> of a Cyclone XML text (comments skipped):
+/// "udp/" or "tcp/" prefixes and a ":port" suffix removed, "[v6]" brackets taken off.
+/// Addresses that use Cyclone's ${VAR} expansion are left out (known only to Cyclone).
+std::vector<std::string> peer_hosts(std::string text) {
+  for (size_t a = text.find("<!--"); a != std::string::npos; a = text.find("<!--", a)) {
+    const size_t b = text.find("-->", a);
+    text.erase(a, b == std::string::npos ? std::string::npos : b + 3 - a);
+  }
+  std::vector<std::string> hosts;
+  for (size_t at = text.find("<Peer"); at != std::string::npos; at = text.find("<Peer", at + 5)) {
+    const char next = at + 5 < text.size() ? text[at + 5] : '>';
+    if (next != ' ' && next != '\t' && next != '\n' && next != '\r' && next != '/') continue;  // <Peers>
+    const size_t end = text.find('>', at);
+    const std::string tag = text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    const size_t q = tag.find("address=\"");
+    if (q == std::string::npos) continue;
+    const size_t v = q + 9, ve = tag.find('"', v);
+    std::string h = tag.substr(v, ve == std::string::npos ? std::string::npos : ve - v);
+    if (h.find('$') != std::string::npos) continue;
+    if (h.rfind("udp/", 0) == 0 || h.rfind("tcp/", 0) == 0) h = h.substr(4);
+    if (!h.empty() && h[0] == '[') {
+      h = h.substr(1, h.find(']') == std::string::npos ? std::string::npos : h.find(']') - 1);
+    } else if (std::count(h.begin(), h.end(), ':') == 1) {
+      h = h.substr(0, h.find(':'));
+    }
+    hosts.push_back(h);
+  }
+  return hosts;
+}
+
+/// Every peer of a user XML must resolve at start-up. Cyclone itself only warns about a peer
+/// it cannot resolve ("add_peer_addresses: ...: unknown address") and runs on without it, so a
+/// misspelt host name or a container whose peer does not exist would wait forever, silently;
+/// this makes it an error (exit 1 in every service, which a restart policy can act on).
+/// A name is retried for up to kPeerResolveWait: containers started together (compose) get
+/// their names in the network's DNS one after the other, within a few seconds.
+constexpr auto kPeerResolveWait = std::chrono::seconds(5);
+Status check_peers(const std::string& xml) {
+  std::string text = xml;
+  if (xml.empty()) return Ok{};
+  if (xml[0] != '<') {
+    std::ifstream f(xml);
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    text = ss.str();
+  }
+  for (const std::string& h : peer_hosts(text)) {
+    addrinfo hints{};
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_DGRAM;
+    int rc = EAI_NONAME;
+    for (auto deadline = std::chrono::steady_clock::now() + kPeerResolveWait; !h.empty();) {
+      addrinfo* res = nullptr;
+      rc = ::getaddrinfo(h.c_str(), nullptr, &hints, &res);
+      if (res != nullptr) ::freeaddrinfo(res);
+      if (rc == 0 || std::chrono::steady_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    if (rc != 0) {
+      return make_error("bad_dds_xml",
+                        (xml[0] == '<' ? std::string("inline XML") : xml) +
+                            ":Discovery/Peers/Peer: address '" + h +
+                            "' does not resolve: " + ::gai_strerror(rc) +
+                            " within 5 s (allowed: an IP address or a host name that resolves at start-up)",
+                        xml);
+    }
+  }
+  return Ok{};
+}
+
 /// One Cyclone domain entity per domain id per process, shared by its participants.
 class DomainRegistry {
  public:
@@ -447,6 +523,7 @@ class DomainRegistry {
     }
     // A user XML replaces the built-in default (Cyclone would merge lists such as
     // Interfaces and Peers, and the same interface may not be selected twice).
+    if (auto st = check_peers(xml); !st.ok()) return st;
     std::string cfg = kDefaultConfig;
     if (!xml.empty()) cfg = (xml[0] == '<') ? xml : "file://" + xml;
     dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(id), cfg.c_str());

@@ -146,6 +146,43 @@ TEST_F(BusOptions, MalformedVendorXmlIsAnErrorOnBothVendors) {
   }
 }
 
+// A Cyclone peer that does not resolve is an error naming the file, the key and the address
+// (Cyclone alone warns and runs on without it). Peers that resolve (IPv4 with a port, a
+// bracketed IPv6 literal, a name from /etc/hosts) and a commented-out bad peer are accepted.
+TEST_F(BusOptions, CyclonePeerThatDoesNotResolveIsAnErrorNamingIt) {
+  const std::string bad = ::testing::TempDir() + "/pitsense_bad_peer.xml";
+  const std::string good = ::testing::TempDir() + "/pitsense_good_peers.xml";
+  const std::string head =
+      "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/>"
+      "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><Peers>";
+  const std::string tail = "</Peers></Discovery></Domain></CycloneDDS>\n";
+  {
+    std::ofstream f(bad);
+    f << head << "<Peer address=\"127.0.0.1\"/><Peer address=\"no-such-peer.invalid\"/>" << tail;
+  }
+  {
+    std::ofstream f(good);
+    f << head
+      << "<Peer address=\"127.0.0.1:7410\"/><Peer address=\"localhost\"/><Peer address=\"[::1]\"/>"
+         "<!-- <Peer address=\"no-such-peer.invalid\"/> -->"
+      << tail;
+  }
+  ParticipantOptions po;
+  po.vendor = Vendor::kCyclone;
+  po.domain_id = testing::test_domain() + 3;
+  po.xml_file = bad;
+  auto p = Participant::create(po);
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, "bad_dds_xml");
+  EXPECT_NE(p.error().message.find(bad + ":Discovery/Peers/Peer: address 'no-such-peer.invalid'"),
+            std::string::npos)
+      << p.error().message;
+  po.xml_file = good;
+  auto q = Participant::create(po);
+  ASSERT_TRUE(q.ok()) << q.error().to_string();
+  q.value()->shutdown();
+}
+
 TEST_F(BusOptions, TopicNamesFollowRos2Mangling) {
   EXPECT_EQ(dds_topic_name("/pitsense/pose"), "rt/pitsense/pose");
   EXPECT_EQ(dds_topic_name("chatter"), "rt/chatter");
