@@ -34,7 +34,8 @@ COPY prebuilt/ /
 
 FROM ${BINARIES} AS binaries
 
-FROM ${BASE} AS runtime
+# The libraries first, the binaries last: a new build of the binaries redoes only the COPY layers.
+FROM ${BASE} AS runtime-libs
 ENV DEBIAN_FRONTEND=noninteractive
 COPY deploy/container/packages-runtime.txt /usr/local/share/pitsense/
 RUN apt-get update -qq \
@@ -43,21 +44,27 @@ RUN apt-get update -qq \
  && { mountpoint -q /var/cache/apt/archives || apt-get clean; } && rm -rf /var/lib/apt/lists/* \
  && useradd --uid 10001 --user-group --home-dir /var/lib/pitsense --create-home \
       --shell /usr/sbin/nologin pitsense \
- && mkdir -p /etc/pitsense /var/lib/pitsense/clouds && chown pitsense:pitsense /var/lib/pitsense/clouds
-COPY --from=binaries /runtime/ /usr/local/bin/
+ && mkdir -p /etc/pitsense/config /etc/pitsense/dds /etc/pitsense/scenes /var/lib/pitsense/clouds \
+ && chown pitsense:pitsense /var/lib/pitsense/clouds
 # (build.sh mounts the host's apt cache at /var/cache/apt/archives: then it is left as it is)
-# Configs and DDS XML are mounted (compose.yaml): /etc/pitsense/*.yaml, /etc/pitsense/dds/*.xml
+# Configs and DDS XML are mounted (compose.yaml): /etc/pitsense/config/*.yaml,
+# /etc/pitsense/dds/*.xml, scenes at /etc/pitsense/scenes; clouds go to /var/lib/pitsense/clouds.
 ENV PITSENSE_DDS=cyclone
-USER 10001:10001
 WORKDIR /var/lib/pitsense
 ENTRYPOINT ["/usr/local/bin/pitsense"]
 
-FROM runtime AS pcd
-USER root
+FROM runtime-libs AS pcd-libs
 COPY deploy/container/packages-pcd.txt /usr/local/share/pitsense/
 RUN apt-get update -qq \
  && grep -v '^#' /usr/local/share/pitsense/packages-pcd.txt \
     | xargs apt-get install -y -qq --no-install-recommends -o Dpkg::Options::=--force-unsafe-io >/dev/null \
  && { mountpoint -q /var/cache/apt/archives || apt-get clean; } && rm -rf /var/lib/apt/lists/*
+
+FROM runtime-libs AS runtime
+COPY --from=binaries /runtime/ /usr/local/bin/
+USER 10001:10001
+
+FROM pcd-libs AS pcd
+COPY --from=binaries /runtime/ /usr/local/bin/
 COPY --from=binaries /pcd/ /usr/local/bin/
 USER 10001:10001

@@ -82,14 +82,34 @@ ct_network_up() {
 ct_configs() {
   mh_configs
   mkdir -p "$MH_WORK/cfg" "$MH_WORK/dds"
-  cp "$MH_SRC/deploy/container/config/timesync.yaml" "$MH_SRC/deploy/container/config/pose.yaml" "$MH_WORK/cfg/"
-  cp "$MH_SRC/deploy/config/assembler.yaml" "$MH_SRC/deploy/config/conditioner.yaml" "$MH_WORK/cfg/"
+  cp "$MH_SRC/deploy/container/config/timesync.yaml" "$MH_WORK/cfg/"
+  cp "$MH_SRC/deploy/config/conditioner.yaml" "$MH_WORK/cfg/"
+  # Two wall-time waits made longer, for both runs alike (the comparison is of the pipeline's
+  # output, not of its latency budget): on this loaded 2-core machine with a dozen processes,
+  # pose's epoch:max_open_s 0.05 s emitted 2 of 597 epochs incomplete in one run (their NMEA
+  # sentences arrived more than 50 ms apart), and the assembler's queues:max_pose_wait_s 0.5 s
+  # can end the wait of the last frames before their poses arrive.
+  sed -e 's/^\(  max_open_s:\) [0-9.]*/\1 1.0/' "$MH_SRC/deploy/container/config/pose.yaml" > "$MH_WORK/cfg/pose.yaml"
+  sed -e 's/^\(  max_pose_wait_s:\) [0-9.]*/\1 5.0/' "$MH_SRC/deploy/config/assembler.yaml" > "$MH_WORK/cfg/assembler.yaml"
+  grep -q '^  max_open_s: 1.0' "$MH_WORK/cfg/pose.yaml" && grep -q '^  max_pose_wait_s: 5.0' "$MH_WORK/cfg/assembler.yaml" \
+    || { echo "FAIL: test setup: max_open_s / max_pose_wait_s not found in the configs"; exit 1; }
   local peers="" s
   for s in "${CT_SERVICES[@]}"; do peers+="        <Peer address=\"${CT_IP[$s]}\"/>\n"; done
   sed -e '/<Peers>/,/<\/Peers>/{/<Peers>/!{/<\/Peers>/!d}}' \
       -e "s|<Peers>|<Peers>\n$peers|" "$MH_SRC/deploy/dds/cyclonedds-site.xml" > "$MH_WORK/dds/cyclonedds-site.xml"
   mkdir -p "$MH_WORK/scenes"; cp "$MH_HERE/multihost.yaml" "$MH_WORK/scenes/"
   chmod -R a+rX "$MH_WORK/cfg" "$MH_WORK/dds" "$MH_WORK/scenes"
+}
+
+# ct_ref_start TAG: the single-host reference, host binaries in a network namespace of their own
+# (mh_host_alone TAG), built-in loopback DDS default, the same configs as the containers.
+ct_ref_start() {
+  local tag="$1" s
+  mkdir -p "$MH_WORK/$tag-rec"
+  mh_spawn "$tag-recorder" "$tag" "$MH_BIN/pitsense-recorder" --out "$MH_WORK/$tag-rec"
+  for s in conditioner assembler pose timesync; do
+    mh_spawn "$tag-$s" "$tag" "$MH_BIN/pitsense-$s" --config "$MH_WORK/cfg/$s.yaml"
+  done
 }
 
 # The mounts of every service container: configs, DDS XML and scenes side by side (none inside
@@ -121,17 +141,30 @@ ct_pipeline_start() {
   local tag="$1"; shift
   mkdir -p "$MH_WORK/$tag-rec"; chown 10001:10001 "$MH_WORK/$tag-rec"
   ct_run "$tag-recorder" recorder "$@" -v "$MH_WORK/$tag-rec:/var/lib/pitsense/clouds" -- --out /var/lib/pitsense/clouds || exit 1
-  local s
+  local s pids=()
+  # podman run takes seconds each on a loaded machine: start the four at once
   for s in conditioner assembler pose timesync; do
     # shellcheck disable=SC2046
-    ct_run "$tag-$s" "$s" "$@" -- $(ct_config_arg "$s") || exit 1
+    ct_run "$tag-$s" "$s" "$@" -- $(ct_config_arg "$s") &
+    pids+=($!)
   done
+  for s in "${pids[@]}"; do wait "$s" || exit 1; done
+  for s in conditioner assembler pose timesync; do CT_MADE+=("$tag-$s"); done
 }
 
-ct_wait_running() {   # TAG SECONDS: every service of TAG printed "running"
+# The line a service prints once its participant and node are up.
+ct_ready_re() {
+  case "$1" in
+    recorder) echo "recorder: writing to" ;;
+    timesync) echo "timesync: hardware-sync frames on udp" ;;
+    *) echo "pitsense-$1: running" ;;
+  esac
+}
+
+ct_wait_running() {   # TAG SECONDS: every service of TAG printed its ready line
   local s
   for s in recorder conditioner assembler pose timesync; do
-    ct_wait_log "$1-$s" "pitsense-$s: running" "$2" || { echo "FAIL: $1-$s did not start"; podman logs "$1-$s" 2>&1 | tail -5; return 1; }
+    ct_wait_log "$1-$s" "$(ct_ready_re "$s")" "$2" || { echo "FAIL: $1-$s did not start"; podman logs "$1-$s" 2>&1 | tail -5; return 1; }
   done
 }
 
@@ -162,7 +195,9 @@ ct_exit_code() {
 ct_stop() { podman stop -t 10 "$1" >/dev/null 2>&1; podman logs "$1" > "$MH_WORK/$1.log" 2>&1; }
 
 ct_pipeline_stop() {   # TAG: sensors first, then compute, then the consumer; logs kept
-  local s
-  for s in timesync pose conditioner assembler recorder; do ct_stop "$1-$s"; done
+  local a b
+  ct_stop "$1-timesync" & a=$!; ct_stop "$1-pose" & b=$!; wait $a $b
+  ct_stop "$1-conditioner" & a=$!; ct_stop "$1-assembler" & b=$!; wait $a $b
+  ct_stop "$1-recorder"
   podman logs "$1-sim" > "$MH_WORK/$1-sim.log" 2>&1
 }

@@ -6,7 +6,7 @@
 # start ("running"), its PID 1 must really run as uid 10001 with no effective, permitted or
 # bounding capability and NoNewPrivs, the root filesystem must refuse a write, and the pipeline
 # must deliver its clouds (sim -> ... -> recorder, all hardened). Prints each service's start-up
-# time: `podman run` to its "running" line.
+# time: `podman run` to its ready line (its node is up: "running", "writing to", "frames on udp").
 #   test_hardened.sh BIN_DIR SOURCE_DIR WORK_DIR      (exit 77 = SKIP without root / podman)
 set -uo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/ctlib.sh"
@@ -26,8 +26,8 @@ for s in recorder conditioner assembler pose timesync; do
     # shellcheck disable=SC2046
     ct_run ct-$s $s "${harden[@]}" -- $(ct_config_arg $s) || exit 1
   fi
-  if ct_wait_log ct-$s "pitsense-$s: running" 30; then
-    echo "FIGURE hardened.startup: pitsense-$s $(( $(mh_now_ms) - t0 )) ms (podman run to \"running\")"
+  if ct_wait_log ct-$s "$(ct_ready_re $s)" 30; then
+    echo "FIGURE hardened.startup: pitsense-$s $(( $(mh_now_ms) - t0 )) ms (podman run to its ready line)"
   else
     echo "FAIL: pitsense-$s did not start hardened:"; podman logs ct-$s 2>&1 | tail -5; fail=1
   fi

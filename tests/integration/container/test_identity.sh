@@ -15,7 +15,7 @@ ct_network_up
 ct_configs
 mh_host_alone ref
 t0=$(mh_now_ms)
-mh_pipeline_start ref ref ref ref
+ct_ref_start ref
 ct_pipeline_start ct
 ct_wait_running ct 30 || exit 1
 mh_log "containers running after $(( $(mh_now_ms) - t0 )) ms"

@@ -23,30 +23,35 @@ if [[ $(grep -c cached "$MH_WORK/images.log") -ne 2 ]]; then
 fi
 (( CT_IMAGES_MS < 30000 )) || { echo "FAIL: the cached run took $CT_IMAGES_MS ms"; fail=1; }
 
+# one container per image: package count, executables, libraries ldd cannot find, the user,
+# PCL/VTK present or not
+probe='n=$(dpkg-query -W -f ".\n" | wc -l); echo "packages $n"; echo "uid $(id -u)"
+  e=0; m=0; for f in /usr/local/bin/pitsense*; do [ -x "$f" ] || continue; e=$((e + 1))
+    for l in $(ldd "$f" | sed -n "s/^\t\(.*\) => not found/\1/p"); do echo "missing $f $l"; m=$((m + 1)); done; done
+  echo "executables $e"; echo "missing_total $m"
+  if ls /usr/lib/*/libpcl_io* /usr/lib/*/libvtk* >/dev/null 2>&1; then echo "pcl yes"; else echo "pcl no"; fi'
 for img in "$PITSENSE_BASE_IMAGE" "$PITSENSE_IMAGE" "$PITSENSE_PCD_IMAGE"; do
+  out=$(podman run --rm --user 0 --entrypoint sh "$img" -c "$probe" 2>&1)
+  val() { awk -v k="$1" '$1 == k {print $2}' <<<"$out"; }
   size=$(podman image inspect --format '{{.Size}}' "$img")
-  pk=$(podman run --rm --entrypoint dpkg-query "$img" -W -f '.\n' | wc -l)
-  echo "FIGURE images.size: $img $(awk -v s="$size" 'BEGIN {printf "%.1f", s / 1e6}') MB, $pk packages"
+  user=$(podman image inspect --format '{{.Config.User}}' "$img")
+  echo "FIGURE images.size: $img $(awk -v s="$size" 'BEGIN {printf "%.1f", s / 1e6}') MB, $(val packages) packages, $(val executables) executables, $(val missing_total) missing libraries, PCL/VTK $(val pcl), user '${user}'"
+  [[ "$img" == "$PITSENSE_BASE_IMAGE" ]] && continue
+  grep '^missing ' <<<"$out" | head -5
+  [[ "$(val missing_total)" == 0 ]] || { echo "FAIL: libraries missing in $img (deploy/container/packages-*.txt)"; fail=1; }
+  [[ "$user" == 10001:10001 ]] || { echo "FAIL: $img runs as '$user', not 10001:10001"; fail=1; }
 done
-# every executable finds its libraries in its image (packages-*.txt is complete)
-for img in "$PITSENSE_IMAGE" "$PITSENSE_PCD_IMAGE"; do
-  missing=$(podman run --rm --entrypoint sh "$img" -c \
-    'for f in /usr/local/bin/pitsense*; do ldd "$f" | sed -n "s|^\t\(.*not found\)|$f: \1|p"; done' 2>&1)
-  n=$(podman run --rm --entrypoint sh "$img" -c 'ls /usr/local/bin/pitsense* | wc -l')
-  echo "FIGURE images.executables: $img $n executables, $(echo -n "$missing" | grep -c .) missing libraries"
-  [[ -z "$missing" ]] || { echo "FAIL: libraries missing in $img:"; echo "$missing" | head; fail=1; }
-  user=$(podman run --rm --entrypoint id "$img" -u)
-  [[ "$user" == 10001 ]] || { echo "FAIL: $img runs as uid $user, not 10001"; fail=1; }
-done
-# the slim image holds no PCL (the services need none); the pcd image holds the recorder
-podman run --rm --entrypoint sh "$PITSENSE_IMAGE" -c 'ls /usr/lib/x86_64-linux-gnu/libpcl_* /usr/lib/*/libvtk* 2>/dev/null | grep -q .' \
-  && { echo "FAIL: $PITSENSE_IMAGE contains PCL/VTK"; fail=1; }
-podman run --rm "$PITSENSE_PCD_IMAGE" recorder --help > "$MH_WORK/recorder-help.txt" 2>&1 \
-  || { echo "FAIL: pitsense recorder --help in $PITSENSE_PCD_IMAGE"; cat "$MH_WORK/recorder-help.txt"; fail=1; }
+# the slim image holds no PCL (the services need none); the pcd one holds the recorder, whose
+# libraries load (it gets as far as its own argument check)
+[[ $(podman run --rm --user 0 --entrypoint sh "$PITSENSE_IMAGE" -c "$probe" | awk '$1 == "pcl" {print $2}') == no ]] \
+  || { echo "FAIL: $PITSENSE_IMAGE contains PCL/VTK"; fail=1; }
+rc=0; podman run --rm "$PITSENSE_PCD_IMAGE" recorder > "$MH_WORK/recorder.txt" 2>&1 || rc=$?
+[[ $rc -eq 2 ]] && grep -q -- "--out DIR is required" "$MH_WORK/recorder.txt" \
+  || { echo "FAIL: pitsense recorder in $PITSENSE_PCD_IMAGE (exit $rc):"; cat "$MH_WORK/recorder.txt"; fail=1; }
 # the compose copies differ from the shipped files only where they must
 for f in timesync pose; do
   d=$(diff <(sed -e '/_bind:/s/"127\.0\.0\.1:\([0-9]*\)"/"0.0.0.0:\1"/' "$MH_SRC/deploy/config/$f.yaml") \
-           <(grep -v '^# ' "$MH_SRC/deploy/container/config/$f.yaml" | sed '/^#$/d'))
+           <(tail -n +3 "$MH_SRC/deploy/container/config/$f.yaml"))
   [[ -z "$d" ]] || { echo "FAIL: deploy/container/config/$f.yaml drifted from deploy/config/$f.yaml:"; echo "$d" | head; fail=1; }
 done
 strip_peers() { sed -n '/<CycloneDDS/,$p' "$1" | sed '/<Peers>/,/<\/Peers>/d'; }

@@ -10,15 +10,15 @@
 set -uo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/ctlib.sh"
 ct_init "$1" "$2" "$3"
-export MH_SPEED=2
-dur=12          # simulated seconds: ~6 sweeps, 6 s of wall time
+export MH_SPEED=1   # real time: a podman start takes seconds on a loaded machine
+dur=16             # simulated seconds: ~8 sweeps
 ct_images
 ct_network_up
 ct_configs
 mh_host_alone ref
 fail=0
 
-mh_pipeline_start ref ref ref ref
+ct_ref_start ref
 ct_pipeline_start ct
 ct_wait_running ct 30 || exit 1
 sleep 3
@@ -26,7 +26,9 @@ mh_pipeline_sim ref ref --duration "$dur" &
 refsim=$!
 ct_run ct-sim sim -- --scene /etc/pitsense/scenes/multihost.yaml --quiet --time sim \
   --speed "$MH_SPEED" --duration "$dur" --sync-udp "${CT_IP[timesync]}:5600" --nmea-udp "${CT_IP[pose]}:5601" || exit 1
-sleep 2.5
+# mid-sweep: 1 s after the first cloud arrived (sweeps take ~1.9 s)
+for _ in $(seq 1 150); do [[ -e "$MH_WORK/ct-rec/assembled-0000.pcd" ]] && break; sleep 0.1; done
+sleep 1
 podman kill -s KILL ct-assembler >/dev/null || { echo "FAIL: podman kill"; exit 1; }
 ct_exit_code ct-assembler 10 > /dev/null
 killed_rc=$(podman inspect --format '{{.State.ExitCode}}' ct-assembler)
@@ -39,7 +41,9 @@ podman start ct-assembler >/dev/null || { echo "FAIL: podman start"; exit 1; }
 restarted_log() { podman logs ct-assembler 2>&1 | tail -n +$((lines_before + 1)); }
 for _ in $(seq 1 100); do restarted_log | grep -q "pitsense-assembler: running" && break; sleep 0.1; done
 mh_log "assembler container restarted, running after $(( $(mh_now_ms) - t_restart )) ms"
-[[ "$(ct_exit_code ct-sim 60)" == 0 ]] || { echo "FAIL: simulator container"; podman logs ct-sim 2>&1 | tail -5; fail=1; }
+sim_rc=$(ct_exit_code ct-sim 60)
+mh_log "simulator container exited $sim_rc"
+[[ "$sim_rc" == 0 ]] || { echo "FAIL: simulator container"; podman logs ct-sim 2>&1 | tail -5; fail=1; }
 wait "$refsim" || { echo "FAIL: reference simulator"; fail=1; }
 mh_wait_clouds ref "$MH_KIND" 3 30 > /dev/null
 mh_wait_clouds ct "$MH_KIND" 3 30 > /dev/null
