@@ -7,7 +7,7 @@
 #   3. localhost/pitsense-pcd:TAG         target pcd (adds PCL's PCD I/O for the recorder)
 # Every image is cached by the hash of its inputs (TAG): base = mmdebstrap version, arguments
 # and the host's apt sources; runtime/pcd = the Dockerfile, the package lists, the base image
-# and the binaries (or, compiled inside, the source tree). An image whose tag exists is not
+# and the binaries (name, size, mtime; or, compiled inside, the source tree). An image whose tag exists is not
 # built again: a second run takes about a second. Both images are also tagged :latest.
 #
 #   deploy/container/build.sh                   compile inside the image (sites; ~15+ min on 2 cores)
@@ -76,7 +76,9 @@ fi
 ctx="$root/build/container-context"
 if [[ "$mode" == prebuilt ]]; then
   [[ -x "$bin_dir/pitsense" ]] || { echo "build.sh: no $bin_dir/pitsense: build first (deploy/build.sh)" >&2; exit 1; }
-  input_key=$(sha256sum "$bin_dir"/pitsense "$bin_dir"/pitsense-* | sha256sum)
+  # size and modification time of every executable: any new link changes them (reading the
+  # 300 MB for a content hash took 5-8 s on a loaded machine, each time the tests ask)
+  input_key=$(stat -c '%n %s %Y' "$bin_dir"/pitsense "$bin_dir"/pitsense-* | sha256sum)
 else
   # the source tree as git sees it, uncommitted changes included; no git: never cached
   if git -C "$root" rev-parse HEAD >/dev/null 2>&1; then

@@ -35,13 +35,15 @@ done
 [[ $fail -eq 0 ]] || exit 1
 
 for s in recorder conditioner assembler pose timesync; do
-  st=$(podman exec ct-$s cat /proc/1/status)
+  # one exec per container: PID 1's status, then three writes that must all be refused
+  out=$(podman exec ct-$s sh -c 'cat /proc/1/status; for d in /usr/local/bin /tmp /var/lib/pitsense; do
+    if echo x > "$d/pitsense-written" 2>/dev/null; then echo "WRITABLE $d"; fi; done')
+  st=$out
   uid=$(awk '/^Uid:/ {print $2 "," $3 "," $4 "," $5}' <<<"$st")
   caps=$(awk '/^Cap(Inh|Prm|Eff|Bnd|Amb):/ {printf "%s=%s ", $1, $2}' <<<"$st")
   nnp=$(awk '/^NoNewPrivs:/ {print $2}' <<<"$st")
   ro=$(podman inspect --format '{{.HostConfig.ReadonlyRootfs}}' ct-$s)
-  if podman exec ct-$s sh -c 'echo x > /usr/local/bin/pitsense-written || echo x > /tmp/pitsense-written || echo x > /var/lib/pitsense/written' 2>/dev/null; then
-    wr="writable"; else wr="refused"; fi
+  wr=refused; grep -q '^WRITABLE' <<<"$out" && wr="writable ($(grep '^WRITABLE' <<<"$out" | tr '\n' ' '))"
   echo "FIGURE hardened.process: pitsense-$s uid $uid, $caps NoNewPrivs $nnp, read-only root $ro, write to /usr /tmp /var/lib/pitsense $wr"
   [[ "$uid" == 10001,10001,10001,10001 ]] || { echo "FAIL: pitsense-$s runs as uid $uid"; fail=1; }
   [[ $(grep -o '=0000000000000000' <<<"$caps" | wc -l) -eq 5 ]] || { echo "FAIL: pitsense-$s has capabilities: $caps"; fail=1; }
