@@ -5,7 +5,8 @@
 # time), as the multi-host test 3 (tests/integration/multihost/test_restart.sh): the sweep in
 # progress at the kill is missing and reported (the conditioner's diagnostics: a coverage gap
 # >= 1 s, level WARN; the restarted assembler's: its first sweep partial), later sweeps are
-# complete (bit-identical point sets), the unbroken run reports no gap.
+# complete (bit-identical point sets; one that starts within the pose fit window of the restart
+# may differ), the unbroken run reports no gap.
 #   test_restart.sh BIN_DIR SOURCE_DIR WORK_DIR      (exit 77 = SKIP without root / podman)
 set -uo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/ctlib.sh"
@@ -92,8 +93,13 @@ if r.get("coverage_gaps") != "0":
     print(f"FAIL: the unbroken reference run reports coverage gaps: {r.get('coverage_gaps')}"); ok = False
 sys.exit(0 if ok else 1)
 EOF2
-lost=$(grep -c "^  lost" "$MH_WORK/classes.txt"); bad=$(grep -c "DIFFERS" "$MH_WORK/classes.txt")
 first_ns=$(date -d "$first_after" +%s%N 2>/dev/null || echo 0)
+# A sweep that starts less than fit_window_s (0.2 s) after the restarted assembler's first frame
+# may differ: the pose fit of its first beams reaches back before the restarted pose history
+# began (seen when the partial first sweep lasted only 0.12 s). Any other difference fails.
+warm=$(awk -v f="$first_ns" '$1 == "DIFFERS" && $2 >= f && $2 < f + 200000000' <(sed 's/^  //' "$MH_WORK/classes.txt") | wc -l)
+lost=$(grep -c "^  lost" "$MH_WORK/classes.txt"); bad=$(( $(grep -c "DIFFERS" "$MH_WORK/classes.txt") - warm ))
+echo "FIGURE container_restart.warmup: $warm sweep(s) starting within the 0.2 s fit window after the restart differ"
 after_ok=$(sed 's/^  //' "$MH_WORK/classes.txt" | awk -v f="$first_ns" '$1 == "complete" && $2 > f' | wc -l)
 echo "FIGURE container_restart.after: $after_ok complete sweep(s) after the restart"
 [[ $lost -ge 1 ]] || { echo "FAIL: no sweep lost - was the assembler killed mid-sweep?"; fail=1; }
