@@ -22,8 +22,10 @@ FROM ${BASE} AS compile
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
 COPY . .
+# the executables only (no tests: they need the fixtures of ../shared and double the time)
 RUN ./deploy/install-deps.sh \
- && CMAKE_BUILD_TYPE=Release PITSENSE_BUILD_DIR=/src/build-image ./deploy/build.sh \
+ && cmake -G Ninja -S . -B /src/build-image -DCMAKE_BUILD_TYPE=Release -DPITSENSE_BUILD_TESTS=OFF \
+ && cmake --build /src/build-image -j "$(nproc)" \
  && ./deploy/container/stage-binaries.sh /src/build-image/bin /out
 
 FROM scratch AS compiled
