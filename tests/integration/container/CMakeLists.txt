@@ -2,7 +2,8 @@
 # (deploy/container/build.sh --prebuilt build/bin, cached by the hash of their inputs). Need root,
 # podman, runc and mmdebstrap (deploy/install-deps.sh --containers); otherwise each test exits
 # 77 = SKIP with the reason. Bash drivers; RUN_SERIAL: they time start-ups and deliveries.
-# The images test comes first (fixture) so that its time is the image build's alone.
+# The images test comes first (fixture) so that its time is the image build's alone; a cold build
+# (mmdebstrap, ~230 libraries installed) took 5.5-7.3 min at load 8-10 on 2 cores, hence its 900 s.
 set(_ct_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(_ct_ok TRUE)
 foreach(t IN ITEMS pitsense pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler
@@ -27,7 +28,7 @@ function(pitsense_container_test name script timeout)
 endfunction()
 
 if(_ct_ok)
-  pitsense_container_test(ImagesBuildFromDebianPackagesAndComeFromTheCacheTheSecondTime test_images.sh 600)
+  pitsense_container_test(ImagesBuildFromDebianPackagesAndComeFromTheCacheTheSecondTime test_images.sh 900)
   pitsense_container_test(EveryServiceInItsOwnContainerCloudsByteIdenticalToOneHost test_identity.sh 180)
   pitsense_container_test(AssemblerContainerKilledAndRestartedLossReportedLaterSweepsComplete test_restart.sh 180)
   pitsense_container_test(ReadOnlyRootNoCapabilitiesNonRootEveryServiceRuns test_hardened.sh 180)
