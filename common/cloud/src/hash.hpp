@@ -73,11 +73,10 @@ class KeyIndex {
       slots_[h] = s;
     }
   }
-  // The product's high half folded onto the low bits, which pick the slot. Taking the top
-  // bits alone (Fibonacci hashing, until session 10) maps the lattice of a swept surface's
-  // cells onto clustered slots: the 20 mm bench sweep's 227k bricks at load 0.43 took 3.65
-  // probes per lookup instead of 1.34 (voxel 20 mm 20.9 -> 19.6 ns/point fixed, 42 -> 39
-  // adaptive).
+  // The product's high half folded onto the low bits, which pick the slot. The top bits alone
+  // (Fibonacci hashing) map the lattice of a swept surface's cells onto clustered slots: the
+  // 20 mm bench sweep's 227k bricks at load 0.43 take 3.65 probes per lookup that way, 1.34
+  // with the fold.
   [[nodiscard]] size_t slot(uint64_t key) const {
     uint64_t h = key * 0x9E3779B97F4A7C15ull;
     h ^= h >> 32;

@@ -197,21 +197,13 @@ class Emitter {
 // The miss path has no branch on whether the cube is new (at 20 mm that is 80 % of the misses,
 // too many to predict): the next cube's accumulator and the next brick's block are written
 // every time and kept only when used. Keys are made 1024 points at a time into an L1 buffer.
-// Measured on the 1M-point bench sweep (docs in common/cloud): the two levels took 20 mm from
-// 53 to 33 ns/point and 100 mm from 38 to 22; the recent-cube cache then 100 mm 15.5 -> 12.5
-// and 20 mm 27 -> 24 (session 6, after the AVX2 keys); the branch-free miss path, the loop
-// specialised on the attributes and the chunked keys 20 mm 23-24 -> 21-22 (session 7).
-// Tried and dropped: bricks of 4^3 or 8^3 cubes (no faster, up to 32 MB of sparse blocks), ids
-// stored inside the brick slot (slower: larger slots, costlier growth), a hash-partitioned
-// two-pass aggregation (34 ns at 20 mm, and it loses the first-appearance order), a check
-// against the previous point's cube (slower in front of the cache), accumulating in a second
-// pass over per-point ids (the id pass alone cost 19 of 23 ns at 20 mm), prefetching only on
-// a predicted cache miss, sums kept in registers over a run of one cube (slower: the run ends
-// are unpredictable), 4-key buckets probed with AVX2 (no faster), one cube table (no faster).
+// On the 1M-point bench sweep the two levels cost 33 ns/point at 20 mm against 53 for one cube
+// table, the recent-cube cache takes 100 mm to 12.5. The alternatives measured and the reasons
+// they lost are in docs/bench/2026-12-21-cloud-history.md.
 // The adaptive mode also records each point's cube, and at depth 1 or 2 each point's octant
 // code and each cube's octant occupancy (see split_occupied): the point is in registers here,
-// and its cube's line in cache, so this replaced a counting pass in input order that took ~19
-// of 39 ns/point at 50 mm (session 10).
+// and its cube's line in cache, which a separate counting pass in input order would have to
+// read again (~19 of 39 ns/point at 50 mm).
 constexpr int kFixedMode = 0, kCubesMode = 1, kOccupancyMode = 2;  // group_loop's kMode
 
 // Which of `parts` partitions a cube belongs to: a hash of its brick (so a brick's cubes stay
@@ -372,10 +364,10 @@ inline double floor_of(double x) {
 // The Morton code of q's octant, `cells` = 2^depth per axis below its cube: bit 3b + a is bit
 // b of the octant index along axis a, which is floor(f * cells) - cells * floor(f) with f = q *
 // (1 / leaf_m) as for the cube's key. f * cells is exact, and so is the difference of the two
-// integers, so the octant lies inside the cube by construction. (Until session 10 the index
-// was floor((q - corner) / leaf_m * cells), clamped to the cube: the corner's rounding could
-// put a point on the other side of an octant face than its f says, and the clamp hid points
-// outside the cube. This definition needs neither, and the grouping computes it in registers.)
+// integers, so the octant lies inside the cube by construction. An index computed from the
+// cube's corner, floor((q - corner) / leaf_m * cells), would need a clamp: the corner's rounding
+// can put a point on the other side of an octant face than its f says. This definition needs
+// no clamp, and the grouping computes it in registers.
 inline uint64_t octant_code(const Eigen::Vector3f& q, const detail::CellGrid& grid, double cells) {
   uint64_t code = 0;
   for (int a = 0; a < 3; ++a) {
@@ -476,8 +468,8 @@ void split_occupied(const Cloud& cloud, Grouping& g) {
            static_cast<uint32_t>(std::popcount(o.mask & (~uint64_t{0} >> (63 - code_of[j])))) - 1;
   };
   // The blocks are scattered over the cubes the sweep visits: each is found kAhead points
-  // before it is added, and prefetched (without: 50 mm 31.5 -> 33.6 ns/point, 20 mm 38.2 ->
-  // 42.0, session 10).
+  // before it is added, and prefetched (without it the pass costs ~7 % more at 50 mm, ~10 % at
+  // 20 mm).
   constexpr size_t kAhead = 16;
   uint32_t ring[kAhead];
   for (size_t j = 0; j < std::min(m, kAhead); ++j) ring[j] = block_of(j);
@@ -498,9 +490,9 @@ void split_occupied(const Cloud& cloud, Grouping& g) {
 // cube's run, as a record (octant code at `depth` levels below the cube, position in the run) and a
 // copy of what its sums need (so the code is computed from a point read in order, and nothing is
 // gathered later); each run's records are then sorted by (code, position) and split depth-first in
-// Morton order, a block's sums taken in input order (before session 7 a block of several
-// octants was summed in code order, and took the attributes of its first point in that order
-// rather than of its lowest index). Rec: see rec_code() and rec_index().
+// Morton order, a block's sums taken in input order (and its attributes from its lowest-index
+// point), so that a block of several octants gives the same bytes as the definition.
+// Rec: see rec_code() and rec_index().
 template <class Rec>
 void split_crowded(const Cloud& cloud, Grouping& g, const detail::CellGrid& grid,
                    const VoxelParams& p, int depth) {
