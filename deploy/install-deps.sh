@@ -20,6 +20,9 @@ packages=(
   iproute2 nftables procps psmisc python3 python3-matplotlib python3-numpy
   # systemd-analyze verify of deploy/systemd (tests/integration/systemd)
   systemd
+  # pitsense-gateway: Boost.Beast (WebSocket + HTTP); its tests' headless browser (their Node.js
+  # and npm are the machine's: Debian's npm package would conflict with a NodeSource nodejs)
+  libboost-dev chromium
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libopen3d-dev)

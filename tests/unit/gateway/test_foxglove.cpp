@@ -2,7 +2,9 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/descriptor.pb.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "foxglove/FrameTransforms.pb.h"
 #include "foxglove/LaserScan.pb.h"
