@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The benchmark command (README): builds every benchmark (Release, with the PCL / Open3D / CGAL
 # peers) into build-bench/ and runs them, each printing its figures beside the peer measured in
-# the same run. Numbers, not pass/fail. Usage: deploy/bench.sh [codec|sim|assembly|cloud|bus|accuracy]...
+# the same run. Numbers, not pass/fail. Usage: deploy/bench.sh [codec|sim|assembly|cloud|bus|accuracy|gateway]...
 # accuracy: the full pipeline on 30 random scenes (tests/bench/accuracy/run.sh; PITSENSE_ACCURACY_SEEDS
 # sets the count), report in out/accuracy/accuracy.md.
 set -euo pipefail
@@ -24,6 +24,8 @@ for w in "${which[@]}"; do
     accuracy) cmake --build "$build" --target pitsense pitsense-demo pitsense-sim pitsense-timesync pitsense-pose \
                 pitsense-assembler pitsense-conditioner pitsense-recorder pitsense-report -j "$(nproc)" && \
               "$root/tests/bench/accuracy/run.sh" "$build/bin" --seeds "${PITSENSE_ACCURACY_SEEDS:-30}" ;;
-    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy)" >&2; exit 2 ;;
+    gateway) cmake --build "$build" --target pitsense-gateway pitsense-gateway-feed pitsense-bus-probe -j "$(nproc)" && \
+               "$root/tests/bench/gateway/run.sh" "$build/bin" "$root" ;;
+    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy gateway)" >&2; exit 2 ;;
   esac
 done

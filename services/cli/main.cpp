@@ -28,6 +28,7 @@ const std::map<std::string, std::string>& known() {
       {"decode", "decode CoLa/NMEA/sync captures to JSON"},
       {"sim", "the simulator"},
       {"report", "write a report"},
+      {"gateway", "serve DDS topics to Foxglove / a browser over WebSocket"},
   };
   return k;
 }

@@ -36,6 +36,9 @@ struct WsServer::Impl {
   std::vector<uint32_t> channel_ids;
   std::string server_info, advertise;
   std::set<std::shared_ptr<WsSession>> sessions;  // network thread only
+  // The last message of every channel (network thread only): a new subscriber gets it at
+  // once, as a DDS late joiner gets a transient-local sample (a sweep cloud comes every few s).
+  std::map<uint32_t, std::pair<uint64_t, std::shared_ptr<const std::string>>> latest;
   std::atomic<size_t> pending_broadcasts{0};
   std::atomic<uint64_t> broadcasts_dropped{0};
   mutable std::mutex mu;  // n
@@ -72,7 +75,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   void deliver(uint32_t channel_id, uint64_t ts, const std::shared_ptr<const std::string>& payload) {
-    for (uint32_t sub : subs_.for_channel(channel_id)) {
+    for (uint32_t sub : subs_.for_channel(channel_id)) deliver_one(sub, channel_id, ts, payload);
+  }
+
+  void deliver_one(uint32_t sub, uint32_t channel_id, uint64_t ts,
+                   const std::shared_ptr<const std::string>& payload) {
+    {
       OutMessage m;
       const auto h = ws::encode_message_data_header(sub, ts);
       m.head.assign(reinterpret_cast<const char*>(h.data()), h.size());
@@ -141,7 +149,17 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
     std::vector<std::string> warnings;
     if (auto* s = std::get_if<ws::Subscribe>(&m.value())) {
+      std::vector<uint32_t> added;
+      for (const auto& [id, ch] : s->subscriptions) {
+        if (!subs_.channel_of(id)) added.push_back(id);
+      }
       warnings = subs_.apply(*s, srv_->channel_ids);
+      for (uint32_t id : added) {
+        const auto ch = subs_.channel_of(id);
+        if (!ch) continue;
+        auto it = srv_->latest.find(*ch);
+        if (it != srv_->latest.end()) deliver_one(id, *ch, it->second.first, it->second.second);
+      }
     } else if (auto* u = std::get_if<ws::Unsubscribe>(&m.value())) {
       warnings = subs_.apply(*u);
     } else {
@@ -373,6 +391,7 @@ void WsServer::broadcast(uint32_t channel_id, uint64_t timestamp_ns,
   net::post(impl->ioc, [impl, channel_id, timestamp_ns, payload = std::move(payload)] {
     impl->pending_broadcasts.fetch_sub(1);
     impl->count(&ServerCounters::broadcasts);
+    impl->latest[channel_id] = {timestamp_ns, payload};
     auto sessions = impl->sessions;  // a delivery may end a session
     for (const auto& s : sessions) s->deliver(channel_id, timestamp_ns, payload);
   });

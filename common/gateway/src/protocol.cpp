@@ -171,6 +171,12 @@ std::vector<std::string> Subscriptions::apply(const Unsubscribe& u) {
   return warnings;
 }
 
+std::optional<uint32_t> Subscriptions::channel_of(uint32_t subscription_id) const {
+  auto it = by_id_.find(subscription_id);
+  if (it == by_id_.end()) return std::nullopt;
+  return it->second;
+}
+
 std::vector<uint32_t> Subscriptions::for_channel(uint32_t channel_id) const {
   std::vector<uint32_t> out;
   for (const auto& [id, ch] : by_id_) {

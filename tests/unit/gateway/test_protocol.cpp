@@ -100,6 +100,8 @@ TEST(WsProtocol, SubscriptionsApplyValidEntriesAndWarnOnTheRest) {
   EXPECT_NE(w[1].find("already in use"), std::string::npos);
   EXPECT_EQ(subs.for_channel(1), (std::vector<uint32_t>{0, 1}));
   EXPECT_TRUE(subs.for_channel(2).empty());
+  EXPECT_EQ(subs.channel_of(1), std::optional<uint32_t>(1));
+  EXPECT_EQ(subs.channel_of(2), std::nullopt);
   w = subs.apply(Unsubscribe{{1, 5}});
   ASSERT_EQ(w.size(), 1u);
   EXPECT_EQ(subs.for_channel(1), (std::vector<uint32_t>{0}));

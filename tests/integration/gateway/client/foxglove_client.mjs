@@ -2,7 +2,7 @@
 // decodes the foxglove.PointCloud with protobufjs from the advertised schema, then compares the
 // point count and the first points with the DDS sample the test published.
 //   node foxglove_client.mjs --url ws://127.0.0.1:P --topic T --points N --first "x y z ..."
-import { arg, connect, decode, deadline, points } from "./lib.mjs";
+import { arg, connect, decode, deadline, field, points } from "./lib.mjs";
 
 const url = arg("url"), topic = arg("topic"), want = Number(arg("points"));
 const first = arg("first").trim().split(/\s+/).map(Number);
@@ -22,10 +22,12 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
   if (subscriptionId !== sub) return;
   const pc = decode(ch, data);
   const p = points(pc, first.length / 3);
-  console.log(`cloud frame=${pc.frameId} stamp=${pc.timestamp.seconds}.${pc.timestamp.nanos} log_time=${timestamp} ` +
-              `stride=${pc.pointStride} fields=${pc.fields.map((f) => `${f.name}:${f.offset}:${f.type}`).join(",")} ` +
+  console.log(`cloud frame=${field(pc, "frame_id")} stamp=${pc.timestamp.seconds}.${pc.timestamp.nanos} log_time=${timestamp} ` +
+              `stride=${field(pc, "point_stride")} fields=${pc.fields.map((f) => `${f.name}:${f.offset}:${f.type}`).join(",")} ` +
               `points=${p.count}`);
   const errors = [];
+  if (field(pc, "frame_id") !== "site") errors.push(`frame_id ${field(pc, "frame_id")}, published site`);
+  if (field(pc, "point_stride") !== 16) errors.push(`point_stride ${field(pc, "point_stride")}, published 16`);
   if (p.count !== want) errors.push(`point count ${p.count}, published ${want}`);
   if (p.types.some((t) => t !== 7)) errors.push(`x y z types ${p.types}, want FLOAT32 = 7`);
   for (let i = 0; i < first.length; ++i) {

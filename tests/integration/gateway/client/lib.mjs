@@ -1,10 +1,12 @@
 // Shared helpers of the gateway test clients: a @foxglove/ws-protocol client on the `ws`
 // package, and protobufjs types built from the schema the server advertised (nothing here
 // knows the .proto files: the FileDescriptorSet in the advertise is the only source).
-import { FoxgloveClient } from "@foxglove/ws-protocol";
+import wsProtocol from "@foxglove/ws-protocol";
 import protobuf from "protobufjs";
 import descriptor from "protobufjs/ext/descriptor/index.js";
 import WebSocket from "ws";
+
+const { FoxgloveClient } = wsProtocol;
 
 export function connect(url) {
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
@@ -48,11 +50,18 @@ export function deadline(seconds, what) {
   }, seconds * 1000);
 }
 
+// A field of a decoded message: protobufjs keeps the .proto's snake_case names when the type
+// comes from a descriptor (Root.fromDescriptor), camelCase otherwise; accept both.
+export function field(m, snake) {
+  if (m[snake] !== undefined) return m[snake];
+  return m[snake.replace(/_([a-z])/g, (_, c) => c.toUpperCase())];
+}
+
 // Points of a decoded foxglove.PointCloud as [x, y, z] (float32 fields, little-endian).
 export function points(pc, max) {
   const f = (n) => pc.fields.find((e) => e.name === n);
   const fx = f("x"), fy = f("y"), fz = f("z");
-  const stride = pc.pointStride;
+  const stride = field(pc, "point_stride");
   const dv = new DataView(pc.data.buffer, pc.data.byteOffset, pc.data.byteLength);
   const n = Math.floor(pc.data.byteLength / stride);
   const out = [];

@@ -94,6 +94,8 @@ class Subscriptions {
   /// The subscription ids (ascending) this client holds on a channel.
   [[nodiscard]] std::vector<uint32_t> for_channel(uint32_t channel_id) const;
   [[nodiscard]] size_t size() const { return by_id_.size(); }
+  /// The channel a subscription id is on, if the client holds it.
+  [[nodiscard]] std::optional<uint32_t> channel_of(uint32_t subscription_id) const;
 
  private:
   std::map<uint32_t, uint32_t> by_id_;  // subscription id -> channel id
