@@ -17,10 +17,14 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; for p in "${pids[@]}"; do timeout 10 tail --pid="$p" -f /dev/null 2>/dev/null; kill -KILL "$p" 2>/dev/null; done; }
 trap cleanup EXIT
 
+# The load test gives each client an 8 MiB budget, so the stalled client reaches it within
+# seconds (the shipped 32 MiB would take the whole window at 4 MB/s).
+queue_bytes=33554432; [[ "$mode" == load ]] && queue_bytes=8388608
 sed -e "s/^bind: .*/bind: 127.0.0.1:0/" \
     -e "s/^diagnostics_period_s: .*/diagnostics_period_s: 0.2/" \
     -e "s/^  handshake_timeout_s: .*/  handshake_timeout_s: 1/" \
-    -e "s/^  idle_timeout_s: .*/  idle_timeout_s: ${GATEWAY_IDLE_TIMEOUT_S:-30}/" \
+    -e "s/^  idle_timeout_s: .*/  idle_timeout_s: 30/" \
+    -e "s/^  queue_max_bytes: .*/  queue_max_bytes: $queue_bytes/" \
     "$src/deploy/config/gateway.yaml" > "$work/gateway.yaml"
 "$bin/pitsense-gateway" --config "$work/gateway.yaml" > "$work/gateway.log" 2>&1 & gw=$!; pids+=($gw)
 port=""
@@ -57,7 +61,7 @@ case "$mode" in
     "$bin/pitsense-gateway-feed" --points 62500 --count 40 --rate-hz 4 --pose --wait-readers 1 \
       --timeout-s 20 > "$work/feed.log" 2>&1 & pids+=($!)
     timeout 90 node "$client/load_clients.mjs" --url "$url" --port "$port" --clients 20 \
-      --seconds 8 --gateway-pid "$gw" --rate-hz 4 || rc=1
+      --seconds 8 --gateway-pid "$gw" --rate-hz 4 --queue-mib 8 || rc=1
     ;;
   bad)
     timeout 90 node "$client/bad_clients.mjs" --url "$url" --port "$port" --timeout-s 60 || rc=1

@@ -6,7 +6,7 @@ import fs from "node:fs";
 import { arg, connect, decode, deadline } from "./lib.mjs";
 
 const url = arg("url"), n = Number(arg("clients", "20")), seconds = Number(arg("seconds", "8"));
-const gwPid = arg("gateway-pid"), rate = Number(arg("rate-hz", "4"));
+const gwPid = arg("gateway-pid"), rate = Number(arg("rate-hz", "4")), queueMiB = Number(arg("queue-mib", "32"));
 const topic = "/pitsense/cloud/conditioned";
 deadline(seconds + 60, "load test");
 
@@ -64,11 +64,13 @@ const minRate = Math.min(...readers), meanRate = readers.reduce((a, b) => a + b,
 console.log(`clients ${n} (1 never reading), window ${elapsed.toFixed(1)} s, published ${rate} Hz of ~1 MB clouds`);
 console.log(`reader rates [Hz]: min ${minRate.toFixed(2)} mean ${meanRate.toFixed(2)} max ${Math.max(...readers).toFixed(2)}; stalled client got ${clients[0].count} message(s) before it stopped reading`);
 console.log(`gateway RSS [MiB]: start ${rssStart.toFixed(1)}, mid ${rssMid.toFixed(1)}, end ${rssEnd.toFixed(1)}, max ${rssMax.toFixed(1)}`);
-console.log(`gateway counters: ${JSON.stringify(lastDiag)}`);
+const shown = lastDiag ? Object.fromEntries(Object.entries(lastDiag).filter(([k]) => /^(clients_connected|clients_accepted|messages_|bytes_dropped|broadcasts_dropped)/.test(k))) : null;
+console.log(`gateway counters: ${JSON.stringify(shown)}`);
 const errors = [];
 if (minRate < 0.75 * rate) errors.push(`a reader got ${minRate.toFixed(2)} Hz < 75 % of ${rate} Hz`);
-// Budget: one stalled client's queue (32 MiB + one cloud), a cloud per reader in flight, 64 MiB margin.
-const bound = rssStart + 32 + 1 + n * 1 + 64;
+// Budget: the stalled client's queue (queue_max_bytes + one cloud), a cloud per reader in
+// flight, and 48 MiB for allocator slack and the DDS reader's buffers.
+const bound = rssStart + queueMiB + 1 + n * 1 + 48;
 if (rssMax > bound) errors.push(`RSS max ${rssMax.toFixed(1)} MiB > bound ${bound.toFixed(1)} MiB`);
 if (rssEnd - rssMid > 16) errors.push(`RSS still growing: ${rssMid.toFixed(1)} -> ${rssEnd.toFixed(1)} MiB in the second half`);
 if (!lastDiag || Number(lastDiag.messages_dropped_slow_client) <= 0) errors.push("no message dropped for the stalled client (counter messages_dropped_slow_client)");
