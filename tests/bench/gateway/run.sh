@@ -46,5 +46,4 @@ else:
 print(f"{k:<8} {d:<28} {g:<34} {l}")
 PY
 done
-echo "gateway counters at the end: $(grep -o 'stopped;.*' "$work/gateway.log" || true)"
-kill -TERM "$gw"; timeout 10 tail --pid="$gw" -f /dev/null; grep -o 'stopped;.*' "$work/gateway.log"
+kill -TERM "$gw"; timeout 10 tail --pid="$gw" -f /dev/null; echo "gateway: $(grep -o "stopped;.*" "$work/gateway.log")"
