@@ -24,6 +24,14 @@ foreach(target fuzz_pcd fuzz_pointcloud2 fuzz_cdr)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
 
+# What a WebSocket client may send the gateway (common/gateway).
+if(TARGET pitsense::gateway)
+  add_executable(fuzz_ws_client fuzz_ws_client.cpp)
+  target_link_libraries(fuzz_ws_client PRIVATE pitsense::gateway)
+  target_compile_options(fuzz_ws_client PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+  target_link_options(fuzz_ws_client PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
+
 # The LMS5xx session state machine, driven against the simulator's emulator.
 if(TARGET pitsense::timesync_cola AND TARGET pitsense::sim_emit)
   add_executable(fuzz_lms_session fuzz_lms_session.cpp)
