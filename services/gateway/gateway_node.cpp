@@ -60,7 +60,8 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     config::Node cl = root.child("client");
     c.server.queue.max_bytes =
         static_cast<size_t>(cl.get<double>("queue_max_bytes", {1 << 16, 1 << 30}));
-    c.server.queue.max_messages = static_cast<size_t>(cl.get<int>("queue_max_messages", {1, 100000}));
+    c.server.queue.max_messages =
+        static_cast<size_t>(cl.get<int>("queue_max_messages", {1, 100000}));
     c.server.queue.large_bytes =
         static_cast<size_t>(cl.get<double>("large_message_bytes", {1, 1 << 30}));
     c.server.queue.max_control = static_cast<size_t>(cl.get<int>("queue_max_control", {4, 100000}));
@@ -83,7 +84,8 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     auto& n = chans[i];
     ChannelConfig ch;
     ch.topic = n.get<std::string>("topic");
-    if (!ch.topic.empty() && ch.topic[0] != '/') n.error("topic", "must be an absolute ROS topic name ('/...')");
+    if (!ch.topic.empty() && ch.topic[0] != '/')
+      n.error("topic", "must be an absolute ROS topic name ('/...')");
     const std::string kind = n.get_enum("type", names);
     for (const auto& k : kKinds) {
       if (kind == k.name) ch.kind = k.kind;
@@ -98,7 +100,8 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     n.finish();
     c.channels.push_back(ch);
   }
-  if (chans.empty() && root.has("channels")) root.error("channels", "must list at least one channel");
+  if (chans.empty() && root.has("channels"))
+    root.error("channels", "must list at least one channel");
   root.finish();
   if (!r.ok()) return r.as_error();
   return c;
@@ -156,13 +159,25 @@ Status GatewayNode::start() {
   for (size_t i = 0; i < cfg_.channels.size(); ++i) {
     Status s = Ok{};
     switch (cfg_.channels[i].kind) {
-      case ChannelKind::kCloud: s = subscribe<msg::PointCloud2>(i, bus::qos::cloud()); break;
+      case ChannelKind::kCloud:
+        s = subscribe<msg::PointCloud2>(i, bus::qos::cloud());
+        break;
       case ChannelKind::kPose:
-      case ChannelKind::kTransform: s = subscribe<msg::Odometry>(i, bus::qos::stream(200)); break;
-      case ChannelKind::kFix: s = subscribe<msg::NavSatFix>(i, bus::qos::stream(50)); break;
-      case ChannelKind::kScan: s = subscribe<msg::LaserScan>(i, bus::qos::sensor()); break;
-      case ChannelKind::kDiagnostics: s = subscribe<msg::DiagnosticArray>(i, bus::qos::stream(50)); break;
-      case ChannelKind::kTimeStatus: s = subscribe<msg::TimeSyncStatus>(i, bus::qos::state()); break;
+      case ChannelKind::kTransform:
+        s = subscribe<msg::Odometry>(i, bus::qos::stream(200));
+        break;
+      case ChannelKind::kFix:
+        s = subscribe<msg::NavSatFix>(i, bus::qos::stream(50));
+        break;
+      case ChannelKind::kScan:
+        s = subscribe<msg::LaserScan>(i, bus::qos::sensor());
+        break;
+      case ChannelKind::kDiagnostics:
+        s = subscribe<msg::DiagnosticArray>(i, bus::qos::stream(50));
+        break;
+      case ChannelKind::kTimeStatus:
+        s = subscribe<msg::TimeSyncStatus>(i, bus::qos::state());
+        break;
     }
     if (!s.ok()) return s;
   }
@@ -170,7 +185,8 @@ Status GatewayNode::start() {
 }
 
 void GatewayNode::send(size_t index, UtcTime stamp, std::string bytes) {
-  server_.broadcast(static_cast<uint32_t>(index + 1), static_cast<uint64_t>(std::max<int64_t>(0, stamp.ns)),
+  server_.broadcast(static_cast<uint32_t>(index + 1),
+                    static_cast<uint64_t>(std::max<int64_t>(0, stamp.ns)),
                     std::make_shared<const std::string>(std::move(bytes)));
   std::lock_guard<std::mutex> lock(mu_);
   ++slots_[index].n.sent;

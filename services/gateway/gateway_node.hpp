@@ -26,10 +26,10 @@ namespace pitsense::gateway {
 enum class ChannelKind { kCloud, kPose, kTransform, kFix, kScan, kDiagnostics, kTimeStatus };
 
 struct ChannelConfig {
-  std::string topic;       // DDS side (ROS name)
-  std::string as;          // advertised topic (default: topic)
+  std::string topic;  // DDS side (ROS name)
+  std::string as;     // advertised topic (default: topic)
   ChannelKind kind = ChannelKind::kCloud;
-  double voxel_m = 0;      // clouds: decimation voxel side [m], 0 = off
+  double voxel_m = 0;  // clouds: decimation voxel side [m], 0 = off
 };
 
 struct NodeConfig {

@@ -1,11 +1,12 @@
-// pitsense-gateway [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]
-// DDS clouds, pose, fix, scans and status -> Foxglove WebSocket (foxglove.websocket.v1,
+// pitsense-gateway [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml
+// FILE] DDS clouds, pose, fix, scans and status -> Foxglove WebSocket (foxglove.websocket.v1,
 // protobuf) and a browser view at http://<bind>/. See services/gateway/README.md.
 // Ends cleanly on SIGINT/SIGTERM.
+#include "pitsense/service/main.hpp"
+
 #include <string>
 
 #include "gateway_node.hpp"
-#include "pitsense/service/main.hpp"
 
 using namespace pitsense;
 

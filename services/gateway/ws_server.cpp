@@ -71,10 +71,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       if (ours) res.set(http::field::sec_websocket_protocol, std::string(ws::kSubprotocol));
     }));
     ws_.read_message_max(srv_->opt.max_client_message_bytes);
-    ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
+    ws_.async_accept(req,
+                     [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
   }
 
-  void deliver(uint32_t channel_id, uint64_t ts, const std::shared_ptr<const std::string>& payload) {
+  void deliver(uint32_t channel_id, uint64_t ts,
+               const std::shared_ptr<const std::string>& payload) {
     for (uint32_t sub : subs_.for_channel(channel_id)) deliver_one(sub, channel_id, ts, payload);
   }
 
@@ -119,9 +121,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   void do_read() {
-    ws_.async_read(rbuf_, [self = shared_from_this()](beast::error_code ec, size_t) {
-      self->on_read(ec);
-    });
+    ws_.async_read(
+        rbuf_, [self = shared_from_this()](beast::error_code ec, size_t) { self->on_read(ec); });
   }
 
   void on_read(beast::error_code ec) {
@@ -262,8 +263,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_.emplace();
     parser_->header_limit(8192);
     parser_->body_limit(4096);
-    http::async_read(stream_, buf_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, size_t) { self->on_read(ec); });
+    http::async_read(
+        stream_, buf_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, size_t) { self->on_read(ec); });
   }
 
  private:
@@ -307,9 +309,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res_->keep_alive(false);
     if (req.method() != http::verb::head) res_->body() = body;
     res_->prepare_payload();
-    http::async_write(stream_, *res_, [self = shared_from_this()](beast::error_code, size_t) {
-      self->close();
-    });
+    http::async_write(stream_, *res_,
+                      [self = shared_from_this()](beast::error_code, size_t) { self->close(); });
   }
 
   void close() {
@@ -344,10 +345,9 @@ Result<uint16_t> WsServer::start(std::vector<ws::Channel> channels) {
   auto& s = *impl_;
   s.channels = std::move(channels);
   for (const auto& c : s.channels) s.channel_ids.push_back(c.id);
-  s.server_info = ws::encode_server_info(s.opt.name, {}, {{"pitsense", "gateway"}},
-                                         std::to_string(std::chrono::system_clock::now()
-                                                            .time_since_epoch()
-                                                            .count()));
+  s.server_info = ws::encode_server_info(
+      s.opt.name, {}, {{"pitsense", "gateway"}},
+      std::to_string(std::chrono::system_clock::now().time_since_epoch().count()));
   s.advertise = ws::encode_advertise(s.channels);
   beast::error_code ec;
   const auto addr = net::ip::make_address(s.opt.address, ec);
@@ -358,8 +358,8 @@ Result<uint16_t> WsServer::start(std::vector<ws::Channel> channels) {
   if (!ec) s.acceptor.bind(ep, ec);
   if (!ec) s.acceptor.listen(net::socket_base::max_listen_connections, ec);
   if (ec) {
-    return make_error("bind_failed", s.opt.address + ":" + std::to_string(s.opt.port) + ": " +
-                                         ec.message());
+    return make_error("bind_failed",
+                      s.opt.address + ":" + std::to_string(s.opt.port) + ": " + ec.message());
   }
   const uint16_t port = s.acceptor.local_endpoint().port();
   s.do_accept();

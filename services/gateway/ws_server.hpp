@@ -34,25 +34,25 @@ struct ServerOptions {
   double idle_timeout_s = 30;  // no pong for this long: disconnected
   size_t max_clients = 64;
   std::string name = "pitsense-gateway";
-  std::string index_html;      // served at GET / and /index.html
+  std::string index_html;  // served at GET / and /index.html
 };
 
 struct ServerCounters {
-  uint64_t clients_connected = 0;       // now
-  uint64_t clients_accepted = 0;        // WebSocket sessions opened, total
+  uint64_t clients_connected = 0;  // now
+  uint64_t clients_accepted = 0;   // WebSocket sessions opened, total
   uint64_t http_pages_served = 0;
   uint64_t http_not_found = 0;
-  uint64_t rejected_garbage = 0;        // not HTTP / not the protocol / binary from client
-  uint64_t rejected_oversize = 0;       // frame over max_client_message_bytes
+  uint64_t rejected_garbage = 0;            // not HTTP / not the protocol / binary from client
+  uint64_t rejected_oversize = 0;           // frame over max_client_message_bytes
   uint64_t rejected_handshake_timeout = 0;  // half-open: handshake not finished in time
-  uint64_t rejected_idle_timeout = 0;   // stopped answering pings
-  uint64_t rejected_queue_overflow = 0; // never read its control messages
+  uint64_t rejected_idle_timeout = 0;       // stopped answering pings
+  uint64_t rejected_queue_overflow = 0;     // never read its control messages
   uint64_t rejected_too_many_clients = 0;
   uint64_t messages_sent = 0, bytes_sent = 0;
   uint64_t messages_dropped = 0, bytes_dropped = 0;  // by the per-client queues
   uint64_t status_warnings_sent = 0;
   uint64_t broadcasts = 0;
-  uint64_t broadcasts_dropped = 0;     // network thread behind by more than 64 messages
+  uint64_t broadcasts_dropped = 0;  // network thread behind by more than 64 messages
 };
 
 class WsServer {

@@ -45,8 +45,8 @@ std::string base64_encode(std::string_view bytes) {
 
 Result<std::vector<uint8_t>> base64_decode(std::string_view text) {
   if (text.size() % 4 != 0) {
-    return make_error("bad_base64", "length " + std::to_string(text.size()) +
-                                        " is not a multiple of 4",
+    return make_error("bad_base64",
+                      "length " + std::to_string(text.size()) + " is not a multiple of 4",
                       "offset " + std::to_string(text.size()));
   }
   std::vector<uint8_t> out;
@@ -68,8 +68,8 @@ Result<std::vector<uint8_t>> base64_decode(std::string_view text) {
                           "offset " + std::to_string(i + static_cast<size_t>(k)));
       }
     }
-    const uint32_t w = (uint32_t(v[0]) << 18) | (uint32_t(v[1]) << 12) | (uint32_t(v[2]) << 6) |
-                       uint32_t(v[3]);
+    const uint32_t w =
+        (uint32_t(v[0]) << 18) | (uint32_t(v[1]) << 12) | (uint32_t(v[2]) << 6) | uint32_t(v[3]);
     out.push_back(static_cast<uint8_t>(w >> 16));
     if (pad < 2) out.push_back(static_cast<uint8_t>(w >> 8));
     if (pad < 1) out.push_back(static_cast<uint8_t>(w));

@@ -32,7 +32,8 @@ void set_stamp(gp::Timestamp* t, UtcTime stamp) {
   t->set_nanos(static_cast<int32_t>(n));
 }
 
-void add_file(const gp::FileDescriptor* f, std::set<std::string>& seen, gp::FileDescriptorSet& set) {
+void add_file(const gp::FileDescriptor* f, std::set<std::string>& seen,
+              gp::FileDescriptorSet& set) {
   if (!seen.insert(f->name()).second) return;
   for (int i = 0; i < f->dependency_count(); ++i) add_file(f->dependency(i), seen, set);
   f->CopyTo(set.add_file());  // dependencies first, as protoc --include_imports writes them
@@ -52,14 +53,19 @@ Schema make_schema(const gp::Descriptor* d) {
 size_t datatype_size(uint8_t t) {
   switch (t) {
     case msg::PointField::kInt8:
-    case msg::PointField::kUint8: return 1;
+    case msg::PointField::kUint8:
+      return 1;
     case msg::PointField::kInt16:
-    case msg::PointField::kUint16: return 2;
+    case msg::PointField::kUint16:
+      return 2;
     case msg::PointField::kInt32:
     case msg::PointField::kUint32:
-    case msg::PointField::kFloat32: return 4;
-    case msg::PointField::kFloat64: return 8;
-    default: return 0;
+    case msg::PointField::kFloat32:
+      return 4;
+    case msg::PointField::kFloat64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -69,7 +75,8 @@ Result<CloudEncoding> encode_raw(const msg::PointCloud2& pc) {
   }
   const uint64_t points = uint64_t{pc.width} * pc.height;
   if (pc.point_step == 0 && points > 0) {
-    return make_error("bad_point_step", "point_step is 0 for " + std::to_string(points) + " points");
+    return make_error("bad_point_step",
+                      "point_step is 0 for " + std::to_string(points) + " points");
   }
   if (uint64_t{pc.row_step} < uint64_t{pc.width} * pc.point_step) {
     return make_error("bad_row_step", "row_step " + std::to_string(pc.row_step) + " < width " +
@@ -77,9 +84,9 @@ Result<CloudEncoding> encode_raw(const msg::PointCloud2& pc) {
                                           std::to_string(pc.point_step));
   }
   if (uint64_t{pc.row_step} * pc.height != pc.data.size()) {
-    return make_error("data_size_mismatch",
-                      "data has " + std::to_string(pc.data.size()) + " bytes, height * row_step = " +
-                          std::to_string(uint64_t{pc.row_step} * pc.height));
+    return make_error("data_size_mismatch", "data has " + std::to_string(pc.data.size()) +
+                                                " bytes, height * row_step = " +
+                                                std::to_string(uint64_t{pc.row_step} * pc.height));
   }
   foxglove::PointCloud out;
   out.set_frame_id(pc.header.frame_id);
@@ -114,7 +121,8 @@ Result<CloudEncoding> encode_raw(const msg::PointCloud2& pc) {
   } else {  // padded rows: Foxglove's points are packed at point_stride
     data->resize(row_bytes * pc.height);
     for (uint32_t r = 0; r < pc.height; ++r) {
-      std::memcpy(data->data() + r * row_bytes, pc.data.data() + size_t{r} * pc.row_step, row_bytes);
+      std::memcpy(data->data() + r * row_bytes, pc.data.data() + size_t{r} * pc.row_step,
+                  row_bytes);
     }
   }
   CloudEncoding enc;
@@ -127,11 +135,16 @@ Result<CloudEncoding> encode_raw(const msg::PointCloud2& pc) {
 
 Schema schema(SchemaId id) {
   switch (id) {
-    case SchemaId::kPointCloud: return make_schema(foxglove::PointCloud::descriptor());
-    case SchemaId::kPoseInFrame: return make_schema(foxglove::PoseInFrame::descriptor());
-    case SchemaId::kFrameTransforms: return make_schema(foxglove::FrameTransforms::descriptor());
-    case SchemaId::kLaserScan: return make_schema(foxglove::LaserScan::descriptor());
-    case SchemaId::kLocationFix: return make_schema(foxglove::LocationFix::descriptor());
+    case SchemaId::kPointCloud:
+      return make_schema(foxglove::PointCloud::descriptor());
+    case SchemaId::kPoseInFrame:
+      return make_schema(foxglove::PoseInFrame::descriptor());
+    case SchemaId::kFrameTransforms:
+      return make_schema(foxglove::FrameTransforms::descriptor());
+    case SchemaId::kLaserScan:
+      return make_schema(foxglove::LaserScan::descriptor());
+    case SchemaId::kLocationFix:
+      return make_schema(foxglove::LocationFix::descriptor());
     case SchemaId::kStatus: {
       const std::string set = status_descriptor_set();
       return Schema{"pitsense.Status", std::vector<uint8_t>(set.begin(), set.end())};
@@ -143,15 +156,24 @@ Schema schema(SchemaId id) {
 uint32_t foxglove_numeric_type(uint8_t ros_datatype) {
   using F = foxglove::PackedElementField;
   switch (ros_datatype) {
-    case msg::PointField::kInt8: return F::INT8;
-    case msg::PointField::kUint8: return F::UINT8;
-    case msg::PointField::kInt16: return F::INT16;
-    case msg::PointField::kUint16: return F::UINT16;
-    case msg::PointField::kInt32: return F::INT32;
-    case msg::PointField::kUint32: return F::UINT32;
-    case msg::PointField::kFloat32: return F::FLOAT32;
-    case msg::PointField::kFloat64: return F::FLOAT64;
-    default: return F::UNKNOWN;
+    case msg::PointField::kInt8:
+      return F::INT8;
+    case msg::PointField::kUint8:
+      return F::UINT8;
+    case msg::PointField::kInt16:
+      return F::INT16;
+    case msg::PointField::kUint16:
+      return F::UINT16;
+    case msg::PointField::kInt32:
+      return F::INT32;
+    case msg::PointField::kUint32:
+      return F::UINT32;
+    case msg::PointField::kFloat32:
+      return F::FLOAT32;
+    case msg::PointField::kFloat64:
+      return F::FLOAT64;
+    default:
+      return F::UNKNOWN;
   }
 }
 
@@ -212,10 +234,10 @@ std::string encode_location_fix(const msg::NavSatFix& fix) {
   f.set_altitude(fix.altitude);
   for (double c : fix.position_covariance) f.add_position_covariance(c);
   // sensor_msgs/NavSatFix COVARIANCE_TYPE_* 0..3 and Foxglove's enum have the same values.
-  f.set_position_covariance_type(fix.position_covariance_type <= 3
-                                     ? static_cast<foxglove::LocationFix::PositionCovarianceType>(
-                                           fix.position_covariance_type)
-                                     : foxglove::LocationFix::UNKNOWN);
+  f.set_position_covariance_type(
+      fix.position_covariance_type <= 3
+          ? static_cast<foxglove::LocationFix::PositionCovarianceType>(fix.position_covariance_type)
+          : foxglove::LocationFix::UNKNOWN);
   return f.SerializeAsString();
 }
 

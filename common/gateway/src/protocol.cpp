@@ -8,15 +8,13 @@ namespace pitsense::gateway::ws {
 
 using nlohmann::json;
 
-std::string encode_server_info(const std::string& name, const std::vector<std::string>& capabilities,
+std::string encode_server_info(const std::string& name,
+                               const std::vector<std::string>& capabilities,
                                const std::map<std::string, std::string>& metadata,
                                const std::string& session_id) {
-  json j = {{"op", "serverInfo"},
-            {"name", name},
-            {"capabilities", capabilities},
-            {"supportedEncodings", json::array()},
-            {"metadata", metadata},
-            {"sessionId", session_id}};
+  json j = {{"op", "serverInfo"},           {"name", name},
+            {"capabilities", capabilities}, {"supportedEncodings", json::array()},
+            {"metadata", metadata},         {"sessionId", session_id}};
   return j.dump();
 }
 
@@ -64,8 +62,8 @@ std::vector<uint8_t> encode_message_data(uint32_t subscription_id, uint64_t time
 
 Result<MessageData> decode_message_data(std::span<const uint8_t> f) {
   if (f.size() < kMessageDataHeaderBytes) {
-    return make_error("truncated", "message data frame of " + std::to_string(f.size()) +
-                                       " bytes, header is 13",
+    return make_error("truncated",
+                      "message data frame of " + std::to_string(f.size()) + " bytes, header is 13",
                       "offset " + std::to_string(f.size()));
   }
   if (f[0] != kOpMessageData) {
@@ -81,11 +79,17 @@ Result<MessageData> decode_message_data(std::span<const uint8_t> f) {
 namespace {
 
 // Ops of foxglove.websocket.v1 a client may send that this server does not offer.
-constexpr std::array<std::string_view, 11> kKnownUnsupported = {
-    "advertise",          "unadvertise",           "getParameters",
-    "setParameters",      "subscribeParameterUpdates", "unsubscribeParameterUpdates",
-    "subscribeConnectionGraph", "unsubscribeConnectionGraph", "fetchAsset",
-    "callService",        "serviceCallRequest"};
+constexpr std::array<std::string_view, 11> kKnownUnsupported = {"advertise",
+                                                                "unadvertise",
+                                                                "getParameters",
+                                                                "setParameters",
+                                                                "subscribeParameterUpdates",
+                                                                "unsubscribeParameterUpdates",
+                                                                "subscribeConnectionGraph",
+                                                                "unsubscribeConnectionGraph",
+                                                                "fetchAsset",
+                                                                "callService",
+                                                                "serviceCallRequest"};
 
 Result<uint32_t> get_u32(const json& obj, const char* key) {
   auto it = obj.find(key);
@@ -137,7 +141,8 @@ Result<ClientMessage> decode_client_text(std::string_view text) {
     }
     return ClientMessage{out};
   }
-  if (std::find(kKnownUnsupported.begin(), kKnownUnsupported.end(), op) != kKnownUnsupported.end()) {
+  if (std::find(kKnownUnsupported.begin(), kKnownUnsupported.end(), op) !=
+      kKnownUnsupported.end()) {
     return ClientMessage{Unsupported{op}};
   }
   return make_error("unknown_op", "unknown op '" + op.substr(0, 64) + "'");

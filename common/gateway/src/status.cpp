@@ -25,7 +25,8 @@ void set_stamp(gp::Timestamp* t, UtcTime stamp) {
   t->set_seconds(s);
   t->set_nanos(static_cast<int32_t>(n));
 }
-void add_file(const gp::FileDescriptor* f, std::set<std::string>& seen, gp::FileDescriptorSet& set) {
+void add_file(const gp::FileDescriptor* f, std::set<std::string>& seen,
+              gp::FileDescriptorSet& set) {
   if (!seen.insert(f->name()).second) return;
   for (int i = 0; i < f->dependency_count(); ++i) add_file(f->dependency(i), seen, set);
   f->CopyTo(set.add_file());

@@ -74,13 +74,20 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--points") points = static_cast<uint32_t>(std::stoul(next()));
-    else if (a == "--count") count = std::stoi(next());
-    else if (a == "--rate-hz") rate_hz = std::stod(next());
-    else if (a == "--topic") topic = next();
-    else if (a == "--pose") with_pose = true;
-    else if (a == "--wait-readers") wait_readers = std::stoi(next());
-    else if (a == "--timeout-s") timeout_s = std::stod(next());
+    if (a == "--points")
+      points = static_cast<uint32_t>(std::stoul(next()));
+    else if (a == "--count")
+      count = std::stoi(next());
+    else if (a == "--rate-hz")
+      rate_hz = std::stod(next());
+    else if (a == "--topic")
+      topic = next();
+    else if (a == "--pose")
+      with_pose = true;
+    else if (a == "--wait-readers")
+      wait_readers = std::stoi(next());
+    else if (a == "--timeout-s")
+      timeout_s = std::stod(next());
     else {
       std::fprintf(stderr, "unknown argument '%s'\n", a.c_str());
       return 2;

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/descriptor.pb.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
@@ -247,7 +247,8 @@ TEST(FoxgloveSchema, DescriptorSetHoldsImportsFirstAndThePublishedNumbers) {
   const Schema s = schema(SchemaId::kPointCloud);
   EXPECT_EQ(s.name, "foxglove.PointCloud");
   gp::FileDescriptorSet set;
-  ASSERT_TRUE(set.ParseFromArray(s.descriptor_set.data(), static_cast<int>(s.descriptor_set.size())));
+  ASSERT_TRUE(
+      set.ParseFromArray(s.descriptor_set.data(), static_cast<int>(s.descriptor_set.size())));
   ASSERT_GE(set.file_size(), 2);
   EXPECT_EQ(set.file(set.file_size() - 1).name(), "foxglove/PointCloud.proto");
   gp::DescriptorPool pool;
@@ -263,14 +264,15 @@ TEST(FoxgloveSchema, DescriptorSetHoldsImportsFirstAndThePublishedNumbers) {
   EXPECT_EQ(pcd->FindFieldByName("data")->number(), 6);
   const auto* nt = pool.FindEnumTypeByName("foxglove.PackedElementField.NumericType");
   ASSERT_NE(nt, nullptr);
-  const char* names[] = {"UNKNOWN", "UINT8", "INT8", "UINT16", "INT16", "UINT32", "INT32",
-                         "FLOAT32", "FLOAT64"};
+  const char* names[] = {"UNKNOWN", "UINT8", "INT8",    "UINT16", "INT16",
+                         "UINT32",  "INT32", "FLOAT32", "FLOAT64"};
   for (int v = 0; v <= 8; ++v) EXPECT_EQ(nt->FindValueByNumber(v)->name(), names[v]);
   const auto* fix = pool.FindMessageTypeByName("foxglove.LocationFix");
   EXPECT_EQ(fix, nullptr);  // not imported by PointCloud
   const Schema lf = schema(SchemaId::kLocationFix);
   gp::FileDescriptorSet lset;
-  ASSERT_TRUE(lset.ParseFromArray(lf.descriptor_set.data(), static_cast<int>(lf.descriptor_set.size())));
+  ASSERT_TRUE(
+      lset.ParseFromArray(lf.descriptor_set.data(), static_cast<int>(lf.descriptor_set.size())));
   gp::DescriptorPool lpool;
   for (const auto& f : lset.file()) ASSERT_NE(lpool.BuildFile(f), nullptr);
   const auto* l = lpool.FindMessageTypeByName("foxglove.LocationFix");

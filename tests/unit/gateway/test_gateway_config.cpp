@@ -41,9 +41,10 @@ TEST(GatewayConfig, ShippedConfigBindsLoopbackAndServesTheContractTopics) {
   EXPECT_EQ(c->server.port, 8765);
   std::vector<std::string> topics;
   for (const auto& ch : c->channels) topics.push_back(ch.as);
-  for (const char* t : {"/pitsense/cloud/conditioned", "/pitsense/cloud/assembled", "/pitsense/pose",
-                        "/tf", "/pitsense/gnss/fix", "/pitsense/lidar/left/scan",
-                        "/pitsense/lidar/right/scan", "/pitsense/diagnostics", "/pitsense/time/status"}) {
+  for (const char* t :
+       {"/pitsense/cloud/conditioned", "/pitsense/cloud/assembled", "/pitsense/pose", "/tf",
+        "/pitsense/gnss/fix", "/pitsense/lidar/left/scan", "/pitsense/lidar/right/scan",
+        "/pitsense/diagnostics", "/pitsense/time/status"}) {
     EXPECT_NE(std::find(topics.begin(), topics.end(), t), topics.end()) << t;
   }
 }
@@ -76,7 +77,8 @@ TEST(GatewayConfig, ErrorsNameFileKeyAndReason) {
   e = parse(replaced(kValid, "as: /tf", "as: /a/pose"));
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().message.find("channels[2].as: channel '/a/pose' is advertised twice"),
-            std::string::npos) << e.error().message;
+            std::string::npos)
+      << e.error().message;
   e = parse(replaced(kValid, "type: cloud", "type: video"));
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().message.find("channels[0].type"), std::string::npos) << e.error().message;
@@ -85,7 +87,8 @@ TEST(GatewayConfig, ErrorsNameFileKeyAndReason) {
   EXPECT_NE(e.error().message.find("client.max_clients"), std::string::npos) << e.error().message;
   e = parse(replaced(kValid, "diagnostics_period_s: 1.0", "diagnostics_period_s: 1.0\nextra: 1"));
   ASSERT_FALSE(e.ok());
-  EXPECT_NE(e.error().message.find("gw.yaml:extra: unknown key"), std::string::npos) << e.error().message;
+  EXPECT_NE(e.error().message.find("gw.yaml:extra: unknown key"), std::string::npos)
+      << e.error().message;
 }
 
 TEST(GatewayNode, DiagnosticsBeforeAnyClientAreOkAndListEveryChannel) {

@@ -60,7 +60,8 @@ TEST(WsProtocol, ServerInfoAdvertiseUnadvertiseAndStatusAreTheSpecsJson) {
 }
 
 TEST(WsProtocol, DecodesSubscribeAndUnsubscribe) {
-  auto s = decode_client_text(R"({"op":"subscribe","subscriptions":[{"id":0,"channelId":3},{"id":9,"channelId":1}]})");
+  auto s = decode_client_text(
+      R"({"op":"subscribe","subscriptions":[{"id":0,"channelId":3},{"id":9,"channelId":1}]})");
   ASSERT_TRUE(s.ok());
   const auto& sub = std::get<Subscribe>(s.value());
   ASSERT_EQ(sub.subscriptions.size(), 2u);
@@ -82,11 +83,18 @@ TEST(WsProtocol, ClassifiesGarbage) {
   EXPECT_EQ(decode_client_text(R"({"op":"explode"})").error().code, "unknown_op");
   EXPECT_EQ(decode_client_text(R"({"op":"subscribe"})").error().code, "bad_field");
   EXPECT_EQ(decode_client_text(R"({"op":"subscribe","subscriptions":[{"id":-1,"channelId":1}]})")
-                .error().code, "bad_field");
-  EXPECT_EQ(decode_client_text(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":4294967296}]})")
-                .error().code, "bad_field");
+                .error()
+                .code,
+            "bad_field");
+  EXPECT_EQ(
+      decode_client_text(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":4294967296}]})")
+          .error()
+          .code,
+      "bad_field");
   EXPECT_EQ(decode_client_text(R"({"op":"subscribe","subscriptions":[{"id":1.5,"channelId":1}]})")
-                .error().code, "bad_field");
+                .error()
+                .code,
+            "bad_field");
   EXPECT_EQ(decode_client_text(R"({"op":"unsubscribe","subscriptionIds":["a"]})").error().code,
             "bad_field");
 }

@@ -61,7 +61,7 @@ TEST(SendQueue, AlwaysKeepsTheNewestEvenWhenItAloneExceedsTheBudget) {
   SendQueue q({.max_bytes = 100, .max_messages = 100, .large_bytes = 50, .max_control = 4});
   q.push(data(60, 0));
   auto r = q.push(data(1000, 1));
-  EXPECT_EQ(r.dropped, 0u);  // older bytes 60 <= 100
+  EXPECT_EQ(r.dropped, 0u);   // older bytes 60 <= 100
   r = q.push(data(1000, 2));  // older 1060 > 100: drop 0 (60, large) then 1 -> 0
   EXPECT_EQ(r.dropped, 2u);
   ASSERT_EQ(q.size(), 1u);
@@ -118,7 +118,8 @@ TEST(SendQueue, PropertyBoundedOrderedControlKeptLargeDroppedFirst) {
           return !x.control && x.bytes() >= lim.large_bytes;
         });
         if (it == model.end()) {
-          it = std::find_if(model.begin(), model.end(), [](const OutMessage& x) { return !x.control; });
+          it = std::find_if(model.begin(), model.end(),
+                            [](const OutMessage& x) { return !x.control; });
         }
         if (it == model.end()) break;
         want.push_back(it->channel_id);
@@ -140,7 +141,8 @@ TEST(SendQueue, PropertyBoundedOrderedControlKeptLargeDroppedFirst) {
         older += q.items()[i].bytes();
         older_all_control &= q.items()[i].control;
       }
-      ASSERT_TRUE(older_all_control || (older <= lim.max_bytes && q.size() - 1 <= lim.max_messages));
+      ASSERT_TRUE(older_all_control ||
+                  (older <= lim.max_bytes && q.size() - 1 <= lim.max_messages));
       ASSERT_EQ(q.bytes(), older + mbytes);
       for (size_t i = 1; i < q.size(); ++i) {
         ASSERT_LT(q.items()[i - 1].channel_id, q.items()[i].channel_id) << "order";

@@ -20,7 +20,10 @@ M parse(const std::string& bytes) {
 TEST(FoxgloveConvert, DiagnosticsBecomeOneStatusPerEntry) {
   msg::DiagnosticArray a;
   a.header.stamp = UtcTime{5'000'000'000};
-  a.status.push_back({msg::DiagnosticStatus::kWarn, "pitsense-conditioner", "2 dropped", "cond",
+  a.status.push_back({msg::DiagnosticStatus::kWarn,
+                      "pitsense-conditioner",
+                      "2 dropped",
+                      "cond",
                       {{"clouds_dropped_overflow", "2"}}});
   a.status.push_back({msg::DiagnosticStatus::kOk, "pitsense-pose", "ok", "pose", {}});
   const auto out = encode_status(a);
@@ -41,4 +44,3 @@ TEST(FoxgloveConvert, DiagnosticsBecomeOneStatusPerEntry) {
   EXPECT_EQ(t.level(), pitsense::Status::WARN);
   EXPECT_EQ(t.message(), "no GNSS time");
 }
-

@@ -28,7 +28,14 @@
 
 namespace pitsense::gateway {
 
-enum class SchemaId { kPointCloud, kPoseInFrame, kFrameTransforms, kLaserScan, kLocationFix, kStatus };
+enum class SchemaId {
+  kPointCloud,
+  kPoseInFrame,
+  kFrameTransforms,
+  kLaserScan,
+  kLocationFix,
+  kStatus
+};
 
 /// A protobuf schema as a foxglove.websocket.v1 advertise (or an MCAP schema record) carries it.
 struct Schema {

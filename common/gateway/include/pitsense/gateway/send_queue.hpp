@@ -23,25 +23,25 @@
 namespace pitsense::gateway {
 
 struct OutMessage {
-  std::string head;                           // text frame, or the 13-byte Message Data header
+  std::string head;                            // text frame, or the 13-byte Message Data header
   std::shared_ptr<const std::string> payload;  // shared between clients (binary only)
   bool binary = false;
-  bool control = false;                        // never dropped
-  uint32_t channel_id = 0;                     // for per-channel drop counters
+  bool control = false;     // never dropped
+  uint32_t channel_id = 0;  // for per-channel drop counters
   [[nodiscard]] size_t bytes() const { return head.size() + (payload ? payload->size() : 0); }
 };
 
 struct SendQueueLimits {
-  size_t max_bytes = 8u << 20;     // [B] queued, besides the newest message
+  size_t max_bytes = 8u << 20;  // [B] queued, besides the newest message
   size_t max_messages = 256;
   size_t large_bytes = 64u << 10;  // [B] a message this big or bigger is "large"
   size_t max_control = 64;         // control messages waiting before overflow
 };
 
 struct PushResult {
-  size_t dropped = 0;        // messages dropped by this push
+  size_t dropped = 0;  // messages dropped by this push
   size_t dropped_bytes = 0;
-  bool overflow = false;     // more than max_control control messages waiting
+  bool overflow = false;  // more than max_control control messages waiting
 };
 
 class SendQueue {
@@ -72,8 +72,9 @@ PushResult SendQueue::push(OutMessage m, F&& on_drop) {
   bytes_ += m.bytes();
   if (m.control) ++control_;
   q_.push_back(std::move(m));
-  auto over = [&] { return bytes_ - q_.back().bytes() > limits_.max_bytes ||
-                           q_.size() - 1 > limits_.max_messages; };
+  auto over = [&] {
+    return bytes_ - q_.back().bytes() > limits_.max_bytes || q_.size() - 1 > limits_.max_messages;
+  };
   while (over()) {
     const size_t older = q_.size() - 1;
     size_t victim = older;
