@@ -20,6 +20,9 @@ packages=(
   iproute2 nftables procps psmisc python3 python3-matplotlib python3-numpy
   # systemd-analyze verify of deploy/systemd (tests/integration/systemd)
   systemd
+  # pitsense-gateway: Boost.Beast (WebSocket + HTTP); its tests' headless browser (their Node.js
+  # and npm are the machine's: Debian's npm package would conflict with a NodeSource nodejs)
+  libboost-dev chromium
 )
 # --containers: the container tier (deploy/container, tests/integration/container): podman with
 # runc (crun cannot raise rlimits on hybrid cgroups v1), mmdebstrap for the base image,

@@ -30,6 +30,7 @@ const std::map<std::string, std::string>& known() {
       {"replay-raw", "play a raw capture back into the services as the devices sent it"},
       {"sim", "the simulator"},
       {"report", "write a report"},
+      {"gateway", "serve DDS topics to Foxglove / a browser over WebSocket"},
   };
   return k;
 }
