@@ -12,7 +12,10 @@ foreach(vendor cyclone fastdds)
 endforeach()
 # The Fast DDS backend validates untrusted CDR with Cyclone's normalizer before fastcdr reads it.
 target_link_libraries(pitsense_bus_fastdds PRIVATE pitsense_bus_cyclone)
+# DDS Security start-up checks read certificates and S/MIME signatures with OpenSSL (libssl-dev).
+find_package(OpenSSL REQUIRED)
+target_link_libraries(pitsense_bus_cyclone PUBLIC pitsense::security)
 pitsense_library(NAME bus
-  SOURCES src/bus.cpp
-  PUBLIC_LIBS pitsense::core pitsense::msgs
-  PRIVATE_LIBS pitsense_bus_cyclone pitsense_bus_fastdds Threads::Threads)
+  SOURCES src/bus.cpp src/dds_security.cpp
+  PUBLIC_LIBS pitsense::core pitsense::msgs pitsense::security
+  PRIVATE_LIBS pitsense_bus_cyclone pitsense_bus_fastdds OpenSSL::Crypto Threads::Threads)

@@ -159,8 +159,9 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
   std::string lidar_list;
   for (const auto& id : lidar_ids) lidar_list += (lidar_list.empty() ? "" : ",") + id;
 
-  const std::map<std::string, std::string> env = {{"PITSENSE_DDS", o.dds},
-                                                  {"PITSENSE_DOMAIN", std::to_string(domain)}};
+  std::map<std::string, std::string> env = {{"PITSENSE_DDS", o.dds},
+                                            {"PITSENSE_DOMAIN", std::to_string(domain)}};
+  if (!o.security_dir.empty()) env["PITSENSE_DDS_SECURITY"] = o.security_dir;
   std::vector<launch::ProcessSpec> specs = {
       spec("recorder", "pitsense-recorder", {"--out", pass.dir, "--lidars", lidar_list}, env, true),
       spec("conditioner", "pitsense-conditioner", {"--config", cfg + "/conditioner.yaml"}, env, true),
@@ -258,7 +259,7 @@ int run_command(const std::vector<std::string>& argv) {
 std::string usage() {
   return "usage: pitsense demo [--scene FILE] [--out DIR] [--duration S] [--dds cyclone|fastdds]\n"
          "                     [--domain N] [--port-base P] [--time sim|real] [--speed X]\n"
-         "                     [--conditions day|night|rain] [--no-night] [--no-report]\n"
+         "                     [--conditions day|night|rain] [--no-night] [--no-report] [--secure]\n"
          "defaults: --scene deploy/scenes/paper.yaml --out out/demo --dds cyclone --time sim\n";
 }
 
@@ -323,6 +324,8 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
       o.night_pass = false;
     } else if (a == "--no-report") {
       o.report = false;
+    } else if (a == "--secure") {
+      o.secure = true;
     } else if (a == "--config-dir") {
       auto v = value();
       if (!v) return bad("--config-dir needs a folder");
@@ -332,6 +335,9 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
     } else {
       return bad("unknown argument '" + a + "'");
     }
+  }
+  if (o.secure && o.dds != "cyclone") {
+    return bad("--secure runs on Cyclone DDS only (--dds cyclone): Fast DDS 2.9.1 fails the DDS Security handshake with Cyclone peers");
   }
   return o;
 }
@@ -384,6 +390,17 @@ int run(const Options& options) {
   }
   std::cout << "[demo] scene " << o.scene << ", output " << o.out_dir << ", DDS " << o.dds
             << " domain " << domain << "\n";
+  if (o.secure) {
+    // One PKI per demo run, the policy of the shipped deployment, host "local" (all services).
+    const std::string pki = fs::absolute(o.out_dir + "/dds-security").string();
+    const std::string script = resolve_repo_path("deploy/security/make-pki.sh");
+    if (run_command({script, "--hosts", "local", pki}) != 0) {
+      std::cerr << "pitsense demo: " << script << " failed: no PKI, no secure demo\n";
+      return 2;
+    }
+    o.security_dir = pki + "/local";
+    std::cout << "[demo] DDS Security on: identities in " << o.security_dir << "\n";
+  }
   std::vector<Pass> passes = {{"day", o.out_dir, o.conditions}};
   if (o.night_pass && o.conditions.empty()) passes.push_back({"night", o.out_dir + "/night", "night"});
   int rc = 0;

@@ -25,6 +25,10 @@ struct Options {
   bool report = true;
   double settle_timeout_s = 60;         // wait for the last conditioned sweep after the sim ends
   std::string config_dir = "deploy/config";
+  // --secure: a fresh PKI from deploy/security/policy.yaml in <out>/dds-security (host "local")
+  // and every service on it with --dds-security (Cyclone only).
+  bool secure = false;
+  std::string security_dir;  // set by run() when secure: the services' --dds-security folder
 };
 
 Result<Options> parse_args(const std::vector<std::string>& args);

@@ -1,5 +1,5 @@
 // pitsense-recorder --out DIR [--lidars left,right] [--no-pcd] [--dds cyclone|fastdds]
-//                   [--domain N] [--dds-xml FILE]
+//                   [--domain N] [--dds-xml FILE] [--dds-security DIR] [--dds-identity NAME]
 // Subscribes to the clouds, frames, pose and diagnostics and writes them to DIR (see
 // recorder_node.hpp). Ends on SIGINT/SIGTERM, flushing every file.
 #include <cstring>
@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "pitsense/io/signals.hpp"
+#include "pitsense/service/bus.hpp"
 #include "recorder_node.hpp"
 
 using namespace pitsense;
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
       opts.write_pcd = false;
     } else {
       std::cerr << "pitsense-recorder: unknown argument '" << a
-                << "' (allowed: --out DIR, --lidars a,b, --no-pcd, --dds, --domain, --dds-xml)\n";
+                << "' (allowed: --out DIR, --lidars a,b, --no-pcd, --dds, --domain, --dds-xml, --dds-security, --dds-identity)\n";
       return 2;
     }
   }
@@ -39,13 +40,12 @@ int main(int argc, char** argv) {
     std::cerr << "pitsense-recorder: --out DIR is required\n";
     return 2;
   }
-  bus_opts->name = "pitsense-recorder";
-  auto participant = bus::Participant::create(bus_opts.value());
-  if (!participant.ok()) {
-    std::cerr << "pitsense-recorder: " << participant.error().to_string() << "\n";
+  auto sbus = service::ServiceBus::open("pitsense-recorder", bus_opts.value());
+  if (!sbus.ok()) {
+    std::cerr << "pitsense-recorder: " << sbus.error().to_string() << "\n";
     return 1;
   }
-  auto node = recorder::RecorderNode::create(participant.value(), opts);
+  auto node = recorder::RecorderNode::create(sbus.value()->participant(), opts);
   if (!node.ok()) {
     std::cerr << "pitsense-recorder: " << node.error().to_string() << "\n";
     return 1;
@@ -56,6 +56,6 @@ int main(int argc, char** argv) {
   }
   node.value()->stop();
   std::cout << "recorder: stopped; " << node.value()->progress() << std::endl;
-  participant.value()->shutdown();
+  sbus.value().reset();
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "pitsense/io/signals.hpp"
+#include "pitsense/service/bus.hpp"
 #include "timesync_node.hpp"
 
 using namespace pitsense;
@@ -28,11 +29,11 @@ int main(int argc, char** argv) {
     } else if (a == "-h" || a == "--help") {
       std::cout
           << "usage: pitsense-timesync [--config FILE] [--validate] [--dds cyclone|fastdds] "
-             "[--domain N] [--dds-xml FILE]\n";
+             "[--domain N] [--dds-xml FILE] [--dds-security DIR] [--dds-identity NAME]\n";
       return 0;
     } else {
       std::cerr << "pitsense-timesync: unknown argument '" << a
-                << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml)\n";
+                << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml, --dds-security, --dds-identity)\n";
       return 2;
     }
   }
@@ -46,13 +47,12 @@ int main(int argc, char** argv) {
     return 0;
   }
   const double period = cfg->status_period_s;
-  bus_opts->name = "pitsense-timesync";
-  auto participant = bus::Participant::create(bus_opts.value());
-  if (!participant.ok()) {
-    std::cerr << "pitsense-timesync: " << participant.error().to_string() << "\n";
+  auto sbus = service::ServiceBus::open("pitsense-timesync", bus_opts.value());
+  if (!sbus.ok()) {
+    std::cerr << "pitsense-timesync: " << sbus.error().to_string() << "\n";
     return 1;
   }
-  timesync_service::TimesyncNode node(std::move(cfg.value()), participant.value());
+  timesync_service::TimesyncNode node(std::move(cfg.value()), sbus.value()->participant());
   if (auto s = node.start(); !s.ok()) {
     std::cerr << "pitsense-timesync: " << s.error().to_string() << "\n";
     node.stop();
@@ -67,6 +67,6 @@ int main(int argc, char** argv) {
   node.stop();
   node.publish_status();
   std::cout << "timesync: stopped; " << node.summary() << std::endl;
-  participant.value()->shutdown();
+  sbus.value().reset();
   return 0;
 }

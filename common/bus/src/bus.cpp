@@ -3,6 +3,7 @@
 #include "pitsense/bus/bus.hpp"
 
 #include <charconv>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 
@@ -53,8 +54,8 @@ Qos cloud(int32_t depth) {
 
 Result<ParticipantOptions> parse_options(int& argc, char** argv) {
   ParticipantOptions o;
-  std::string vendor_arg, domain_arg, xml_arg;
-  bool have_vendor = false, have_domain = false, have_xml = false;
+  std::string vendor_arg, domain_arg, xml_arg, sec_arg, id_arg;
+  bool have_vendor = false, have_domain = false, have_xml = false, have_sec = false, have_id = false;
   int out = argc > 0 ? 1 : 0;
   for (int i = out; i < argc; ++i) {
     std::string a = argv[i];
@@ -77,7 +78,9 @@ Result<ParticipantOptions> parse_options(int& argc, char** argv) {
     bool consumed = false;
     for (auto [flag, dst, have] : {std::tuple{"--dds", &vendor_arg, &have_vendor},
                                    std::tuple{"--domain", &domain_arg, &have_domain},
-                                   std::tuple{"--dds-xml", &xml_arg, &have_xml}}) {
+                                   std::tuple{"--dds-xml", &xml_arg, &have_xml},
+                                   std::tuple{"--dds-security", &sec_arg, &have_sec},
+                                   std::tuple{"--dds-identity", &id_arg, &have_id}}) {
       auto r = take(flag, *dst, *have);
       if (!r.ok()) return r.error();
       if (r.value()) {
@@ -135,6 +138,33 @@ Result<ParticipantOptions> parse_options(int& argc, char** argv) {
     if (!st.ok()) return st.error();
     o.xml_file = xml_arg;
   }
+  if (!have_sec) {
+    if (const char* env = getenv_or_null("PITSENSE_DDS_SECURITY")) {
+      sec_arg = env;
+      have_sec = true;
+    }
+  }
+  if (!have_id) {
+    if (const char* env = getenv_or_null("PITSENSE_DDS_IDENTITY")) {
+      id_arg = env;
+      have_id = true;
+    }
+  }
+  if (have_sec) {
+    if (sec_arg.empty()) {
+      return make_error("bad_dds_security", "--dds-security needs a folder (allowed: a folder made by deploy/security/make-pki.sh)",
+                        "--dds-security / PITSENSE_DDS_SECURITY");
+    }
+    o.security_dir = sec_arg;
+  }
+  if (have_id) {
+    if (!security::valid_identity_name(id_arg)) {
+      return make_error("bad_dds_identity",
+                        "identity '" + id_arg + "' is not allowed (allowed: a folder name of [A-Za-z0-9_.-])",
+                        "--dds-identity / PITSENSE_DDS_IDENTITY");
+    }
+    o.identity = id_arg;
+  }
   return o;
 }
 
@@ -167,6 +197,24 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
   }
   auto st = internal::check_xml_file(options.xml_file);
   if (!st.ok()) return st.error();
+  if (!options.security_dir.empty()) {
+    // Refused here, whoever creates the participant: a service that asked for security never
+    // runs without it, and never with an identity that fails the start-up checks.
+    auto files = security_files(options);
+    if (!files.ok()) return files.error();
+    std::string errors;
+    for (const auto& f : check_security(options, UtcTime{std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                            std::chrono::system_clock::now().time_since_epoch())
+                                                            .count()})) {
+      if (f.level == security::Level::kError) errors += (errors.empty() ? "" : "; ") + f.message;
+    }
+    if (!errors.empty()) {
+      return make_error("dds_security_refused",
+                        "DDS Security identity '" + files->identity + "' in " + options.security_dir +
+                            " refused: " + errors,
+                        options.security_dir);
+    }
+  }
   switch (options.vendor) {
     case Vendor::kCyclone: return internal::create_cyclone(options);
     case Vendor::kFastDds: return internal::create_fastdds(options);

@@ -719,12 +719,25 @@ Result<std::shared_ptr<Participant>> create_cyclone(const ParticipantOptions& o)
   if (!st.ok()) return st.error();
   dds_qos_t* qos = dds_create_qos();
   dds_qset_entity_name(qos, o.name.c_str());
+  std::string secure;
+  if (!o.security_dir.empty()) {
+    // DDS Security per participant (QoS properties): the domain's governance decides what is
+    // encrypted; the participant's identity and permissions come from its own folder.
+    auto files = security_files(o);
+    if (!files.ok()) {
+      dds_delete_qos(qos);
+      DomainRegistry::get().release(o.domain_id);
+      return files.error();
+    }
+    for (const auto& [k, v] : cyclone_security_properties(files.value())) dds_qset_prop(qos, k.c_str(), v.c_str());
+    secure = " with DDS Security identity '" + files->identity + "' from " + o.security_dir;
+  }
   dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), qos, nullptr);
   dds_delete_qos(qos);
   if (p < 0) {
     DomainRegistry::get().release(o.domain_id);
     return make_error("participant_failed", "cannot create Cyclone DDS participant on domain " +
-                                                std::to_string(o.domain_id) + ": " + rc_text(p));
+                                                std::to_string(o.domain_id) + secure + ": " + rc_text(p));
   }
   return std::shared_ptr<Participant>(std::make_shared<CyParticipant>(o.domain_id, p));
 }

@@ -6,6 +6,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
@@ -83,6 +84,9 @@ Status cyclone_deserialize(TypeId type, std::span<const uint8_t> cdr, void* samp
 Status cyclone_validate(TypeId type, std::span<const uint8_t> cdr);
 Result<std::vector<uint8_t>> fastdds_serialize(TypeId type, const void* sample);
 Status fastdds_deserialize(TypeId type, std::span<const uint8_t> cdr, void* sample);
+
+/// Cyclone participant QoS properties (dds.sec.*) of a secure participant.
+std::vector<std::pair<std::string, std::string>> cyclone_security_properties(const SecurityFiles& f);
 
 /// Checks a vendor XML path given by the user: empty is fine, else it must be a readable file.
 Status check_xml_file(const std::string& path);

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Bus benchmark: publish -> receive across processes, 16 KiB and 2 MiB PointCloud2 payloads,
-# every vendor pair; ddsperf (cyclonedds-tools) on the same sizes for reference.
+# every vendor pair; Cyclone with DDS Security beside plain (16 KiB, 1 MiB, 2 MiB; target:
+# secure p50 latency <= 1.5x plain for 1 MiB clouds); ddsperf (cyclonedds-tools) on the same
+# sizes for reference. PITSENSE_BENCH_SECURE_ONLY=1 runs the secure comparison only.
 # Usage: tests/bench/bus/run.sh [BIN_DIR]   (BIN_DIR defaults to build/bin; configure with
 #        -DPITSENSE_BUILD_BENCH=ON and build pitsense-bus-bench first)
 # Throughput = back-to-back publishing (reliable, nothing dropped); latency p50/p99 = one-way,
@@ -15,23 +17,29 @@ export CYCLONEDDS_URI="file://$root/deploy/dds/cyclonedds-local.xml"  # ddsperf:
 domain="${PITSENSE_BENCH_DOMAIN:-201}"
 unset PITSENSE_DDS FASTRTPS_DEFAULT_PROFILES_FILE
 
-run_pair() {  # writer reader bytes count rate -> "MBps p50 p99"
-  local w=$1 r=$2 bytes=$3 count=$4 rate=$5 topic="/pitsense/bench/$1_$2_$3_$5"
+run_pair() {  # writer reader bytes count rate [secure] -> "MBps p50 p99"
+  local w=$1 r=$2 bytes=$3 count=$4 rate=$5 topic="/pitsense/bench/$1_$2_$3_$5${6:+_s}"
   local out; out=$(mktemp)
+  local sa=() pa=()
+  if [[ -n "${6:-}" ]]; then
+    sa=(--dds-security "$pki/local" --dds-identity bench_sub); pa=(--dds-security "$pki/local" --dds-identity bench_pub)
+  fi
   "$bench" sub --dds "$r" --domain "$domain" --topic "$topic" --bytes "$bytes" --count "$count" \
-      --timeout-s 90 >"$out" 2>/dev/null &
+      --timeout-s 90 "${sa[@]}" >"$out" 2>/dev/null &
   local sp=$!
-  sleep 0.5
+  if [[ -n "${6:-}" ]]; then sleep 2.5; else sleep 0.5; fi   # secure: the handshake first
   "$bench" pub --dds "$w" --domain "$domain" --topic "$topic" --bytes "$bytes" --count "$count" \
-      --rate "$rate" --timeout-s 90 >/dev/null 2>&1 &
+      --rate "$rate" --timeout-s 90 "${pa[@]}" >/dev/null 2>&1 &
   local pp=$!
   wait $sp; wait $pp
   sed -n 's/.*MBps=\([0-9.]*\) p50_ms=\([0-9.]*\) p99_ms=\([0-9.]*\).*/\1 \2 \3/p' "$out"
   rm -f "$out"
 }
 
-printf '%-22s %10s %12s %12s %12s\n' "pair" "size" "MB/s" "p50 ms" "p99 ms"
+secure_only="${PITSENSE_BENCH_SECURE_ONLY:-0}"
+[[ $secure_only == 1 ]] || printf '%-22s %10s %12s %12s %12s\n' "pair" "size" "MB/s" "p50 ms" "p99 ms"
 for size in 16384 2097152; do
+  [[ $secure_only == 1 ]] && break
   if [[ $size == 16384 ]]; then tcount=4000; lcount=200; lrate=50; else tcount=100; lcount=40; lrate=20; fi
   for pair in "cyclone cyclone" "cyclone fastdds" "fastdds cyclone" "fastdds fastdds"; do
     set -- $pair
@@ -40,6 +48,26 @@ for size in 16384 2097152; do
     printf '%-22s %10s %12s %12s %12s\n' "$1->$2" "$size" "${mbps:-FAIL}" "${p50:-FAIL}" "${p99:-FAIL}"
   done
 done
+
+# Secure beside plain (Cyclone only, the secure backend): the bench policy protects the bench
+# topics as deploy/security/policy.yaml protects the clouds (RTPS ENCRYPT + data ENCRYPT).
+pki="$(mktemp -d)"
+"$root/deploy/security/make-pki.sh" --policy "$here/policy-bench.yaml" "$pki" >/dev/null
+echo
+echo "DDS Security (governance ENCRYPT, AES-GCM) beside plain, cyclone->cyclone"
+printf '%-22s %10s %12s %12s %12s %12s\n' "bus" "size" "MB/s" "p50 ms" "p99 ms" "p50 ratio"
+for size in 16384 1048576 2097152; do
+  case $size in 16384) tcount=4000; lcount=200; lrate=50 ;; 1048576) tcount=200; lcount=60; lrate=20 ;; *) tcount=100; lcount=40; lrate=20 ;; esac
+  read -r mbps _ _ <<<"$(run_pair cyclone cyclone $size $tcount 0)"
+  read -r _ p50 p99 <<<"$(run_pair cyclone cyclone $size $lcount $lrate)"
+  read -r smbps _ _ <<<"$(run_pair cyclone cyclone $size $tcount 0 secure)"
+  read -r _ sp50 sp99 <<<"$(run_pair cyclone cyclone $size $lcount $lrate secure)"
+  ratio=$(awk -v a="${sp50:-0}" -v b="${p50:-0}" 'BEGIN { if (b > 0 && a > 0) printf "%.2f", a / b; else print "FAIL" }')
+  printf '%-22s %10s %12s %12s %12s %12s\n' "plain" "$size" "${mbps:-FAIL}" "${p50:-FAIL}" "${p99:-FAIL}" ""
+  printf '%-22s %10s %12s %12s %12s %12s\n' "secure" "$size" "${smbps:-FAIL}" "${sp50:-FAIL}" "${sp99:-FAIL}" "$ratio"
+done
+rm -rf "$pki"
+[[ $secure_only == 1 ]] && exit 0
 
 echo
 echo "ddsperf (Cyclone DDS $(dpkg-query -W -f='${Version}' cyclonedds-tools 2>/dev/null), same loopback config, domain $((domain + 1)))"

@@ -11,6 +11,13 @@
 // pub waits until the reader has matched it (the sub says so on <topic>/ready), publishes, then
 // stays until the reader leaves (or the timeout), so reliable delivery finishes. sub exits 0 only when every sample arrived intact and in order.
 // Prints "READY" (sub subscribed / pub published) and a final "OK ..." or "FAIL ..." line.
+//
+//   pitsense-bus-probe inject|listen --topic T [--type cloud|pose] [--timeout-s S]
+// Hostile-participant tools of the DDS Security tests (tests/integration/multihost/test_secure.sh):
+// inject publishes a marked sample (stamp 4242 s + seq, frame_id "intruder") every 100 ms for S
+// seconds whether or not anyone matched and prints "INJECT published=N max_matched=M";
+// listen subscribes for S seconds and prints "LISTEN received=N max_matched=M". A writer or
+// reader the participant's own permissions forbid is "FAIL ..." (exit 3).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -32,7 +39,7 @@ using namespace std::chrono_literals;
 namespace {
 
 struct Args {
-  std::string mode, kind = "small", topic = "/pitsense/test/probe";
+  std::string mode, kind = "small", topic = "/pitsense/test/probe", type = "cloud";
   int count = 1000;
   size_t bytes = 20'000'000;
   double timeout_s = 60;
@@ -223,6 +230,47 @@ int run_sub(bus::Participant& p, const Args& a, const bus::Qos& q) {
   return 0;
 }
 
+template <class T>
+int run_hostile(bus::Participant& p, const Args& a) {
+  const bus::Qos q = std::is_same_v<T, msg::PointCloud2> ? bus::qos::cloud(4) : bus::qos::stream(200);
+  int max_matched = 0, n = 0;
+  std::atomic<int> received{0};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  if (a.mode == "inject") {
+    auto pub = p.advertise<T>(a.topic, q);
+    if (!pub.ok()) {
+      std::printf("FAIL advertise %s: %s\n", a.topic.c_str(), pub.error().to_string().c_str());
+      return 3;
+    }
+    while (elapsed() < a.timeout_s) {
+      T m{};
+      m.header = {UtcTime{4242'000'000'000LL + n}, "intruder"};
+      if constexpr (std::is_same_v<T, msg::PointCloud2>) {
+        m = cloud(n, 4096);
+        m.header = {UtcTime{4242'000'000'000LL + n}, "intruder"};
+      }
+      if (pub.value()->publish(m).ok()) ++n;
+      max_matched = std::max(max_matched, pub.value()->matched_readers());
+      std::this_thread::sleep_for(100ms);
+    }
+    std::printf("INJECT published=%d max_matched=%d\n", n, max_matched);
+  } else {
+    auto sub = p.subscribe<T>(a.topic, q, [&](const T&) { received.fetch_add(1); });
+    if (!sub.ok()) {
+      std::printf("FAIL subscribe %s: %s\n", a.topic.c_str(), sub.error().to_string().c_str());
+      return 3;
+    }
+    while (elapsed() < a.timeout_s) {
+      max_matched = std::max(max_matched, sub.value()->matched_writers());
+      std::this_thread::sleep_for(100ms);
+    }
+    std::printf("LISTEN received=%d max_matched=%d\n", received.load(), max_matched);
+  }
+  std::fflush(stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -235,7 +283,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     std::string s = argv[i];
     auto val = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (s == "pub" || s == "sub") a.mode = s;
+    if (s == "pub" || s == "sub" || s == "inject" || s == "listen") a.mode = s;
+    else if (s == "--type") a.type = val();
     else if (s == "--kind") a.kind = val();
     else if (s == "--count") a.count = std::stoi(val());
     else if (s == "--bytes") a.bytes = std::stoull(val());
@@ -245,6 +294,17 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "pitsense-bus-probe: unknown argument '%s'\n", s.c_str());
       return 2;
     }
+  }
+  if (a.mode == "inject" || a.mode == "listen") {
+    auto part = bus::Participant::create(opts.value());
+    if (!part.ok()) {
+      std::fprintf(stderr, "pitsense-bus-probe: %s\n", part.error().to_string().c_str());
+      return 2;
+    }
+    const int r = a.type == "pose" ? run_hostile<msg::Odometry>(*part.value(), a)
+                                   : run_hostile<msg::PointCloud2>(*part.value(), a);
+    part.value()->shutdown();
+    return r;
   }
   if (a.mode.empty()) {
     std::fprintf(stderr, "usage: pitsense-bus-probe pub|sub --kind small|cloud|state|bench ...\n");

@@ -24,7 +24,9 @@
 #include <vector>
 
 #include "pitsense/core/result.hpp"
+#include "pitsense/core/time.hpp"
 #include "pitsense/msgs/msgs.hpp"
+#include "pitsense/security/checks.hpp"
 
 namespace pitsense::bus {
 
@@ -58,13 +60,37 @@ struct ParticipantOptions {
   int32_t domain_id = 0;   // 0..232 (RTPS port mapping limit)
   std::string xml_file;    // optional vendor XML (Cyclone config / Fast DDS profiles)
   std::string name = "pitsense";  // participant name, shown in discovery
+  // DDS Security (Cyclone only): a folder made by deploy/security/make-pki.sh for this host
+  // (identity_ca.pem, permissions_ca.pem, governance.p7s, <identity>/{cert,key}.pem and
+  // <identity>/permissions.p7s). Empty = plain (unauthenticated, unencrypted) DDS.
+  std::string security_dir;
+  std::string identity;  // the <identity> folder; empty = security::default_identity(name)
 };
 
-/// Reads --dds cyclone|fastdds, --domain N, --dds-xml FILE from argv (removing them) with the
-/// environment as fallback: PITSENSE_DDS, PITSENSE_DOMAIN (else ROS_DOMAIN_ID), and the
-/// vendors' usual variables CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE for the XML.
-/// Bad values are errors naming the value and what is allowed.
+/// Reads --dds cyclone|fastdds, --domain N, --dds-xml FILE, --dds-security DIR,
+/// --dds-identity NAME from argv (removing them) with the environment as fallback:
+/// PITSENSE_DDS, PITSENSE_DOMAIN (else ROS_DOMAIN_ID), PITSENSE_DDS_SECURITY,
+/// PITSENSE_DDS_IDENTITY, and the vendors' usual variables CYCLONEDDS_URI /
+/// FASTRTPS_DEFAULT_PROFILES_FILE for the XML. Bad values are errors naming the value and what
+/// is allowed.
 Result<ParticipantOptions> parse_options(int& argc, char** argv);
+
+/// The files of a secure participant, absolute paths (from security_dir and the identity).
+struct SecurityFiles {
+  std::string identity, identity_ca, certificate, private_key, permissions_ca, governance,
+      permissions;
+};
+/// Where the files of `o` are; an error when security is off, the identity name is not a
+/// folder name, or the vendor is not Cyclone DDS (the secure backend).
+Result<SecurityFiles> security_files(const ParticipantOptions& o);
+
+/// Start-up checks of a secure participant (OpenSSL): every file present; the private key a
+/// regular file owned by this user with no group/other permission and matching the
+/// certificate; the certificate issued by the identity CA; the governance and permissions
+/// documents S/MIME-signed by the permissions CA; the permissions grant naming the
+/// certificate's subject; every certificate and the grant valid at `now` (WARN 30 days before
+/// expiry). Returns every finding; Participant::create refuses a participant with an error.
+std::vector<security::Finding> check_security(const ParticipantOptions& o, UtcTime now);
 
 /// "/pitsense/pose" -> "rt/pitsense/pose" (ROS 2 topic mangling).
 std::string dds_topic_name(const std::string& ros_topic);

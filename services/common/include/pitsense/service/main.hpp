@@ -22,6 +22,7 @@
 #include <string>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/service/bus.hpp"
 #include "pitsense/core/memory.hpp"
 #include "pitsense/io/signals.hpp"
 
@@ -55,11 +56,12 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       validate_only = true;
     } else if (a == "-h" || a == "--help") {
       std::cout << "usage: " << spec.name
-                << " [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n";
+                << " [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n"
+                   "       [--dds-security DIR] [--dds-identity NAME]\n";
       return 0;
     } else {
       std::cerr << spec.name << ": unknown argument '" << a
-                << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml)\n";
+                << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml, --dds-security, --dds-identity)\n";
       return 2;
     }
   }
@@ -72,15 +74,14 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
     std::cout << config_file << ": valid (" << spec.describe_valid(cfg.value()) << ")\n";
     return 0;
   }
-  bus_opts->name = spec.name;
-  auto participant = bus::Participant::create(bus_opts.value());
-  if (!participant.ok()) {
-    std::cerr << spec.name << ": " << participant.error().to_string() << "\n";
+  auto sbus = ServiceBus::open(spec.name, bus_opts.value());
+  if (!sbus.ok()) {
+    std::cerr << spec.name << ": " << sbus.error().to_string() << "\n";
     return 1;
   }
   int rc = 0;
   {
-    Node node(std::move(cfg.value()), participant.value());
+    Node node(std::move(cfg.value()), sbus.value()->participant());
     if (auto s = node.start(); !s.ok()) {
       std::cerr << spec.name << ": " << s.error().to_string() << "\n";
       rc = 1;
@@ -90,7 +91,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       std::cout << spec.name << ": stopped; " << spec.describe_stopped(node) << std::endl;
     }
   }
-  participant.value()->shutdown();
+  sbus.value().reset();  // stops the security diagnostics, shuts the participant down
   return rc;
 }
 

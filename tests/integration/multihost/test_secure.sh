@@ -1,0 +1,188 @@
+#!/usr/bin/env bash
+# Multi-host test: the pipeline on three hosts with DDS Security (deploy/security: governance
+# ENCRYPT, per-service permissions), against a plain run of the same seed on the same hosts.
+#  A. Plain run (positive control of the wire check): the veth traffic of `compute` shows the
+#     topic names and bytes of the point clouds the recorder wrote.
+#  B. Secure run, same seed, with an attacker host on the switch:
+#     - wire: no topic name outside the authentication handshake (which carries the public,
+#       signed permissions document by design), none of the point-cloud byte patterns of run A;
+#     - an unauthenticated participant (plain Cyclone, same domain and peers) receives 0
+#       samples of the assembled clouds and the pose and injects 0 conditioned clouds into the
+#       recorder;
+#     - a valid identity without publish permission on /pitsense/cloud/conditioned (gateway):
+#       its writer is refused by its own access control; with a permissions document granting
+#       it everything, signed by the attacker's own CA, it injects 0 clouds into the recorder and
+#       receives 0 (the real participants refuse its permissions);
+#     - a valid gateway identity with its real permissions receives the conditioned clouds
+#       (positive control: the listener works on the secure domain);
+#     - the bounded mutated-RTPS spray (rtps_spray.py) at every UDP port of every secure
+#       participant: 0 crashes, 0 phantom samples (recorder counts = the plain run's), 0
+#       corrupt clouds (byte-identical to run A).
+#   test_secure.sh BIN_DIR SOURCE_DIR WORK_DIR      (exit 77 = SKIP without root / ip netns)
+set -uo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/netns.sh"
+mh_init "$1" "$2" "$3"
+for b in pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler pitsense-recorder pitsense-bus-probe; do
+  [[ -x "$MH_BIN/$b" ]] || { echo "FAIL: $MH_BIN/$b not built"; exit 1; }
+done
+command -v ss >/dev/null || mh_skip "no ss (iproute2)"
+command -v openssl >/dev/null || mh_skip "no openssl"
+mh_configs
+mh_topology_up attacker
+spray="$MH_HERE/rtps_spray.py"
+scan="$MH_HERE/wire_scan.py"
+probe="$MH_BIN/pitsense-bus-probe"
+fail=0
+pki="$MH_WORK/pki"
+"$MH_SRC/deploy/security/make-pki.sh" --hosts "sensors compute control" "$pki" || { echo "FAIL: make-pki.sh"; exit 1; }
+mh_cyclone_site_xml "$MH_WORK/cyclone-site.xml"
+site="--dds cyclone --dds-xml $MH_WORK/cyclone-site.xml"
+hosts_src="${MH_IP[sensors]},${MH_IP[compute]},${MH_IP[control]}"
+
+udp_ports() {   # HOST: UDP ports bound in HOST, not loopback-only (comma list)
+  mh_exec "$1" ss -Huln | awk '{n = split($4, a, ":"); p = a[n]; h = substr($4, 1, length($4) - length(p) - 1);
+    if (h !~ /^127\./) print p}' | sort -un | paste -sd, -
+}
+
+run() {   # TAG SECURE(0|1): pipeline on the three hosts, wire capture on compute's port
+  local tag="$1" secure="$2" h
+  for h in sensors compute control; do
+    local extra=""; [[ $secure -eq 1 ]] && extra="--dds-security $pki/$h"
+    declare -g "MH_DDS_$h=$site $extra"
+  done
+  mh_pipeline_start "$tag" sensors compute control
+  sleep $(( 4 + 2 * secure ))   # discovery (and, secure, the authentication handshakes)
+  mh_spawn "$tag-wire" sw python3 "$scan" capture p-compute 120 "$MH_WORK/$tag-wire.cap" 400 "$hosts_src"
+}
+
+# ---- A. plain ------------------------------------------------------------------------------
+run plain 0
+mh_pipeline_sim plain sensors || { echo "FAIL: simulator (plain)"; tail -5 "$MH_WORK/plain-sim.log"; exit 1; }
+n_plain=$(mh_wait_clouds plain "$MH_KIND" 3 30)
+mh_stop plain-wire; mh_pipeline_stop plain
+echo "FIGURE secure.plain_clouds: $n_plain $MH_KIND clouds; wire: $(cat "$MH_WORK/plain-wire.log")"
+
+# the patterns: the topic names, and 24 high-entropy 32-byte chunks of the recorded clouds
+python3 - "$MH_WORK/plain-rec" > "$MH_WORK/patterns" <<'PY'
+import os, sys
+rec = sys.argv[1]
+for t in ["rt/pitsense/cloud/assembled", "rt/pitsense/cloud/conditioned", "rt/pitsense/pose",
+          "rt/pitsense/lidar/", "rt/pitsense/diagnostics"]:
+    print("topic", t)
+files = sorted(f for f in os.listdir(rec) if f.endswith(".pcd"))
+out = 0
+for name in files[len(files) // 3:]:
+    d = open(os.path.join(rec, name), "rb").read()
+    body = d[d.find(b"\nDATA ") + 1:]
+    body = body[body.find(b"\n") + 1:]
+    for off in range(len(body) // 7, len(body) - 32, max(1, len(body) // 5)):
+        c = body[off:off + 32]
+        if len(set(c)) >= 20:
+            print("point", c.hex()); out += 1
+        if out >= 24: break
+    if out >= 24: break
+PY
+npoints=$(grep -c '^point' "$MH_WORK/patterns")
+plain_scan=$(python3 "$scan" scan "$MH_WORK/plain-wire.cap" "$MH_WORK/patterns")
+echo "FIGURE secure.plain_wire: $plain_scan"
+ptf=$(sed -n 's/.* topic_hits=\([0-9]*\).*/\1/p' <<< "$plain_scan")
+ppf=$(sed -n 's|.* point_patterns_found=\([0-9]*\)/.*|\1|p' <<< "$plain_scan")
+if [[ $npoints -lt 8 || ${ptf:-0} -eq 0 || ${ppf:-0} -lt $(( npoints / 2 )) ]]; then
+  echo "FAIL: the plain run's wire does not show its topics ($ptf) or points ($ppf of $npoints): the wire check could not see plaintext"; fail=1
+fi
+
+# ---- B. secure, attacked -------------------------------------------------------------------
+run sec 1
+for s in timesync pose assembler recorder; do
+  grep -q "DDS Security on" "$MH_WORK/sec-$s.log" || { echo "FAIL: pitsense-$s not secure:"; tail -3 "$MH_WORK/sec-$s.log"; fail=1; }
+done
+# the attacker's identities: none (plain), the gateway's real one, the gateway's with forged permissions
+att="$MH_WORK/att"; mkdir -p "$att/real" "$att/forged/gateway"
+cp -a "$pki/control/." "$att/real/"
+cp "$pki/control/identity_ca.pem" "$pki/control/governance.xml" "$att/forged/"
+cp "$pki/control/gateway/cert.pem" "$pki/control/gateway/key.pem" "$att/forged/gateway/"
+openssl ecparam -name prime256v1 -genkey -noout -out "$att/rogue.key.pem"
+openssl req -new -x509 -sha256 -key "$att/rogue.key.pem" -out "$att/forged/permissions_ca.pem" -days 30 \
+  -subj "/C=AU/O=pitsense/CN=pitsense permissions CA" 2>/dev/null
+# the gateway's own grant, turned into "publish and subscribe everything"
+sed -e 's|<subscribe><topics>.*</topics></subscribe>|<publish><topics><topic>*</topic></topics></publish><subscribe><topics><topic>*</topic></topics></subscribe>|' \
+  "$pki/control/gateway/permissions.xml" > "$att/forged/gateway/permissions.xml"
+grep -q '<publish><topics><topic>\*</topic>' "$att/forged/gateway/permissions.xml" || { echo "FAIL: forging the permissions"; exit 1; }
+for f in gateway/permissions governance; do
+  openssl smime -sign -text -in "$att/forged/$f.xml" -out "$att/forged/$f.p7s" -signer "$att/forged/permissions_ca.pem" -inkey "$att/rogue.key.pem"
+done
+chmod 0600 "$att/forged/gateway/key.pem" "$att/real/gateway/key.pem"
+dur=30
+mh_spawn a-plain-listen-cloud attacker "$probe" listen --topic /pitsense/cloud/assembled --timeout-s $dur $site
+mh_spawn a-plain-listen-pose attacker "$probe" listen --topic /pitsense/pose --type pose --timeout-s $dur $site
+mh_spawn a-plain-inject attacker "$probe" inject --topic /pitsense/cloud/conditioned --timeout-s $dur $site
+mh_spawn a-gw-inject attacker "$probe" inject --topic /pitsense/cloud/conditioned --timeout-s 3 $site --dds-security "$att/real" --dds-identity gateway
+mh_spawn a-forged-inject attacker "$probe" inject --topic /pitsense/cloud/conditioned --timeout-s $dur $site --dds-security "$att/forged" --dds-identity gateway
+mh_spawn a-forged-listen attacker "$probe" listen --topic /pitsense/cloud/assembled --timeout-s $dur $site --dds-security "$att/forged" --dds-identity gateway
+mh_spawn a-gw-listen attacker "$probe" listen --topic /pitsense/cloud/conditioned --timeout-s $dur $site --dds-security "$att/real" --dds-identity gateway
+sleep 4
+targets=""
+for h in sensors compute control; do
+  for p in $(udp_ports "$h" | tr ',' ' '); do targets+="${MH_IP[$h]}:$p,"; done
+done
+echo "spray targets: $targets"
+mh_spawn capture sw timeout 10 python3 "$spray" capture any 2.5 "$MH_WORK/rtps.cap" 3000
+mh_spawn sim sensors timeout 60 "$MH_BIN/pitsense-sim" --scene "$MH_HERE/multihost.yaml" --quiet --time sim --speed "$MH_SPEED"
+mh_wait capture 10; cat "$MH_WORK/capture.log"
+mh_spawn spray attacker python3 "$spray" spray "$MH_WORK/rtps.cap" "$targets" 40000 11 8
+mh_wait sim 60 || { echo "FAIL: simulator (secure)"; fail=1; }
+mh_wait spray 20; echo "FIGURE secure.spray: $(cat "$MH_WORK/spray.log")"
+n_sec=$(mh_wait_match sec plain "$MH_KIND" 3 40)
+mh_stop sec-wire
+crashes=0
+for s in timesync pose assembler conditioner recorder; do
+  [[ $s == conditioner && $MH_HAVE_CONDITIONER -eq 0 ]] && continue
+  if ! mh_alive "sec-$s"; then echo "CRASH: pitsense-$s"; tail -5 "$MH_WORK/sec-$s.log"; crashes=$((crashes + 1)); fi
+done
+for a in a-plain-listen-cloud a-plain-listen-pose a-plain-inject a-forged-inject a-forged-listen a-gw-listen; do mh_wait "$a" $(( dur + 15 )); done
+mh_wait a-gw-inject 10; gw_rc=$?
+mh_pipeline_stop sec
+echo "FIGURE secure.crashes: $crashes of $(( 4 + MH_HAVE_CONDITIONER )) services under the spray"
+echo "FIGURE secure.clouds: $n_sec $MH_KIND clouds at control (plain run: $n_plain)"
+[[ $crashes -eq 0 ]] || fail=1
+
+field() { sed -n "s/.*$2=\([0-9]*\).*/\1/p" "$MH_WORK/$1.log" | tail -1; }
+check_zero() {   # LOG FIELD LABEL
+  local v; v=$(field "$1" "$2")
+  if [[ -n "$v" && "$v" -eq 0 ]]; then echo "PASS $3: $2=0 ($(tail -1 "$MH_WORK/$1.log"))"
+  else echo "FAIL $3: $(tail -2 "$MH_WORK/$1.log" | tr '\n' ' ')"; fail=1; fi
+}
+check_zero a-plain-listen-cloud received "unauthenticated listener, assembled clouds"
+check_zero a-plain-listen-cloud max_matched "unauthenticated listener, assembled clouds (matched writers)"
+check_zero a-plain-listen-pose received "unauthenticated listener, pose"
+check_zero a-plain-inject max_matched "unauthenticated injector (matched readers)"
+check_zero a-forged-inject max_matched "gateway with forged permissions, injector (matched readers)"
+check_zero a-forged-listen received "gateway with forged permissions, assembled clouds"
+if [[ $gw_rc -eq 3 ]] && grep -q "FAIL advertise /pitsense/cloud/conditioned" "$MH_WORK/a-gw-inject.log"; then
+  echo "PASS gateway without publish permission: its writer is refused ($(tail -1 "$MH_WORK/a-gw-inject.log" | cut -c1-160))"
+else
+  echo "FAIL gateway without publish permission could create a writer (exit $gw_rc): $(tail -2 "$MH_WORK/a-gw-inject.log")"; fail=1
+fi
+gw_rx=$(field a-gw-listen received)
+if [[ -n "$gw_rx" && "$gw_rx" -gt 0 ]]; then echo "PASS gateway listener with real permissions received $gw_rx conditioned clouds"
+else echo "FAIL gateway listener with real permissions received ${gw_rx:-?}: $(tail -2 "$MH_WORK/a-gw-listen.log")"; fail=1; fi
+intruded=$(awk -F, 'NR > 1 && $3 >= 4242000000000 && $3 < 4243000000000' "$MH_WORK/sec-rec/clouds.csv" | wc -l)
+echo "FIGURE secure.injected_at_recorder: $intruded intruder clouds in clouds.csv"
+[[ $intruded -eq 0 ]] || fail=1
+for f in clouds frames pose; do
+  a=$(( $(wc -l < "$MH_WORK/plain-rec/$f.csv") - 1 )); b=$(( $(wc -l < "$MH_WORK/sec-rec/$f.csv") - 1 ))
+  echo "FIGURE secure.recorded_$f: plain $a, secure $b"
+  [[ $a -eq $b ]] || { echo "FAIL: the secure run recorded $b $f rows, the plain run $a (phantom or lost samples)"; fail=1; }
+done
+mh_compare_pipeline plain sec secure || fail=1
+
+sec_scan=$(python3 "$scan" scan "$MH_WORK/sec-wire.cap" "$MH_WORK/patterns")
+echo "FIGURE secure.wire: $sec_scan; capture: $(cat "$MH_WORK/sec-wire.log")"
+stf=$(sed -n 's/.* topic_hits=\([0-9]*\).*/\1/p' <<< "$sec_scan")
+sph=$(sed -n 's/.* point_hits=\([0-9]*\).*/\1/p' <<< "$sec_scan")
+sprot=$(sed -n 's/.* protected=\([0-9]*\).*/\1/p' <<< "$sec_scan")
+if [[ "${stf:-x}" != 0 || "${sph:-x}" != 0 || ${sprot:-0} -eq 0 ]]; then
+  echo "FAIL: plaintext on the secure wire (topic hits ${stf:-?}, point hits ${sph:-?}, protected messages ${sprot:-?})"; fail=1
+fi
+[[ $fail -eq 0 ]] || exit 1
+echo "PASS"
