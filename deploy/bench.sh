@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The benchmark command (README): builds every benchmark (Release, with the PCL / Open3D / CGAL
 # peers) into build-bench/ and runs them, each printing its figures beside the peer measured in
-# the same run. Numbers, not pass/fail. Usage: deploy/bench.sh [codec|sim|assembly|cloud|bus|accuracy]...
+# the same run. Numbers, not pass/fail. Usage: deploy/bench.sh [codec|sim|assembly|cloud|bus|accuracy|soak]...
 # accuracy: the full pipeline on 30 random scenes (tests/bench/accuracy/run.sh; PITSENSE_ACCURACY_SEEDS
 # sets the count), report in out/accuracy/accuracy.md.
+# soak: the full pipeline at 2x the sensor rate, plain then secure, PITSENSE_SOAK_S simulated
+# seconds each (default 600; tests/bench/soak/run.sh); not in the default list (20+ minutes).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${PITSENSE_BENCH_BUILD:-$root/build-bench}"
@@ -24,6 +26,10 @@ for w in "${which[@]}"; do
     accuracy) cmake --build "$build" --target pitsense pitsense-demo pitsense-sim pitsense-timesync pitsense-pose \
                 pitsense-assembler pitsense-conditioner pitsense-recorder pitsense-report -j "$(nproc)" && \
               "$root/tests/bench/accuracy/run.sh" "$build/bin" --seeds "${PITSENSE_ACCURACY_SEEDS:-30}" ;;
-    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy)" >&2; exit 2 ;;
+    soak) cmake --build "$build" --target pitsense pitsense-demo pitsense-sim pitsense-timesync pitsense-pose \
+            pitsense-assembler pitsense-conditioner pitsense-recorder -j "$(nproc)" && \
+          "$root/tests/bench/soak/run.sh" "$build/bin" --duration "${PITSENSE_SOAK_S:-600}" && \
+          "$root/tests/bench/soak/run.sh" "$build/bin" --secure --duration "${PITSENSE_SOAK_S:-600}" ;;
+    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy soak)" >&2; exit 2 ;;
   esac
 done

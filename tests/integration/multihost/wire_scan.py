@@ -4,7 +4,8 @@
 
   wire_scan.py capture IFACE SECONDS OUT MAXMB SRC[,SRC...]
       Every IPv4/UDP datagram on IFACE (AF_PACKET) sent from one of the SRC addresses, saved as
-      rtps_spray.py saves captures (destination, port, payload), until SECONDS or MAXMB.
+      rtps_spray.py saves captures (destination, port, payload; an IP fragment is saved whole
+      with port 0 and reassembled by scan), until SECONDS, MAXMB or SIGTERM.
       Prints "captured=N bytes=B kernel_drops=D" (D: frames the socket could not keep).
   wire_scan.py scan CAPTURE PATTERNS
       PATTERNS: one pattern per line, "topic TEXT" or "point HEX". Prints one line
@@ -16,7 +17,7 @@
       hits are counted outside them, handshake_topic_hits inside them (the signed permissions
       document names the topics its holder may use; it is public, not secret).
 """
-import socket, struct, sys, time
+import signal, socket, struct, sys, time
 
 SOL_PACKET = 263
 PACKET_STATISTICS = 6
@@ -32,20 +33,22 @@ def capture(iface, seconds, out, maxmb, srcs):
     end = time.monotonic() + seconds
     n = nbytes = 0
     frags = 0
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))   # ends the capture, prints the counts
     with open(out, "wb") as f:
-        while time.monotonic() < end and nbytes < maxmb << 20:
+        while time.monotonic() < end and nbytes < maxmb << 20 and not stop:
             try:
                 fr = s.recv(65535)
-            except socket.timeout:
+            except (socket.timeout, InterruptedError):
                 continue
             if len(fr) < 42 or fr[12:14] != b"\x08\x00":
                 continue
             ip = fr[14:]
             if ip[9] != 17 or ip[12:16] not in src:
                 continue
-            if struct.unpack("!H", ip[6:8])[0] & 0x3FFF:   # an IP fragment: keep it raw
-                frags += 1
-                payload = ip[(ip[0] & 0x0F) * 4:]
+            if struct.unpack("!H", ip[6:8])[0] & 0x3FFF:   # an IP fragment: the whole packet,
+                frags += 1                                     # port 0 (scan reassembles)
+                payload = ip[:struct.unpack("!H", ip[2:4])[0]]
                 port = 0
             else:
                 udp = ip[(ip[0] & 0x0F) * 4:]
@@ -60,12 +63,32 @@ def capture(iface, seconds, out, maxmb, srcs):
 
 
 def load(path):
+    """UDP payloads of the capture; IP fragments (port 0 records) reassembled into datagrams."""
     data = open(path, "rb").read()
+    frags = {}
     i = 0
     while i + 10 <= len(data):
-        _, _, n = struct.unpack("<4sHI", data[i:i + 10])
-        yield data[i + 10:i + 10 + n]
+        _, port, n = struct.unpack("<4sHI", data[i:i + 10])
+        rec = data[i + 10:i + 10 + n]
         i += 10 + n
+        if port != 0:
+            yield rec
+            continue
+        ihl = (rec[0] & 0x0F) * 4
+        ff = struct.unpack("!H", rec[6:8])[0]
+        key = (rec[12:20], rec[4:6])
+        parts = frags.setdefault(key, {})
+        parts[(ff & 0x1FFF) * 8] = (rec[ihl:], bool(ff & 0x2000))
+        # complete: contiguous from 0 up to a last fragment (MF clear)
+        off, whole = 0, b""
+        while off in parts:
+            chunk, more = parts[off]
+            whole += chunk
+            off += len(chunk)
+            if not more:
+                del frags[key]
+                yield whole[8:]   # without the UDP header
+                break
 
 
 def submessages(d):
