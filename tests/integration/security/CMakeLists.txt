@@ -6,3 +6,13 @@ if(TARGET pitsense-assembler AND TARGET pitsense-recorder AND TARGET pitsense-bu
   set_tests_properties(integration.security.StartRefusesBadKeysCertificatesAndPermissions PROPERTIES
     LABELS "integration;security" TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
+
+# The short soak (deploy/bench.sh soak is the long one): the full secure pipeline for 60 s of
+# simulated time at 2x the sensor rate; nothing may be lost (frames, sweeps, queue drops).
+if(TARGET pitsense-demo AND TARGET pitsense-conditioner AND TARGET pitsense-sim)
+  add_test(NAME integration.security.SecureSoak60sLosesNoFrameAndNoSweep
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/bench/soak/run.sh ${CMAKE_BINARY_DIR}/bin --secure --duration 60
+            --check --out ${CMAKE_CURRENT_BINARY_DIR}/soak)
+  set_tests_properties(integration.security.SecureSoak60sLosesNoFrameAndNoSweep PROPERTIES
+    LABELS "integration;security" TIMEOUT 240 RUN_SERIAL TRUE)
+endif()
