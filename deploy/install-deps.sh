@@ -19,7 +19,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   iproute2 nftables procps psmisc python3 python3-matplotlib python3-numpy
   # DDS Security: certificate and S/MIME checks at start (common/bus), the PKI script (deploy/security)
-  libssl-dev openssl
+  libssl-dev openssl python3-yaml
   # systemd-analyze verify of deploy/systemd (tests/integration/systemd)
   systemd
 )

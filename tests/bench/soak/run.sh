@@ -4,7 +4,8 @@
 # 25 Hz, 5 echoes) at 2x the sensor rate (simulated time played at --speed 2), plain or secure.
 # Samples RSS and CPU of every service each second; prints what was lost (frames in = frames
 # assembled; sweeps assembled = conditioned = recorded; conditioner queue drops), RSS growth per
-# hour after a warm-up, cloud latency p50/p99 (sweep stamp -> recorder) per minute, CPU per service.
+# hour after a warm-up, cloud latency p50/p99 (sweep stamp -> recorder, above the run's fastest
+# sweep: the stamps are simulated time) per minute, CPU per service.
 # Numbers, not pass/fail, unless --check (the short CI version: loose bounds, see below).
 #   run.sh [BIN_DIR] [--secure] [--duration S] [--speed X] [--out DIR] [--check]
 set -uo pipefail
@@ -51,7 +52,7 @@ if kill -0 $demo 2>/dev/null; then echo "soak: the demo did not end in $limit s,
 wait $demo; rc=$?
 echo "demo exit $rc"
 python3 - "$out" "$duration" "$speed" "$check" "$tag" <<'PY'
-import csv, os, re, sys, statistics
+import csv, os, re, struct, sys, statistics
 out, duration, speed, check, tag = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4] == "1", sys.argv[5]
 run = os.path.join(out, "run")
 tck = os.sysconf("SC_CLK_TCK")
@@ -79,19 +80,43 @@ print(f"  sweeps: assembled {swp}, conditioner received {crec}, conditioned {cpu
 if fa is None or fa != fr: problems.append(f"frames assembled {fa} != received {fr}")
 if not swp or not (swp == crec == cpub == rec_a == rec_c): problems.append("sweep counts differ along the chain")
 if cdrop: problems.append(f"{cdrop} clouds dropped by the conditioner queue")
-lat = [(int(r["recv_utc_ns"]) - int(r["stamp_ns"])) / 1e6 for r in rows if r["kind"] == "conditioned"]
+# The stamps are simulated time, played at `speed`: a sweep stamped s reaches the recorder at
+# wall t0 + s / speed + latency. t0 is unknown, so latency (sweep end -> recorder) is given above
+# the fastest sweep of the run (the pipeline's own delay at its best is in the multi-host and bus
+# figures).
+# A sweep's stamp is its first point; its end is the stamp + the largest time_offset of its points
+# (from the recorded PCD of the assembled twin).
+def span_s(path):
+    try:
+        b = open(path, "rb").read()
+        pos = b.find(b"\nDATA ")
+        end = b.find(b"\n", pos + 1)
+        hdr = b[:end].decode("ascii", "replace").splitlines()
+        get = lambda k: next(l.split()[1:] for l in hdr if l.startswith(k + " "))
+        fields, size, count = get("FIELDS"), [int(x) for x in get("SIZE")], [int(x) for x in get("COUNT")]
+        k = fields.index("time_offset")
+        off = sum(sz * c for sz, c in zip(size[:k], count[:k]))
+        step = sum(sz * c for sz, c in zip(size, count))
+        n = (len(b) - end - 1) // step
+        return max((struct.unpack_from("<f", b, end + 1 + i * step + off)[0] for i in range(n)), default=0.0)
+    except (OSError, ValueError, StopIteration, struct.error):
+        return 0.0
+spans = {r["stamp_ns"]: span_s(os.path.join(run, f"assembled-{int(r['index']):04d}.pcd")) for r in rows if r["kind"] == "assembled"}
+cond = [r for r in rows if r["kind"] == "conditioned"]
+raw = [(int(r["recv_utc_ns"]) - (int(r["stamp_ns"]) + spans.get(r["stamp_ns"], 0.0) * 1e9) / speed) / 1e6 for r in cond]
+base = min(raw, default=0.0)
+lat = [x - base for x in raw]
 def pct(v, q): v = sorted(v); return v[min(len(v) - 1, int(len(v) * q))] if v else float("nan")
-print(f"  latency sweep stamp -> recorder, conditioned: p50 {pct(lat, .5):.0f} ms, p99 {pct(lat, .99):.0f} ms over {len(lat)} sweeps")
+print(f"  latency sweep stamp -> recorder (conditioned), above the run's fastest sweep: p50 {pct(lat, .5):.0f} ms, p99 {pct(lat, .99):.0f} ms, max {max(lat, default=0):.0f} ms over {len(lat)} sweeps")
 per_min = {}
 t_first = min((int(r["recv_steady_ns"]) for r in rows), default=0)
-for r in rows:
-    if r["kind"] == "conditioned":
-        per_min.setdefault(int((int(r["recv_steady_ns"]) - t_first) / 60e9), []).append((int(r["recv_utc_ns"]) - int(r["stamp_ns"])) / 1e6)
+for r, l in zip(cond, lat):
+    per_min.setdefault(int((int(r["recv_steady_ns"]) - t_first) / 60e9), []).append(l)
 for k in sorted(per_min):
     print(f"    minute {k}: p50 {pct(per_min[k], .5):.0f} ms, p99 {pct(per_min[k], .99):.0f} ms ({len(per_min[k])} sweeps)")
 print("  per process: RSS start/end after warm-up [MB], growth [MB/h] (least squares), CPU [% of one core]")
 for name, v in sorted(S.items()):
-    if len(v) < 3: continue
+    if len(v) < 3 or not name.startswith("pitsense"): continue
     t_end = v[-1][0]
     warm = [x for x in v if x[0] >= min(60.0, 0.3 * t_end)] or v
     ts_, rs = [x[0] for x in warm], [x[1] / 1024 for x in warm]
@@ -103,7 +128,7 @@ for name, v in sorted(S.items()):
     print(f"    {name:22s} {rs[0]:8.1f} {rs[-1]:8.1f} {slope:10.1f} {cpu:8.1f}")
 if check:
     # the short CI version: nothing lost, and a loose latency bound (a loaded 2-core machine)
-    if lat and pct(lat, .99) > 20000: problems.append(f"latency p99 {pct(lat, .99):.0f} ms > 20 s")
+    if lat and pct(lat, .99) > 5000: problems.append(f"latency p99 {pct(lat, .99):.0f} ms above the fastest sweep > 5 s")
     if problems:
         print("FAIL: " + "; ".join(problems)); sys.exit(1)
     print("PASS")
