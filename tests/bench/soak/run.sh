@@ -4,8 +4,8 @@
 # 25 Hz, 5 echoes) at 2x the sensor rate (simulated time played at --speed 2), plain or secure.
 # Samples RSS and CPU of every service each second; prints what was lost (frames in = frames
 # assembled; sweeps assembled = conditioned = recorded; conditioner queue drops), RSS growth per
-# hour after a warm-up, cloud latency p50/p99 (sweep stamp -> recorder, above the run's fastest
-# sweep: the stamps are simulated time) per minute, CPU per service.
+# hour after a warm-up, cloud latency p50/p99 (last frame of a sweep -> its conditioned cloud,
+# both at the recorder) per minute, CPU per service.
 # Numbers, not pass/fail, unless --check (the short CI version: loose bounds, see below).
 #   run.sh [BIN_DIR] [--secure] [--duration S] [--speed X] [--out DIR] [--check]
 set -uo pipefail
@@ -80,12 +80,10 @@ print(f"  sweeps: assembled {swp}, conditioner received {crec}, conditioned {cpu
 if fa is None or fa != fr: problems.append(f"frames assembled {fa} != received {fr}")
 if not swp or not (swp == crec == cpub == rec_a == rec_c): problems.append("sweep counts differ along the chain")
 if cdrop: problems.append(f"{cdrop} clouds dropped by the conditioner queue")
-# The stamps are simulated time, played at `speed`: a sweep stamped s reaches the recorder at
-# wall t0 + s / speed + latency. t0 is unknown, so latency (sweep end -> recorder) is given above
-# the fastest sweep of the run (the pipeline's own delay at its best is in the multi-host and bus
-# figures).
-# A sweep's stamp is its first point; its end is the stamp + the largest time_offset of its points
-# (from the recorded PCD of the assembled twin).
+# Latency of a sweep: from the arrival (at the recorder, same clock) of the last frame inside the
+# sweep to the arrival of its conditioned cloud: assembler + conditioner + bus, independent of
+# whether the simulator kept its pace on a loaded machine (its effective speed is printed).
+# A sweep's end is its stamp (first point) + the largest time_offset of its points (recorded PCD).
 def span_s(path):
     try:
         b = open(path, "rb").read()
@@ -102,15 +100,28 @@ def span_s(path):
     except (OSError, ValueError, StopIteration, struct.error):
         return 0.0
 spans = {r["stamp_ns"]: span_s(os.path.join(run, f"assembled-{int(r['index']):04d}.pcd")) for r in rows if r["kind"] == "assembled"}
+import bisect
+frames = []
+if os.path.exists(os.path.join(run, "frames.csv")):
+    frames = sorted((int(r["stamp_ns"]), int(r["recv_utc_ns"])) for r in csv.DictReader(open(os.path.join(run, "frames.csv"))))
+fst = [f[0] for f in frames]
+last_rx = []   # running max of frame arrival, by stamp
+for f in frames: last_rx.append(max(f[1], last_rx[-1] if last_rx else 0))
+if len(frames) > 1:
+    print(f"  source: frames arrived at x{(frames[-1][0] - frames[0][0]) / max(1, frames[-1][1] - frames[0][1]):.2f} of simulated time (asked x{speed:g})")
 cond = [r for r in rows if r["kind"] == "conditioned"]
-raw = [(int(r["recv_utc_ns"]) - (int(r["stamp_ns"]) + spans.get(r["stamp_ns"], 0.0) * 1e9) / speed) / 1e6 for r in cond]
-base = min(raw, default=0.0)
-lat = [x - base for x in raw]
+lat, cond_l = [], []
+for r in cond:
+    end = int(r["stamp_ns"]) + int(spans.get(r["stamp_ns"], 0.0) * 1e9)
+    i = bisect.bisect_right(fst, end) - 1
+    if i >= 0:
+        lat.append((int(r["recv_utc_ns"]) - last_rx[i]) / 1e6)
+        cond_l.append(r)
 def pct(v, q): v = sorted(v); return v[min(len(v) - 1, int(len(v) * q))] if v else float("nan")
-print(f"  latency sweep stamp -> recorder (conditioned), above the run's fastest sweep: p50 {pct(lat, .5):.0f} ms, p99 {pct(lat, .99):.0f} ms, max {max(lat, default=0):.0f} ms over {len(lat)} sweeps")
+print(f"  latency last frame of a sweep -> its conditioned cloud (at the recorder): p50 {pct(lat, .5):.0f} ms, p99 {pct(lat, .99):.0f} ms, max {max(lat, default=0):.0f} ms over {len(lat)} sweeps")
 per_min = {}
 t_first = min((int(r["recv_steady_ns"]) for r in rows), default=0)
-for r, l in zip(cond, lat):
+for r, l in zip(cond_l, lat):
     per_min.setdefault(int((int(r["recv_steady_ns"]) - t_first) / 60e9), []).append(l)
 for k in sorted(per_min):
     print(f"    minute {k}: p50 {pct(per_min[k], .5):.0f} ms, p99 {pct(per_min[k], .99):.0f} ms ({len(per_min[k])} sweeps)")
@@ -128,7 +139,7 @@ for name, v in sorted(S.items()):
     print(f"    {name:22s} {rs[0]:8.1f} {rs[-1]:8.1f} {slope:10.1f} {cpu:8.1f}")
 if check:
     # the short CI version: nothing lost, and a loose latency bound (a loaded 2-core machine)
-    if lat and pct(lat, .99) > 5000: problems.append(f"latency p99 {pct(lat, .99):.0f} ms above the fastest sweep > 5 s")
+    if lat and pct(lat, .99) > 20000: problems.append(f"latency p99 {pct(lat, .99):.0f} ms > 20 s")
     if problems:
         print("FAIL: " + "; ".join(problems)); sys.exit(1)
     print("PASS")
