@@ -1,5 +1,5 @@
 // pitsense-timesync [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N]
-// [--dds-xml FILE] LiDAR frames in GPS-derived UTC: /pitsense/lidar/<id>/frame (ScanFrame), /scan
+// [--dds-xml FILE] [--dds-security DIR] [--dds-identity NAME] LiDAR frames in GPS-derived UTC: /pitsense/lidar/<id>/frame (ScanFrame), /scan
 // (LaserScan), /pitsense/time/status, /pitsense/diagnostics. See services/timesync/README.md. Ends
 // cleanly on SIGINT/SIGTERM.
 #include <iostream>

@@ -1,4 +1,5 @@
-// The one main() skeleton of a thin service (STYLE §4): parse the bus flags and --config /
+// The one main() skeleton of a thin service (STYLE §4): parse the bus flags (--dds, --domain,
+// --dds-xml, --dds-security, --dds-identity: bus::parse_options) and --config /
 // --validate, validate the config (errors name file, key and reason; exit 2), create the bus
 // participant, start the node, run until SIGINT/SIGTERM, print the counters, shut down.
 // Every service also keeps freed memory (pitsense/core/memory.hpp).
