@@ -166,8 +166,9 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
     }
     return args;
   };
-  const std::map<std::string, std::string> env = {{"PITSENSE_DDS", o.dds},
-                                                  {"PITSENSE_DOMAIN", std::to_string(domain)}};
+  std::map<std::string, std::string> env = {{"PITSENSE_DDS", o.dds},
+                                            {"PITSENSE_DOMAIN", std::to_string(domain)}};
+  if (!o.security_dir.empty()) env["PITSENSE_DDS_SECURITY"] = o.security_dir;
   std::vector<launch::ProcessSpec> specs = {
       spec("recorder", "pitsense-recorder", {"--out", pass.dir, "--lidars", lidar_list}, env, true),
       spec("conditioner", "pitsense-conditioner", {"--config", cfg + "/conditioner.yaml"}, env, true),
@@ -269,7 +270,7 @@ int run_command(const std::vector<std::string>& argv) {
 std::string usage() {
   return "usage: pitsense demo [--scene FILE] [--out DIR] [--duration S] [--dds cyclone|fastdds]\n"
          "                     [--domain N] [--port-base P] [--time sim|real] [--speed X]\n"
-         "                     [--conditions day|night|rain] [--no-night] [--no-report]\n"
+         "                     [--conditions day|night|rain] [--no-night] [--no-report] [--secure]\n"
          "                     [--capture DIR | --replay-raw DIR]\n"
          "  --capture DIR: timesync and pose record every raw device byte into DIR (docs/capture.md)\n"
          "  --replay-raw DIR: play such a capture instead of the simulator (same --port-base)\n"
@@ -341,6 +342,8 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
       auto v = value();
       if (!v) return bad(a + " needs a folder");
       (a == "--capture" ? o.capture_dir : o.replay_raw_dir) = *v;
+    } else if (a == "--secure") {
+      o.secure = true;
     } else if (a == "--config-dir") {
       auto v = value();
       if (!v) return bad("--config-dir needs a folder");
@@ -350,6 +353,9 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
     } else {
       return bad("unknown argument '" + a + "'");
     }
+  }
+  if (o.secure && o.dds != "cyclone") {
+    return bad("--secure runs on Cyclone DDS only (--dds cyclone): Fast DDS 2.9.1 fails the DDS Security handshake with Cyclone peers");
   }
   return o;
 }
@@ -402,6 +408,17 @@ int run(const Options& options) {
   }
   std::cout << "[demo] scene " << o.scene << ", output " << o.out_dir << ", DDS " << o.dds
             << " domain " << domain << "\n";
+  if (o.secure) {
+    // One PKI per demo run, the policy of the shipped deployment, host "local" (all services).
+    const std::string pki = fs::absolute(o.out_dir + "/dds-security").string();
+    const std::string script = resolve_repo_path("deploy/security/make-pki.sh");
+    if (run_command({script, "--hosts", "local", pki}) != 0) {
+      std::cerr << "pitsense demo: " << script << " failed: no PKI, no secure demo\n";
+      return 2;
+    }
+    o.security_dir = pki + "/local";
+    std::cout << "[demo] DDS Security on: identities in " << o.security_dir << "\n";
+  }
   std::vector<Pass> passes = {{"day", o.out_dir, o.conditions}};
   // A capture is of one pass, and a replay plays one.
   const bool raw = !o.capture_dir.empty() || !o.replay_raw_dir.empty();

@@ -27,6 +27,10 @@ struct Options {
   std::string config_dir = "deploy/config";
   std::string capture_dir;     // --capture DIR: timesync and pose record their raw inputs there
   std::string replay_raw_dir;  // --replay-raw DIR: pitsense-replay-raw plays DIR instead of the sim
+  // --secure: a fresh PKI from deploy/security/policy.yaml in <out>/dds-security (host "local")
+  // and every service on it with --dds-security (Cyclone only).
+  bool secure = false;
+  std::string security_dir;  // set by run() when secure: the services' --dds-security folder
 };
 
 Result<Options> parse_args(const std::vector<std::string>& args);

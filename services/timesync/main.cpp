@@ -1,5 +1,6 @@
-// pitsense-timesync [--config FILE] [--validate] [--capture DIR] [--dds cyclone|fastdds] [--domain N]
-// [--dds-xml FILE] LiDAR frames in GPS-derived UTC: /pitsense/lidar/<id>/frame (ScanFrame), /scan
+// pitsense-timesync [--config FILE] [--validate] [--capture DIR] [--dds cyclone|fastdds]
+// [--domain N] [--dds-xml FILE] [--dds-security DIR] [--dds-identity NAME] LiDAR frames in
+// GPS-derived UTC: /pitsense/lidar/<id>/frame (ScanFrame), /scan
 // (LaserScan), /pitsense/time/status, /pitsense/diagnostics. See services/timesync/README.md. Ends
 // cleanly on SIGINT/SIGTERM.
 #include <iostream>
@@ -8,6 +9,7 @@
 
 #include "pitsense/io/capture.hpp"
 #include "pitsense/io/signals.hpp"
+#include "pitsense/service/bus.hpp"
 #include "timesync_node.hpp"
 
 using namespace pitsense;
@@ -33,12 +35,14 @@ int main(int argc, char** argv) {
     } else if (a == "-h" || a == "--help") {
       std::cout
           << "usage: pitsense-timesync [--config FILE] [--validate] [--capture DIR] "
-             "[--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n"
+             "[--dds cyclone|fastdds] [--domain N] [--dds-xml FILE] [--dds-security DIR] "
+             "[--dds-identity NAME]\n"
              "  --capture DIR: record every raw device byte into DIR (also PITSENSE_CAPTURE_DIR)\n";
       return 0;
     } else {
       std::cerr << "pitsense-timesync: unknown argument '" << a
-                << "' (allowed: --config FILE, --validate, --capture DIR, --dds, --domain, --dds-xml)\n";
+                << "' (allowed: --config FILE, --validate, --capture DIR, --dds, --domain, --dds-xml, "
+                   "--dds-security, --dds-identity)\n";
       return 2;
     }
   }
@@ -52,13 +56,12 @@ int main(int argc, char** argv) {
     return 0;
   }
   const double period = cfg->status_period_s;
-  bus_opts->name = "pitsense-timesync";
-  auto participant = bus::Participant::create(bus_opts.value());
-  if (!participant.ok()) {
-    std::cerr << "pitsense-timesync: " << participant.error().to_string() << "\n";
+  auto sbus = service::ServiceBus::open("pitsense-timesync", bus_opts.value());
+  if (!sbus.ok()) {
+    std::cerr << "pitsense-timesync: " << sbus.error().to_string() << "\n";
     return 1;
   }
-  timesync_service::TimesyncNode node(std::move(cfg.value()), participant.value());
+  timesync_service::TimesyncNode node(std::move(cfg.value()), sbus.value()->participant());
   node.set_capture_dir(io::capture_dir(capture_flag));
   if (auto s = node.start(); !s.ok()) {
     std::cerr << "pitsense-timesync: " << s.error().to_string() << "\n";
@@ -74,6 +77,6 @@ int main(int argc, char** argv) {
   node.stop();
   node.publish_status();
   std::cout << "timesync: stopped; " << node.summary() << std::endl;
-  participant.value()->shutdown();
+  sbus.value().reset();
   return 0;
 }

@@ -1,4 +1,5 @@
-// The one main() skeleton of a thin service (STYLE §4): parse the bus flags and --config /
+// The one main() skeleton of a thin service (STYLE §4): parse the bus flags (--dds, --domain,
+// --dds-xml, --dds-security, --dds-identity: bus::parse_options) and --config /
 // --validate, validate the config (errors name file, key and reason; exit 2), create the bus
 // participant, start the node, run until SIGINT/SIGTERM, print the counters, shut down.
 // Every service also keeps freed memory (pitsense/core/memory.hpp).
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/service/bus.hpp"
 #include "pitsense/core/memory.hpp"
 #include "pitsense/io/signals.hpp"
 
@@ -66,8 +68,8 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
     usage += " [" + o.flag + " " + o.value_name + "]";
     allowed += ", " + o.flag + " " + o.value_name;
   }
-  usage += " [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]";
-  allowed += ", --dds, --domain, --dds-xml";
+  usage += " [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE] [--dds-security DIR] [--dds-identity NAME]";
+  allowed += ", --dds, --domain, --dds-xml, --dds-security, --dds-identity";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const Option<Config>* own = nullptr;
@@ -99,15 +101,14 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
     std::cout << config_file << ": valid (" << spec.describe_valid(cfg.value()) << ")\n";
     return 0;
   }
-  bus_opts->name = spec.name;
-  auto participant = bus::Participant::create(bus_opts.value());
-  if (!participant.ok()) {
-    std::cerr << spec.name << ": " << participant.error().to_string() << "\n";
+  auto sbus = ServiceBus::open(spec.name, bus_opts.value());
+  if (!sbus.ok()) {
+    std::cerr << spec.name << ": " << sbus.error().to_string() << "\n";
     return 1;
   }
   int rc = 0;
   {
-    Node node(std::move(cfg.value()), participant.value());
+    Node node(std::move(cfg.value()), sbus.value()->participant());
     if (auto s = node.start(); !s.ok()) {
       std::cerr << spec.name << ": " << s.error().to_string() << "\n";
       rc = 1;
@@ -117,7 +118,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       std::cout << spec.name << ": stopped; " << spec.describe_stopped(node) << std::endl;
     }
   }
-  participant.value()->shutdown();
+  sbus.value().reset();  // stops the security diagnostics, shuts the participant down
   return rc;
 }
 
