@@ -46,6 +46,8 @@ topics:
   frame_prefix: /pitsense/lidar/  # + <id> + /frame
   cloud: /pitsense/cloud/assembled
   diagnostics: /pitsense/diagnostics
+  tf_static: /tf_static           # base_link -> lidar_<id> from lidars[] (transient local)
 output:
   frame_id: site
+  base_frame_id: base_link        # parent frame of the mounts on tf_static (the pose child frame)
   diagnostics_period_s: 1.0

@@ -101,7 +101,9 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     c.frame_prefix = n.get<std::string>("frame_prefix");
     c.cloud_topic = n.get<std::string>("cloud");
     c.diagnostics_topic = n.get<std::string>("diagnostics");
+    c.tf_static_topic = n.get<std::string>("tf_static");
     const std::pair<const char*, const std::string*> topics[] = {
+        {"tf_static", &c.tf_static_topic},
         {"pose", &c.pose_topic},
         {"frame_prefix", &c.frame_prefix},
         {"cloud", &c.cloud_topic},
@@ -116,6 +118,9 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   {
     config::Node n = root.child("output");
     c.frame_id = n.get<std::string>("frame_id");
+    c.base_frame_id = n.get<std::string>("base_frame_id");
+    if (n.has("base_frame_id") && c.base_frame_id.empty())
+      n.error("base_frame_id", "must not be empty");
     c.diagnostics_period_s = n.get<double>("diagnostics_period_s", {0.05, 3600});
     n.finish();
   }
@@ -156,6 +161,14 @@ Status AssemblerNode::start() {
   auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));
   if (!dp.ok()) return dp.error();
   diag_pub_ = std::move(dp.value());
+  // The assembler owns the mounts (lidars[]), so it publishes them: tf2's /tf_static QoS
+  // (reliable, transient local, depth 1), sent once; a late joiner gets it from the history.
+  auto tp = bus_->advertise<msg::TFMessage>(cfg_.tf_static_topic, bus::qos::state());
+  if (!tp.ok()) return tp.error();
+  tf_static_pub_ = std::move(tp.value());
+  auto st = tf_static_pub_->publish(
+      assembly::mount_transforms(cfg_.core.lidars, cfg_.base_frame_id, UtcTime{}));
+  if (!st.ok()) return st.error();
   auto ps = bus_->subscribe<msg::Odometry>(cfg_.pose_topic, bus::qos::stream(200),
                                            [this](const msg::Odometry& o) { on_pose(o); });
   if (!ps.ok()) return ps.error();

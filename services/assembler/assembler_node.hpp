@@ -1,6 +1,6 @@
 // pitsense-assembler node: /pitsense/pose (Odometry) + /pitsense/lidar/<id>/frame (ScanFrame)
 // -> assembly::SweepAssembler -> /pitsense/cloud/assembled (PointCloud2, one sweep, site) and
-// /pitsense/diagnostics. Thin: every algorithm lives in common/assembly.
+// /pitsense/diagnostics, and the mounts once on /tf_static (base_link -> lidar_<id>, latched). Thin: every algorithm lives in common/assembly.
 // Threading: bus callbacks and run() share the assembler under one mutex; clouds are
 // serialized and published outside the lock. Time: SteadyTime::now() is injected into the core.
 #pragma once
@@ -22,6 +22,8 @@ struct NodeConfig {
   assembly::AssemblerConfig core;
   bool flush_on_shutdown = true;
   std::string pose_topic, frame_prefix, cloud_topic, diagnostics_topic, frame_id;
+  std::string tf_static_topic;  ///< base_link -> lidar_<id> from the mounts, transient local
+  std::string base_frame_id;    ///< parent of the mounts (the pose's child frame, base_link)
   double diagnostics_period_s = 1.0;
 };
 
@@ -52,6 +54,7 @@ class AssemblerNode {
   std::vector<assembly::Sweep> outbox_;
   std::unique_ptr<bus::Publisher<msg::PointCloud2>> cloud_pub_;
   std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
+  std::unique_ptr<bus::Publisher<msg::TFMessage>> tf_static_pub_;
   std::vector<std::unique_ptr<bus::Subscription>> subs_;
   uint64_t published_ = 0, publish_errors_ = 0;
 };

@@ -28,6 +28,8 @@ const std::map<std::string, std::string>& known() {
       {"decode", "decode CoLa/NMEA/sync captures to JSON"},
       {"sim", "the simulator"},
       {"report", "write a report"},
+      {"record", "record every pitsense topic to an MCAP file (ros2 profile)"},
+      {"replay", "publish an MCAP recording back onto DDS (original timing or --rate)"},
   };
   return k;
 }

@@ -156,6 +156,10 @@ Result<PoseNodeConfig> load_config(const std::string& file) {
     c.pose_topic = o.get<std::string>("pose_topic");
     c.fix_topic = o.get<std::string>("fix_topic");
     c.fix_frame_id = o.get<std::string>("fix_frame_id");
+    c.tf_topic = o.get<std::string>("tf_topic");
+    c.tf_period_s = o.get<double>("tf_period_s", {0, 60});
+    if (o.has("tf_topic") && (c.tf_topic.empty() || c.tf_topic[0] != '/'))
+      o.error("tf_topic", "must be an absolute ROS topic name ('/...')");
     c.diagnostics_period_s = o.get<double>("diagnostics_period_s", {0.05, 60});
     o.finish();
   }
@@ -187,6 +191,10 @@ Status PoseNode::start() {
   auto f = bus_->advertise<msg::NavSatFix>(cfg_.fix_topic, bus::qos::stream(50));
   if (!f.ok()) return f.error();
   fix_pub_ = std::move(f.value());
+  // tf2's own QoS for /tf: reliable, volatile, depth 100.
+  auto t = bus_->advertise<msg::TFMessage>(cfg_.tf_topic, bus::qos::stream(100));
+  if (!t.ok()) return t.error();
+  tf_pub_ = std::move(t.value());
   auto d = bus_->advertise<msg::DiagnosticArray>("/pitsense/diagnostics", bus::qos::stream(50));
   if (!d.ok()) return d.error();
   diag_pub_ = std::move(d.value());
@@ -216,7 +224,14 @@ void PoseNode::on_epoch(const geo::GnssEpoch& e, SteadyTime arrival) {
   if (fix_pub_) (void)fix_pub_->publish(geo::to_navsatfix(p, cfg_.fix_frame_id));
   // No fix = no position: never published as a pose (diagnostics say why).
   if (p.status != geo::PoseStatus::kInvalid && pose_pub_) {
-    (void)pose_pub_->publish(geo::to_odometry(p));
+    const msg::Odometry o = geo::to_odometry(p);
+    (void)pose_pub_->publish(o);
+    const bool due = !last_tf_ || cfg_.tf_period_s <= 0 || p.t < *last_tf_ ||
+                     (p.t - *last_tf_).seconds() >= cfg_.tf_period_s;
+    if (tf_pub_ && due && tf_pub_->publish(geo::to_tf(o)).ok()) {
+      last_tf_ = p.t;
+      ++n_.tf_published;
+    }
   }
 }
 
@@ -307,6 +322,7 @@ void PoseNode::publish_diagnostics(SteadyTime now) {
   kv(so.values, "poses_valid", n_.poses_valid);
   kv(so.values, "poses_degraded", n_.poses_degraded);
   kv(so.values, "poses_invalid", n_.poses_invalid);
+  kv(so.values, "tf_published", n_.tf_published);
   a.status.push_back(so);
   if (diag_pub_) (void)diag_pub_->publish(a);
 }

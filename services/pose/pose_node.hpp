@@ -1,6 +1,6 @@
 // pitsense-pose node: NMEA/INS bytes (UDP, TCP client or serial) -> geo::NmeaMapper (decoding,
 // sentence -> observation mapping, epoch assembly, stream-fault counters) -> geo::PoseTracker
-// -> /pitsense/pose, /pitsense/gnss/fix, /pitsense/diagnostics.
+// -> /pitsense/pose, /pitsense/gnss/fix, /tf (site -> base_link), /pitsense/diagnostics.
 // Wiring only: every rule lives in common/geo (mapping, epochs, pose) and common/codec (NMEA);
 // this file reads the config, owns the link (open, set-up lines, watchdog, reconnect with
 // backoff) and publishes.
@@ -43,6 +43,8 @@ struct PoseNodeConfig {
   geo::NmeaMapperConfig mapper;
   geo::PoseSolverConfig solver;
   std::string pose_topic, fix_topic, fix_frame_id;
+  std::string tf_topic;    ///< site -> base_link (tf2_msgs/TFMessage), usually /tf
+  double tf_period_s = 0;  ///< 0: one transform per pose; else at most one per period (pose time)
   double diagnostics_period_s = 1.0;
 };
 
@@ -60,6 +62,7 @@ struct LinkCounters {
   uint64_t setup_lines_sent = 0, setup_errors = 0;
   uint64_t udp_errors = 0;  ///< UDP receive errors (e.g. oversize datagram)
   uint64_t epochs = 0, poses_valid = 0, poses_degraded = 0, poses_invalid = 0;
+  uint64_t tf_published = 0;  ///< /tf messages (site -> base_link)
 };
 
 class PoseNode {
@@ -95,6 +98,8 @@ class PoseNode {
   std::shared_ptr<bus::Participant> bus_;
   std::unique_ptr<bus::Publisher<msg::Odometry>> pose_pub_;
   std::unique_ptr<bus::Publisher<msg::NavSatFix>> fix_pub_;
+  std::unique_ptr<bus::Publisher<msg::TFMessage>> tf_pub_;
+  std::optional<UtcTime> last_tf_;
   std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
   geo::NmeaMapper mapper_;
   geo::PoseTracker tracker_;

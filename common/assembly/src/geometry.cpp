@@ -22,6 +22,28 @@ Eigen::Isometry3d extrinsic_from_xyz_rpy(const Eigen::Vector3d& xyz_m,
   return e;
 }
 
+std::string lidar_frame_id(const std::string& lidar_id) { return "lidar_" + lidar_id; }
+
+msg::TFMessage mount_transforms(const std::vector<LidarMount>& mounts,
+                                const std::string& base_frame, UtcTime stamp) {
+  msg::TFMessage tf;
+  tf.transforms.reserve(mounts.size());
+  for (const auto& m : mounts) {
+    msg::TransformStamped t;
+    t.header.stamp = stamp;
+    t.header.frame_id = base_frame;
+    t.child_frame_id = lidar_frame_id(m.id);
+    const Eigen::Vector3d p = m.base_to_lidar.translation();
+    t.transform.translation = {p.x(), p.y(), p.z()};
+    Eigen::Quaterniond q(m.base_to_lidar.rotation());
+    q.normalize();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();
+    t.transform.rotation = {q.x(), q.y(), q.z(), q.w()};
+    tf.transforms.push_back(std::move(t));
+  }
+  return tf;
+}
+
 Eigen::Vector3d beam_direction_lidar(double scan_angle_rad) {
   return {std::cos(scan_angle_rad), std::sin(scan_angle_rad), 0.0};
 }

@@ -28,6 +28,7 @@
 #include "sensor_msgs/msg/LaserScan.h"
 #include "sensor_msgs/msg/NavSatFix.h"
 #include "sensor_msgs/msg/PointCloud2.h"
+#include "tf2_msgs/msg/TFMessage.h"
 
 namespace pitsense::bus::internal {
 namespace {
@@ -162,6 +163,17 @@ void from_c(const C_(geometry_msgs, TransformStamped)& c, msg::TransformStamped&
   d.child_frame_id = str(c.child_frame_id);
   xyz_out(c.transform.translation, d.transform.translation);
   from_c(c.transform.rotation, d.transform.rotation);
+}
+void to_c(const msg::TFMessage& d, C_(tf2_msgs, TFMessage)& c, Arena& a) {
+  auto* t = a.alloc<C_(geometry_msgs, TransformStamped)>(d.transforms.size());
+  for (size_t i = 0; i < d.transforms.size(); ++i) to_c(d.transforms[i], t[i], a);
+  c.transforms._maximum = c.transforms._length = static_cast<uint32_t>(d.transforms.size());
+  c.transforms._buffer = t;
+  c.transforms._release = false;
+}
+void from_c(const C_(tf2_msgs, TFMessage)& c, msg::TFMessage& d) {
+  d.transforms.resize(c.transforms._length);
+  for (uint32_t i = 0; i < c.transforms._length; ++i) from_c(c.transforms._buffer[i], d.transforms[i]);
 }
 void to_c(const msg::Imu& d, C_(sensor_msgs, Imu)& c, Arena& a) {
   to_c(d.header, c.header, a);
@@ -396,6 +408,7 @@ CY_TYPE(Imu, sensor_msgs, Imu)
 CY_TYPE(Odometry, nav_msgs, Odometry)
 CY_TYPE(PoseWithCovarianceStamped, geometry_msgs, PoseWithCovarianceStamped)
 CY_TYPE(TransformStamped, geometry_msgs, TransformStamped)
+CY_TYPE(TFMessage, tf2_msgs, TFMessage)
 CY_TYPE(DiagnosticArray, diagnostic_msgs, DiagnosticArray)
 #undef CY_TYPE
 

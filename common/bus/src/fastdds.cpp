@@ -39,6 +39,7 @@
 #include "sensor_msgs/msg/LaserScanPubSubTypes.h"
 #include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 
 namespace pitsense::bus::internal {
 namespace {
@@ -52,6 +53,7 @@ namespace nm = nav_msgs::msg::dds_;
 namespace sen = sensor_msgs::msg::dds_;
 namespace dm = diagnostic_msgs::msg::dds_;
 namespace pm = pitsense_msgs::msg::dds_;
+namespace tm2 = tf2_msgs::msg::dds_;
 
 // ---------------------------------------------------------------------------------------------
 // Conversions
@@ -139,6 +141,14 @@ void from_f(const gm::TransformStamped_& f, msg::TransformStamped& d) {
   d.child_frame_id = f.child_frame_id();
   xyz_out(f.transform().translation(), d.transform.translation);
   from_f(f.transform().rotation(), d.transform.rotation);
+}
+void to_f(const msg::TFMessage& d, tm2::TFMessage_& f) {
+  f.transforms().resize(d.transforms.size());
+  for (size_t i = 0; i < d.transforms.size(); ++i) to_f(d.transforms[i], f.transforms()[i]);
+}
+void from_f(const tm2::TFMessage_& f, msg::TFMessage& d) {
+  d.transforms.resize(f.transforms().size());
+  for (size_t i = 0; i < d.transforms.size(); ++i) from_f(f.transforms()[i], d.transforms[i]);
 }
 void to_f(const msg::Imu& d, sen::Imu_& f) {
   to_f(d.header, f.header());
@@ -362,6 +372,7 @@ FA_TYPE(Imu, sen, Imu)
 FA_TYPE(Odometry, nm, Odometry)
 FA_TYPE(PoseWithCovarianceStamped, gm, PoseWithCovarianceStamped)
 FA_TYPE(TransformStamped, gm, TransformStamped)
+FA_TYPE(TFMessage, tm2, TFMessage)
 FA_TYPE(DiagnosticArray, dm, DiagnosticArray)
 #undef FA_TYPE
 

@@ -33,6 +33,7 @@ PITSENSE_BUS_TYPE(Imu, kImu)
 PITSENSE_BUS_TYPE(Odometry, kOdometry)
 PITSENSE_BUS_TYPE(PoseWithCovarianceStamped, kPoseWithCovarianceStamped)
 PITSENSE_BUS_TYPE(TransformStamped, kTransformStamped)
+PITSENSE_BUS_TYPE(TFMessage, kTFMessage)
 PITSENSE_BUS_TYPE(DiagnosticArray, kDiagnosticArray)
 #undef PITSENSE_BUS_TYPE
 
@@ -49,6 +50,7 @@ decltype(auto) with_type(TypeId id, F&& f) {
     case TypeId::kOdometry: return f(Tag<msg::Odometry>{});
     case TypeId::kPoseWithCovarianceStamped: return f(Tag<msg::PoseWithCovarianceStamped>{});
     case TypeId::kTransformStamped: return f(Tag<msg::TransformStamped>{});
+    case TypeId::kTFMessage: return f(Tag<msg::TFMessage>{});
     case TypeId::kDiagnosticArray: break;
   }
   return f(Tag<msg::DiagnosticArray>{});

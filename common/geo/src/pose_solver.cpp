@@ -228,6 +228,18 @@ msg::Odometry to_odometry(const SitePose& p, const std::string& frame_id,
   return o;
 }
 
+msg::TFMessage to_tf(const msg::Odometry& o) {
+  msg::TransformStamped t;
+  t.header = o.header;
+  t.child_frame_id = o.child_frame_id;
+  const auto& p = o.pose.pose.position;
+  t.transform.translation = {p.x, p.y, p.z};
+  t.transform.rotation = o.pose.pose.orientation;
+  msg::TFMessage tf;
+  tf.transforms.push_back(std::move(t));
+  return tf;
+}
+
 msg::NavSatFix to_navsatfix(const SitePose& p, const std::string& frame_id) {
   msg::NavSatFix f;
   f.header.stamp = p.t;

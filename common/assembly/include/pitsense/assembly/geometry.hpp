@@ -50,6 +50,13 @@ struct LidarMount {
 /// E from xyz [m] and rpy [deg] (R = Rz(yaw) Ry(pitch) Rx(roll)).
 Eigen::Isometry3d extrinsic_from_xyz_rpy(const Eigen::Vector3d& xyz_m,
                                          const Eigen::Vector3d& rpy_deg);
+/// tf2 frame of a LiDAR: "lidar_<id>", the frame_id timesync puts on its ScanFrame and LaserScan.
+std::string lidar_frame_id(const std::string& lidar_id);
+/// /tf_static: one base_frame -> lidar_<id> transform per mount (translation = E's, rotation =
+/// E's as a unit quaternion with w >= 0), all with `stamp`. tf2 convention: the transform of a
+/// child (lidar) into its parent (base_link), i.e. p_base = E * p_lidar.
+msg::TFMessage mount_transforms(const std::vector<LidarMount>& mounts,
+                                const std::string& base_frame, UtcTime stamp);
 /// Unit direction of the beam at sensor-frame scan angle theta (0 = centre) in the lidar frame.
 Eigen::Vector3d beam_direction_lidar(double scan_angle_rad);
 

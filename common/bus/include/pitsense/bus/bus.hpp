@@ -86,6 +86,7 @@ enum class TypeId {
   kOdometry,
   kPoseWithCovarianceStamped,
   kTransformStamped,
+  kTFMessage,
   kDiagnosticArray,
 };
 /// Callback on a type-erased domain sample (points to the domain type of the TypeId).
@@ -99,7 +100,7 @@ class Participant : public std::enable_shared_from_this<Participant> {
 
   /// T is one of the supported domain types (see kSupportedTypes in the implementation):
   /// msg::ScanFrame, TimeSyncStatus, LaserScan, PointCloud2, NavSatFix, Imu, Odometry,
-  /// PoseWithCovarianceStamped, TransformStamped, DiagnosticArray.
+  /// PoseWithCovarianceStamped, TransformStamped, TFMessage, DiagnosticArray.
   template <class T>
   Result<std::unique_ptr<Publisher<T>>> advertise(const std::string& ros_topic, const Qos& qos);
 

@@ -103,6 +103,9 @@ class PoseTracker {
 /// nav_msgs/Odometry: frame `site`, child `base_link`, stamp = pose time.
 msg::Odometry to_odometry(const SitePose& p, const std::string& frame_id = "site",
                           const std::string& child_frame_id = "base_link");
+/// tf2_msgs/TFMessage for /tf: the one transform header.frame_id -> child_frame_id of an
+/// odometry (site -> base_link), same stamp, translation = position, rotation = orientation.
+msg::TFMessage to_tf(const msg::Odometry& o);
 /// sensor_msgs/NavSatFix of the reference point (antenna/INS), HAE altitude, ENU covariance.
 msg::NavSatFix to_navsatfix(const SitePose& p, const std::string& frame_id = "gnss");
 

@@ -68,6 +68,11 @@ struct TransformStamped {
   Transform transform;
   bool operator==(const TransformStamped&) const = default;
 };
+/// tf2_msgs/TFMessage: /tf (site -> base_link) and /tf_static (base_link -> lidar_<id>).
+struct TFMessage {
+  std::vector<TransformStamped> transforms;
+  bool operator==(const TFMessage&) const = default;
+};
 
 /// nav_msgs/Odometry: pose in header.frame_id ("site"), twist in child_frame_id ("base_link").
 struct Odometry {

@@ -20,6 +20,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "pitsense/bus/bus.hpp"
 #include "pitsense/core/memory.hpp"
@@ -34,6 +35,11 @@ struct Spec {
   std::function<Result<Config>(const std::string&)> load;
   std::function<std::string(const Config&)> describe_valid;  // for --validate
   std::function<std::string(Node&)> describe_stopped;  // the final counters line
+  // Optional, for tools with their own arguments (pitsense-record --out F): when set, arguments
+  // other than the common ones go to it with the config file, instead of being refused.
+  std::function<Result<Config>(const std::string&, const std::vector<std::string>&)> load_args;
+  std::string usage_args;                   // shown in --help, e.g. "--out FILE.mcap"
+  std::function<int(Node&)> exit_code;      // optional: the process exit code after run()
 };
 
 template <class Config, class Node>
@@ -47,6 +53,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
   }
   std::string config_file = spec.default_config;
   bool validate_only = false;
+  std::vector<std::string> extra;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--config" && i + 1 < argc) {
@@ -55,15 +62,18 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       validate_only = true;
     } else if (a == "-h" || a == "--help") {
       std::cout << "usage: " << spec.name
+                << (spec.usage_args.empty() ? "" : " " + spec.usage_args)
                 << " [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n";
       return 0;
+    } else if (spec.load_args) {
+      extra.push_back(a);
     } else {
       std::cerr << spec.name << ": unknown argument '" << a
                 << "' (allowed: --config FILE, --validate, --dds, --domain, --dds-xml)\n";
       return 2;
     }
   }
-  auto cfg = spec.load(config_file);
+  auto cfg = spec.load_args ? spec.load_args(config_file, extra) : spec.load(config_file);
   if (!cfg.ok()) {
     std::cerr << spec.name << ": invalid configuration:\n" << cfg.error().message << "\n";
     return 2;
@@ -88,6 +98,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       std::cout << spec.name << ": running" << std::endl;
       node.run();
       std::cout << spec.name << ": stopped; " << spec.describe_stopped(node) << std::endl;
+      if (spec.exit_code) rc = spec.exit_code(node);
     }
   }
   participant.value()->shutdown();

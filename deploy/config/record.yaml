@@ -1,0 +1,9 @@
+# pitsense-record and pitsense-replay: the pitsense topics <-> one MCAP file (ros2 profile).
+# Every key is required. Units in the key names.
+lidars: [left, right]             # /pitsense/lidar/<id>/{frame,scan,time/status} are recorded
+mcap:
+  chunk_size_bytes: 4194304       # a chunk is closed (zstd-compressed, indexed) at this size
+  zstd_level: 3                   # 1..19
+replay:
+  wait_for_subscribers_s: 2.0     # before the first message, wait up to this for a reader on every topic
+  linger_s: 1.0                   # after the last message, keep the writers this long (reliable delivery)

@@ -1,0 +1,117 @@
+#include "topics.hpp"
+
+namespace pitsense::record {
+
+namespace {
+template <class F>
+Result<bool> with_msg_type(const std::string& t, F&& f) {
+  if (t == "pitsense_msgs/msg/ScanFrame") return f(static_cast<msg::ScanFrame*>(nullptr));
+  if (t == "pitsense_msgs/msg/TimeSyncStatus") return f(static_cast<msg::TimeSyncStatus*>(nullptr));
+  if (t == "sensor_msgs/msg/LaserScan") return f(static_cast<msg::LaserScan*>(nullptr));
+  if (t == "sensor_msgs/msg/PointCloud2") return f(static_cast<msg::PointCloud2*>(nullptr));
+  if (t == "sensor_msgs/msg/NavSatFix") return f(static_cast<msg::NavSatFix*>(nullptr));
+  if (t == "sensor_msgs/msg/Imu") return f(static_cast<msg::Imu*>(nullptr));
+  if (t == "nav_msgs/msg/Odometry") return f(static_cast<msg::Odometry*>(nullptr));
+  if (t == "geometry_msgs/msg/PoseWithCovarianceStamped")
+    return f(static_cast<msg::PoseWithCovarianceStamped*>(nullptr));
+  if (t == "geometry_msgs/msg/TransformStamped") return f(static_cast<msg::TransformStamped*>(nullptr));
+  if (t == "tf2_msgs/msg/TFMessage") return f(static_cast<msg::TFMessage*>(nullptr));
+  if (t == "diagnostic_msgs/msg/DiagnosticArray") return f(static_cast<msg::DiagnosticArray*>(nullptr));
+  return make_error("unsupported_type", "ROS 2 type '" + t + "' is not a pitsense bus type");
+}
+
+template <class T>
+int64_t stamp_of(const T& s) {
+  if constexpr (requires { s.header.stamp.ns; }) {
+    return s.header.stamp.ns;
+  } else {
+    return 0;
+  }
+}
+
+template <class T>
+class TypedCdrPublisher : public CdrPublisher {
+ public:
+  TypedCdrPublisher(std::unique_ptr<bus::Publisher<T>> p, bus::Vendor v) : p_(std::move(p)), v_(v) {}
+  Status publish(std::span<const uint8_t> cdr) override {
+    auto s = bus::deserialize<T>(v_, cdr);
+    if (!s.ok()) return s.error();
+    return p_->publish(s.value());
+  }
+  int matched_readers() const override { return p_->matched_readers(); }
+
+ private:
+  std::unique_ptr<bus::Publisher<T>> p_;
+  bus::Vendor v_;
+};
+}  // namespace
+
+std::vector<Topic> pitsense_topics(const std::vector<std::string>& lidar_ids) {
+  std::vector<std::pair<std::string, std::string>> t = {
+      {"/pitsense/time/status", "pitsense_msgs/msg/TimeSyncStatus"},
+      {"/pitsense/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"},
+      {"/pitsense/pose", "nav_msgs/msg/Odometry"},
+      {"/pitsense/gnss/fix", "sensor_msgs/msg/NavSatFix"},
+      {"/pitsense/cloud/assembled", "sensor_msgs/msg/PointCloud2"},
+      {"/pitsense/cloud/conditioned", "sensor_msgs/msg/PointCloud2"},
+      {"/tf", "tf2_msgs/msg/TFMessage"},
+      {"/tf_static", "tf2_msgs/msg/TFMessage"},
+  };
+  for (const auto& id : lidar_ids) {
+    t.emplace_back("/pitsense/lidar/" + id + "/frame", "pitsense_msgs/msg/ScanFrame");
+    t.emplace_back("/pitsense/lidar/" + id + "/scan", "sensor_msgs/msg/LaserScan");
+    t.emplace_back("/pitsense/lidar/" + id + "/time/status", "pitsense_msgs/msg/TimeSyncStatus");
+  }
+  std::vector<Topic> out;
+  for (auto& [n, ty] : t) out.push_back({n, ty, qos_for(n, ty)});
+  return out;
+}
+
+bus::Qos qos_for(const std::string& topic, const std::string& t) {
+  // As the services advertise them (timesync, pose, assembler, conditioner).
+  if (t == "tf2_msgs/msg/TFMessage") return topic == "/tf_static" ? bus::qos::state() : bus::qos::stream(100);
+  if (t == "pitsense_msgs/msg/TimeSyncStatus") return bus::qos::state();
+  if (t == "sensor_msgs/msg/PointCloud2") return bus::qos::cloud(4);
+  if (t == "sensor_msgs/msg/LaserScan") return bus::qos::sensor();
+  if (t == "nav_msgs/msg/Odometry") return bus::qos::stream(200);
+  return bus::qos::stream(50);
+}
+
+bool supported_type(const std::string& t) {
+  return with_msg_type(t, [](auto*) -> Result<bool> { return true; }).ok();
+}
+
+Result<std::unique_ptr<bus::Subscription>> subscribe_cdr(
+    bus::Participant& p, const Topic& topic,
+    std::function<void(std::vector<uint8_t>, int64_t)> on_sample) {
+  std::unique_ptr<bus::Subscription> sub;
+  const bus::Vendor v = p.vendor();
+  auto r = with_msg_type(topic.ros_type, [&](auto* tag) -> Result<bool> {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    auto s = p.subscribe<T>(topic.name, topic.qos, [v, on_sample](const T& sample) {
+      auto cdr = bus::serialize(v, sample);
+      if (cdr.ok()) on_sample(std::move(cdr.value()), stamp_of(sample));
+    });
+    if (!s.ok()) return s.error();
+    sub = std::move(s.value());
+    return true;
+  });
+  if (!r.ok()) return r.error();
+  return sub;
+}
+
+Result<std::unique_ptr<CdrPublisher>> advertise_cdr(bus::Participant& p, const Topic& topic) {
+  std::unique_ptr<CdrPublisher> pub;
+  const bus::Vendor v = p.vendor();
+  auto r = with_msg_type(topic.ros_type, [&](auto* tag) -> Result<bool> {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    auto w = p.advertise<T>(topic.name, topic.qos);
+    if (!w.ok()) return w.error();
+    pub = std::make_unique<TypedCdrPublisher<T>>(std::move(w.value()), v);
+    return true;
+  });
+  if (!r.ok()) return r.error();
+  return pub;
+}
+
+}  // namespace pitsense::record

@@ -1,0 +1,45 @@
+// The pitsense topics that pitsense-record writes and pitsense-replay publishes: name, ROS 2
+// type and the QoS of their publishers (so a recorder's reader matches the writer exactly and a
+// replay's writer matches the services' readers), plus the typed bus calls per ROS 2 type.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "pitsense/bus/bus.hpp"
+
+namespace pitsense::record {
+
+struct Topic {
+  std::string name;      // "/pitsense/pose"
+  std::string ros_type;  // "nav_msgs/msg/Odometry"
+  bus::Qos qos;
+};
+
+/// Every topic the pitsense services publish, for the given LiDAR ids.
+std::vector<Topic> pitsense_topics(const std::vector<std::string>& lidar_ids);
+/// The QoS the services publish `topic` of `ros_type` with (table above; by type otherwise).
+bus::Qos qos_for(const std::string& topic, const std::string& ros_type);
+/// True when pitsense can carry `ros_type` (a bus type with a ros2msg schema).
+bool supported_type(const std::string& ros_type);
+
+/// Subscribes `topic`; every sample arrives as its CDR (the vendor's serialization).
+Result<std::unique_ptr<bus::Subscription>> subscribe_cdr(
+    bus::Participant& p, const Topic& topic,
+    std::function<void(std::vector<uint8_t> cdr, int64_t stamp_ns)> on_sample);
+
+/// A publisher that takes CDR: deserializes (validating) and publishes.
+class CdrPublisher {
+ public:
+  virtual ~CdrPublisher() = default;
+  virtual Status publish(std::span<const uint8_t> cdr) = 0;
+  virtual int matched_readers() const = 0;
+};
+Result<std::unique_ptr<CdrPublisher>> advertise_cdr(bus::Participant& p, const Topic& topic);
+
+}  // namespace pitsense::record
