@@ -1,6 +1,7 @@
 # pitsense-record and pitsense-replay: the pitsense topics <-> one MCAP file (ros2 profile).
 # Every key is required. Units in the key names.
 lidars: [left, right]             # /pitsense/lidar/<id>/{frame,scan,time/status} are recorded
+progress_period_s: 5.0            # pitsense-record prints a "progress:" line with the counts this often
 mcap:
   chunk_size_bytes: 4194304       # a chunk is closed (zstd-compressed, indexed) at this size
   zstd_level: 3                   # 1..19

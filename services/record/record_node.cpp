@@ -17,13 +17,19 @@ Result<RecordConfig> load_record_config(const std::string& file,
   auto root = reader.root();
   RecordConfig c;
   c.lidar_ids = root.get_string_list("lidars");
+  c.progress_period_s = root.get<double>("progress_period_s", {0.1, 3600});
   {
     auto m = root.child("mcap");
     c.chunk_size_bytes = static_cast<uint64_t>(m.get<double>("chunk_size_bytes", {1024, 1 << 30}));
     c.zstd_level = m.get<int>("zstd_level", {1, 19});
     m.finish();
   }
-  (void)root.child("replay");  // read by pitsense-replay
+  {
+    auto r = root.child("replay");  // read by pitsense-replay
+    (void)r.get<double>("wait_for_subscribers_s");
+    (void)r.get<double>("linger_s");
+    r.finish();
+  }
   root.finish();
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--out" && i + 1 < args.size()) {
@@ -99,11 +105,16 @@ Status RecordNode::drain() {
 }
 
 void RecordNode::run() {
+  auto next_progress = std::chrono::steady_clock::now();
   while (!io::wait_for_shutdown(200)) {
     if (auto st = drain(); !st.ok()) {
       std::cerr << "pitsense-record: " << st.error().to_string() << "\n";
       failed_ = true;
       return;
+    }
+    if (std::chrono::steady_clock::now() >= next_progress) {
+      std::cout << "pitsense-record: progress: " << describe() << std::endl;
+      next_progress += std::chrono::milliseconds(static_cast<int64_t>(cfg_.progress_period_s * 1000));
     }
   }
   // Stop the callbacks first, then close the last chunk and write the summary.

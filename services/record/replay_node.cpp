@@ -20,13 +20,20 @@ Result<ReplayConfig> load_replay_config(const std::string& file,
   auto root = reader.root();
   ReplayConfig c;
   (void)root.get_string_list("lidars");  // read by pitsense-record
-  (void)root.child("mcap");
+  (void)root.get<double>("progress_period_s");
+  {
+    auto m = root.child("mcap");
+    (void)m.get<double>("chunk_size_bytes");
+    (void)m.get<int>("zstd_level");
+    m.finish();
+  }
   {
     auto r = root.child("replay");
     c.wait_for_subscribers_s = r.get<double>("wait_for_subscribers_s", {0, 600});
     c.linger_s = r.get<double>("linger_s", {0, 600});
     r.finish();
   }
+  root.finish();
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--rate" && i + 1 < args.size()) {

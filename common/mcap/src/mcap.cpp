@@ -417,8 +417,11 @@ Result<ChunkContents> decode_chunk(std::span<const uint8_t> c, uint64_t at,
 // Writer
 
 Writer::Writer(WriterOptions options) : opt_(std::move(options)) {
+  // The data-section CRC covers every byte before DataEnd, from the leading magic on.
+  const auto header = encode(Header{opt_.profile, opt_.library});
+  data_crc_ = crc32(header, crc32({kMagic, 8}));
   emit(std::span<const uint8_t>(kMagic, 8));
-  emit(encode(Header{opt_.profile, opt_.library}));
+  emit(header);
 }
 
 void Writer::emit(std::span<const uint8_t> bytes) {

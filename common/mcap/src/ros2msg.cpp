@@ -110,9 +110,10 @@ std::vector<std::string> ros2_msg_dependencies(const std::string& text, const st
     const auto hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
     std::istringstream words(line);
-    std::string type, name;
+    std::string type, name, rest;
     if (!(words >> type >> name)) continue;
-    if (line.find('=') != std::string::npos) continue;  // constant
+    words >> rest;
+    if (name.find('=') != std::string::npos || rest.rfind('=', 0) == 0) continue;  // constant
     type = type.substr(0, type.find('['));
     type = type.substr(0, type.find("<="));  // bounded string
     if (primitives().count(type)) continue;

@@ -13,3 +13,7 @@ if(TARGET pitsense::assembler_node AND TARGET pitsense::sim)
   pitsense_gtest(NAME assembler_config_test SOURCES config_test.cpp
     LIBS pitsense::assembler_node pitsense::sim LABELS unit)
 endif()
+# /tf_static (mounts) and /tf (pose) contents.
+if(TARGET pitsense::geo)
+  pitsense_gtest(NAME tf_unit_test SOURCES tf_test.cpp LIBS pitsense::assembly pitsense::geo LABELS unit)
+endif()

@@ -107,7 +107,7 @@ TEST(Mcap, HandBuiltRecords) {
                               0, 0, 0, 'c', 'd', 'r', 10, 0, 0, 0, 1, 0, 0, 0, 'k', 1, 0, 0, 0,
                               'v'}));
   Schema s{1, "n", "e", {9}};
-  EXPECT_EQ(encode(s), bytes({0x03, 16, 0, 0, 0, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 'n', 1, 0, 0, 0, 'e',
+  EXPECT_EQ(encode(s), bytes({0x03, 17, 0, 0, 0, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 'n', 1, 0, 0, 0, 'e',
                               1, 0, 0, 0, 9}));
   // Decoding is the inverse, and a short record names the record and the offset.
   auto enc = encode(c);
@@ -125,22 +125,22 @@ TEST(Mcap, EmptyFileLayoutKnownAnswer) {
   Writer w({.profile = "", .library = "", .compression = Compression::kNone});
   ASSERT_TRUE(w.finish().ok());
   const auto f = w.take_output();
-  // magic 8 + Header 9+8 + DataEnd 9+4 = 38 = summary start; Statistics (9+50 bytes: 46 fixed
-  // + 4 map length) = 59 -> summary offset at 97 (one group, 9+17 = 26) -> footer at 123.
-  ASSERT_EQ(f.size(), 123u + 29u + 8u);
+  // magic 8 + Header 9+8 + DataEnd 9+4 = 38 = summary start; Statistics 9 + 46 (42 fixed + 4
+  // map length) = 55 -> summary offset at 93 (one group, 9+17 = 26) -> footer at 119.
+  ASSERT_EQ(f.size(), 119u + 29u + 8u);
   EXPECT_TRUE(std::equal(f.begin(), f.begin() + 8, kMagic));
   EXPECT_TRUE(std::equal(f.end() - 8, f.end(), kMagic));
   EXPECT_EQ(f[25], kDataEnd);
   const uint32_t data_crc = crc32({f.data(), 25});  // magic + header
   EXPECT_EQ(f[34] | f[35] << 8 | f[36] << 16 | static_cast<uint32_t>(f[37]) << 24, data_crc);
   EXPECT_EQ(f[38], kStatistics);
-  EXPECT_EQ(f[97], kSummaryOffset);
-  EXPECT_EQ(f[123], kFooter);
-  auto foot = decode_footer({f.data() + 123 + 9, 20}, 123);
+  EXPECT_EQ(f[93], kSummaryOffset);
+  EXPECT_EQ(f[119], kFooter);
+  auto foot = decode_footer({f.data() + 119 + 9, 20}, 119);
   ASSERT_TRUE(foot.ok());
   EXPECT_EQ(foot->summary_start, 38u);
-  EXPECT_EQ(foot->summary_offset_start, 97u);
-  EXPECT_EQ(foot->summary_crc, crc32({f.data() + 38, 123 + 9 + 16 - 38}));
+  EXPECT_EQ(foot->summary_offset_start, 93u);
+  EXPECT_EQ(foot->summary_crc, crc32({f.data() + 38, 119 + 9 + 16 - 38}));
   auto r = stream(f, 7);
   EXPECT_FALSE(r.error) << r.error->to_string();
   ASSERT_TRUE(r.stats);
@@ -336,7 +336,7 @@ TEST(Mcap, UnsupportedCompressionIsNamed) {
   f.insert(f.end(), h.begin(), h.end());
   std::vector<uint8_t> c;
   for (int i = 0; i < 28; ++i) c.push_back(0);
-  for (int x : {3, 0, 0, 0, 'l', 'z', '4'}) c.push_back(static_cast<uint8_t>(x));
+  for (int x : {3, 0, 0, 0, int{'l'}, int{'z'}, int{'4'}}) c.push_back(static_cast<uint8_t>(x));
   for (int i = 0; i < 8; ++i) c.push_back(0);
   auto rec = record(kChunk, c);
   const uint64_t at = f.size();
