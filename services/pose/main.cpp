@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
                     std::to_string(n.poses_invalid) + "); stream faults " +
                     std::to_string(node.stream_counters().faults()) + ", link losses " +
                     std::to_string(n.link_losses) + ", watchdog timeouts " +
-                    std::to_string(n.watchdog_timeouts);
+                    std::to_string(n.watchdog_timeouts) + ", tf published " +
+                    std::to_string(n.tf_published);
            }});
 }

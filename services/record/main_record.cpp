@@ -13,10 +13,10 @@ int main(int argc, char** argv) {
       argc, argv,
       {.name = "pitsense-record",
        .default_config = "deploy/config/record.yaml",
-       .load = nullptr,
+       .load = {},
        .describe_valid = [](const Config& c) { return std::to_string(c.lidar_ids.size()) + " LiDARs -> " + c.out; },
-       .describe_stopped = [](Node& n) { return n.describe(); },
-       .load_args = &record::load_record_config,
-       .usage_args = "--out FILE.mcap",
+       .describe_stopped = [](Node& n) { return n.describe(); }},
+      {.load = &record::load_record_config,
+       .usage = "--out FILE.mcap",
        .exit_code = [](Node& n) { return n.exit_code(); }});
 }

@@ -13,10 +13,10 @@ int main(int argc, char** argv) {
       argc, argv,
       {.name = "pitsense-replay",
        .default_config = "deploy/config/record.yaml",
-       .load = nullptr,
+       .load = {},
        .describe_valid = [](const Config& c) { return c.file; },
-       .describe_stopped = [](Node& n) { return n.describe(); },
-       .load_args = &record::load_replay_config,
-       .usage_args = "FILE.mcap [--rate R|max] [--topics /a,/b]",
+       .describe_stopped = [](Node& n) { return n.describe(); }},
+      {.load = &record::load_replay_config,
+       .usage = "FILE.mcap [--rate R|max] [--topics /a,/b]",
        .exit_code = [](Node& n) { return n.exit_code(); }});
 }

@@ -889,7 +889,7 @@ Status MemorySource::read(uint64_t offset, std::span<uint8_t> out) {
                    std::to_string(bytes_.size()) + "-byte file",
                offset);
   }
-  std::memcpy(out.data(), bytes_.data() + offset, out.size());
+  if (!out.empty()) std::memcpy(out.data(), bytes_.data() + offset, out.size());
   return Ok{};
 }
 

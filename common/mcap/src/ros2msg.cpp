@@ -126,23 +126,34 @@ std::vector<std::string> ros2_msg_dependencies(const std::string& text, const st
   return deps;
 }
 
+namespace {
+// Depth first, pre-order; a type's dependencies in the sorted order of their "pkg/Name" (ROS 2
+// keeps them in a std::set); each type once.
+bool append_deps(const std::string& type, std::set<std::string>& done, std::string& out) {
+  auto def = ros2_msg_definition(type);
+  if (!def) return false;
+  std::set<std::string> deps;  // sorted by short name, mapped back to the full name
+  std::map<std::string, std::string> full_of;
+  for (const auto& d : ros2_msg_dependencies(*def, type.substr(0, type.find('/')))) {
+    full_of[short_name(d)] = d;
+  }
+  for (const auto& [short_n, full] : full_of) {
+    if (!done.insert(full).second) continue;
+    auto dd = ros2_msg_definition(full);
+    if (!dd) return false;
+    out += "\n" + std::string(80, '=') + "\nMSG: " + short_n + "\n" + *dd;
+    if (!append_deps(full, done, out)) return false;
+  }
+  return true;
+}
+}  // namespace
+
 std::optional<std::string> ros2msg_schema(const std::string& type) {
   auto own = ros2_msg_definition(type);
   if (!own) return std::nullopt;
   std::string out = *own;
   std::set<std::string> done = {type};
-  auto pkg_of = [](const std::string& t) { return t.substr(0, t.find('/')); };
-  std::vector<std::string> stack = ros2_msg_dependencies(*own, pkg_of(type));
-  while (!stack.empty()) {
-    const std::string t = stack.back();
-    stack.pop_back();
-    if (done.count(t)) continue;
-    auto def = ros2_msg_definition(t);
-    if (!def) return std::nullopt;
-    done.insert(t);
-    out += "\n" + std::string(80, '=') + "\nMSG: " + short_name(t) + "\n" + *def;
-    for (const auto& d : ros2_msg_dependencies(*def, pkg_of(t))) stack.push_back(d);
-  }
+  if (!append_deps(type, done, out)) return std::nullopt;
   return out;
 }
 

@@ -347,17 +347,31 @@ TEST(Mcap, UnsupportedCompressionIsNamed) {
   EXPECT_EQ(r.error->where, "byte " + std::to_string(at));
 }
 
-TEST(Ros2Msg, SchemaConcatenationOrderAndDependencies) {
-  auto s = ros2msg_schema("tf2_msgs/msg/TFMessage");
-  ASSERT_TRUE(s);
+namespace {
+std::vector<std::string> msg_order(const std::string& type) {
+  auto s = ros2msg_schema(type);
   const std::string sep = "\n" + std::string(80, '=') + "\nMSG: ";
   std::vector<std::string> order;
   for (size_t p = s->find(sep); p != std::string::npos; p = s->find(sep, p + 1)) {
     const size_t b = p + sep.size();
     order.push_back(s->substr(b, s->find('\n', b) - b));
   }
-  // The order ROS 2's recorder writes (the nav2 fixture's schema has the same).
-  EXPECT_EQ(order, (std::vector<std::string>{"geometry_msgs/TransformStamped",
+  return order;
+}
+}  // namespace
+
+TEST(Ros2Msg, SchemaConcatenationOrderAndDependencies) {
+  auto s = ros2msg_schema("tf2_msgs/msg/TFMessage");
+  ASSERT_TRUE(s);
+  // The order ROS 2's recorder writes (the nav2 fixture's schemas have the same): depth first,
+  // each type's dependencies sorted by name.
+  EXPECT_EQ(msg_order("nav_msgs/msg/Odometry"),
+            (std::vector<std::string>{"geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose",
+                                      "geometry_msgs/Point", "geometry_msgs/Quaternion",
+                                      "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
+                                      "geometry_msgs/Vector3", "std_msgs/Header",
+                                      "builtin_interfaces/Time"}));
+  EXPECT_EQ(msg_order("tf2_msgs/msg/TFMessage"), (std::vector<std::string>{"geometry_msgs/TransformStamped",
                                              "geometry_msgs/Transform", "geometry_msgs/Quaternion",
                                              "geometry_msgs/Vector3", "std_msgs/Header",
                                              "builtin_interfaces/Time"}));

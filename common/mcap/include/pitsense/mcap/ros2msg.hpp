@@ -2,8 +2,8 @@
 // ROS 2 message definitions (.msg text) of every type pitsense puts on the bus, and the
 // `ros2msg` schema text of the MCAP ros2 profile: the type's own definition, then each
 // dependency once as "\n" + 80 '=' + "\nMSG: pkg/Name\n" + its definition, in the order ROS 2's
-// recorder emits them (a stack: a type's field types are pushed in field order and popped last
-// first). The definitions carry the fields and constants without the upstream comments.
+// recorder emits them (depth first, pre-order, each type's dependencies sorted by "pkg/Name").
+// The definitions carry the fields, defaults and constants without the upstream comments.
 #pragma once
 
 #include <optional>

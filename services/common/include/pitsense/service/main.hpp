@@ -35,15 +35,21 @@ struct Spec {
   std::function<Result<Config>(const std::string&)> load;
   std::function<std::string(const Config&)> describe_valid;  // for --validate
   std::function<std::string(Node&)> describe_stopped;  // the final counters line
-  // Optional, for tools with their own arguments (pitsense-record --out F): when set, arguments
-  // other than the common ones go to it with the config file, instead of being refused.
-  std::function<Result<Config>(const std::string&, const std::vector<std::string>&)> load_args;
-  std::string usage_args;                   // shown in --help, e.g. "--out FILE.mcap"
-  std::function<int(Node&)> exit_code;      // optional: the process exit code after run()
+};
+
+/// Optional, for tools with their own arguments (pitsense-record --out F): arguments other than
+/// the common ones go to `load` with the config file (instead of being refused), and the exit
+/// code after run() comes from the node.
+template <class Config, class Node>
+struct ToolArgs {
+  std::function<Result<Config>(const std::string&, const std::vector<std::string>&)> load;
+  std::string usage;                   // shown in --help, e.g. "--out FILE.mcap"
+  std::function<int(Node&)> exit_code;
 };
 
 template <class Config, class Node>
-int run(int argc, char** argv, const Spec<Config, Node>& spec) {
+int run(int argc, char** argv, const Spec<Config, Node>& spec,
+        const ToolArgs<Config, Node>& tool = {}) {
   keep_freed_memory();  // sweep-sized buffers are reused, not page-faulted in every cycle
   io::install_shutdown_handlers();
   auto bus_opts = bus::parse_options(argc, argv);
@@ -62,10 +68,10 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       validate_only = true;
     } else if (a == "-h" || a == "--help") {
       std::cout << "usage: " << spec.name
-                << (spec.usage_args.empty() ? "" : " " + spec.usage_args)
+                << (tool.usage.empty() ? "" : " " + tool.usage)
                 << " [--config FILE] [--validate] [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE]\n";
       return 0;
-    } else if (spec.load_args) {
+    } else if (tool.load) {
       extra.push_back(a);
     } else {
       std::cerr << spec.name << ": unknown argument '" << a
@@ -73,7 +79,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       return 2;
     }
   }
-  auto cfg = spec.load_args ? spec.load_args(config_file, extra) : spec.load(config_file);
+  auto cfg = tool.load ? tool.load(config_file, extra) : spec.load(config_file);
   if (!cfg.ok()) {
     std::cerr << spec.name << ": invalid configuration:\n" << cfg.error().message << "\n";
     return 2;
@@ -98,7 +104,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       std::cout << spec.name << ": running" << std::endl;
       node.run();
       std::cout << spec.name << ": stopped; " << spec.describe_stopped(node) << std::endl;
-      if (spec.exit_code) rc = spec.exit_code(node);
+      if (tool.exit_code) rc = tool.exit_code(node);
     }
   }
   participant.value()->shutdown();
