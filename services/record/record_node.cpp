@@ -99,6 +99,7 @@ Status RecordNode::drain() {
   }
   if (out.empty()) return Ok{};
   file_.write(reinterpret_cast<const char*>(out.data()), static_cast<std::streamsize>(out.size()));
+  file_.flush();  // on disk now: a killed recorder leaves every chunk written so far
   if (!file_) return make_error("record_write", "write to '" + cfg_.out + "' failed", cfg_.out);
   bytes_written_ += out.size();
   return Ok{};

@@ -13,9 +13,9 @@
 #   run_mcap.sh BIN_DIR SOURCE_DIR WORK_DIR
 # Every wait is bounded; every process started here is ended here, by its PID.
 set -uo pipefail
-bin="$1"; src="$2"; work="$3"
+bin="$(cd "$1" && pwd)"; src="$(cd "$2" && pwd)"; work="$3"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-rm -rf "$work"; mkdir -p "$work"
+rm -rf "$work"; mkdir -p "$work"; work="$(cd "$work" && pwd)"
 t_start=$(date +%s)
 
 # The npm reader: installed from the committed lock file into the build tree.
@@ -27,7 +27,7 @@ fi
 cp "$here/js/check.js" "$js/check.js"
 check() { node "$js/check.js" "$@"; }
 
-dom=$(( 100 + ($$ % 60) ))
+dom=$(( 100 + ($$ % 30) * 4 ))   # this run uses dom .. dom+3 (at most 219 < 232)
 base=$(( 41000 + ($$ % 400) * 20 ))
 sync_port=$base; nmea_port=$((base + 1)); time_port=$((base + 2)); cola_base=$((base + 10))
 pids=()
@@ -48,8 +48,10 @@ sed -e "s/^mode: .*/mode: hardware_sync/" \
     "$src/deploy/config/timesync.yaml" > "$work/timesync.yaml"
 sed -e "s/127.0.0.1:5601/127.0.0.1:$nmea_port/" "$src/deploy/config/pose.yaml" > "$work/pose.yaml"
 sed -e "s/^progress_period_s: .*/progress_period_s: 0.5/" "$src/deploy/config/record.yaml" > "$work/record.yaml"
-# The paper scene with a short swing (+-30 deg): about two sweeps in 14 s of simulated time.
+# The paper scene with a short swing (+-30 deg, so about two sweeps in 14 s of simulated time)
+# and the objects it sweeps (door, tree, human; the others lie outside +-30 deg +- 45 deg).
 sed -e "s/swing: {from_deg: -100, to_deg: 100,/swing: {from_deg: -30, to_deg: 30,/" \
+    -e "/name: material_stack/d" -e "/name: fence/d" -e "/name: building/d" \
     "$src/deploy/scenes/paper.yaml" > "$work/scene.yaml"
 
 # ---- 1. live run -------------------------------------------------------------------------
@@ -59,9 +61,10 @@ export PITSENSE_DOMAIN=$dom
 "$bin/pitsense-assembler" --config "$src/deploy/config/assembler.yaml" > "$work/assembler.log" 2>&1 & asm=$!; pids+=($asm)
 "$bin/pitsense-pose" --config "$work/pose.yaml" > "$work/pose.log" 2>&1 & pose=$!; pids+=($pose)
 "$bin/pitsense-timesync" --config "$work/timesync.yaml" > "$work/timesync.log" 2>&1 & ts=$!; pids+=($ts)
-for f in record conditioner assembler pose timesync; do
+for f in record conditioner assembler pose; do
   wait_for 30 "$work/$f.log" ": running" || { echo "FAIL: $f did not start"; cat "$work/$f.log"; exit 1; }
 done
+wait_for 30 "$work/timesync.log" "frames on udp" || { echo "FAIL: timesync did not start"; cat "$work/timesync.log"; exit 1; }
 sleep 2   # discovery
 timeout 120 "$bin/pitsense-sim" --scene "$work/scene.yaml" --duration 14 --quiet --time sim --speed 2 \
   --sync-udp "127.0.0.1:$sync_port" --nmea-udp "127.0.0.1:$nmea_port" > "$work/sim.log" 2>&1
@@ -75,8 +78,8 @@ while (( $(date +%s) < end )) && (( $(rec_count "$work/record.log" /pitsense/clo
 stop "$cond" "$pose" "$ts"
 sleep 1
 stop "$rec"
-n_cond=$(grep -oE "published [0-9]+, rejected" "$work/conditioner.log" | awk '{print $2}')
-n_pose=$(grep -oE "valid [0-9]+, degraded [0-9]+" "$work/pose.log" | awk '{print $2 + $4}' | sed 's/,//')
+n_cond=$(grep -oE "published [0-9]+, rejected" "$work/conditioner.log" | grep -oE "[0-9]+")
+n_pose=$(grep -oE "valid [0-9]+, degraded [0-9]+" "$work/pose.log" | grep -oE "[0-9]+" | awk '{s += $1} END {print s}')
 n_tf=$(grep -oE "tf published [0-9]+" "$work/pose.log" | awk '{print $3}')
 echo "--- live: assembler $n_asm sweeps, conditioner $n_cond, poses $n_pose, tf $n_tf"
 tail -n 1 "$work/record.log"
@@ -97,7 +100,7 @@ echo "--- @mcap/core reads live.mcap ($(stat -c %s "$work/live.mcap") bytes)"
 check live "$work/live.mcap" "$work/expect.json" || fail=1
 
 # ---- 2. replay -> conditioner: byte-identical ---------------------------------------------
-export PITSENSE_DOMAIN=$(( dom + 60 ))
+export PITSENSE_DOMAIN=$(( dom + 1 ))
 "$bin/pitsense-record" --config "$work/record.yaml" --out "$work/replay.mcap" > "$work/record2.log" 2>&1 & rec2=$!; pids+=($rec2)
 "$bin/pitsense-conditioner" --config "$src/deploy/config/conditioner.yaml" > "$work/conditioner2.log" 2>&1 & cond2=$!; pids+=($cond2)
 wait_for 30 "$work/record2.log" ": running" && wait_for 30 "$work/conditioner2.log" ": running" || { echo "FAIL: replay side did not start"; exit 1; }
@@ -127,7 +130,7 @@ head -c "$cut" "$work/live.mcap" > "$work/truncated.mcap"
 k=0
 for bad in corrupt truncated; do
   k=$((k + 1))
-  export PITSENSE_DOMAIN=$(( dom + 120 + k ))
+  export PITSENSE_DOMAIN=$(( dom + 1 + k ))
   "$bin/pitsense-record" --config "$work/record.yaml" --out "$work/$bad.got.mcap" > "$work/record_$bad.log" 2>&1 & rec3=$!; pids+=($rec3)
   wait_for 30 "$work/record_$bad.log" ": running" || { echo "FAIL: record ($bad) did not start"; exit 1; }
   timeout 60 "$bin/pitsense-replay" --config "$work/record.yaml" "$work/$bad.mcap" --rate 4 --topics /pitsense/cloud/assembled > "$work/replay_$bad.log" 2>&1
