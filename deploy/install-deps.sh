@@ -15,6 +15,8 @@ packages=(
   libpcl-dev libprotobuf-dev protobuf-compiler libzstd-dev libpng-dev
   # reference implementations used by tests (CGAL bilateral smoothing)
   libcgal-dev
+  # MCAP (common/mcap): CRC-32 from zlib (zstd is above)
+  zlib1g-dev
   # tests, fuzzing, network-namespace tests, report plots
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   iproute2 nftables procps psmisc python3 python3-matplotlib python3-numpy

@@ -22,5 +22,5 @@ if(TARGET pitsense-record AND TARGET pitsense-replay AND TARGET pitsense-sim AND
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_mcap.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/run)
   set_tests_properties(integration.mcap.RecordReplayReadByMcapCore
-    PROPERTIES LABELS "integration;mcap" TIMEOUT 240 RUN_SERIAL TRUE)
+    PROPERTIES LABELS "integration;mcap" TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()

@@ -17,6 +17,9 @@ bin="$(cd "$1" && pwd)"; src="$(cd "$2" && pwd)"; work="$3"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 rm -rf "$work"; mkdir -p "$work"; work="$(cd "$work" && pwd)"
 t_start=$(date +%s)
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
+  echo "SKIP: Node.js and npm are needed to read the files with @mcap/core"; exit 77
+fi
 
 # The npm reader: installed from the committed lock file into the build tree.
 js="$work/../js"
