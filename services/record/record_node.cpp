@@ -68,21 +68,26 @@ Status RecordNode::start() {
   }
   for (size_t i = 0; i < topics_.size(); ++i) {
     auto s = subscribe_cdr(*bus_, topics_[i],
-                           [this, i](std::vector<uint8_t> cdr, int64_t) { on_sample(i, std::move(cdr)); });
+                           [this, i](Result<std::vector<uint8_t>> cdr) { on_sample(i, std::move(cdr)); });
     if (!s.ok()) return s.error();
     subs_.push_back(std::move(s.value()));
   }
   return drain();
 }
 
-void RecordNode::on_sample(size_t i, std::vector<uint8_t> cdr) {
+void RecordNode::on_sample(size_t i, Result<std::vector<uint8_t>> cdr) {
   const uint64_t now = static_cast<uint64_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(
           std::chrono::system_clock::now().time_since_epoch())
           .count());
   std::lock_guard lk(mu_);
   if (writer_.finished()) return;
-  auto st = writer_.write(channel_[i], static_cast<uint32_t>(per_topic_[i]), now, now, cdr);
+  if (!cdr.ok()) {  // a sample the bus could not serialize: counted, never written
+    ++write_errors_;
+    last_error_ = topics_[i].name + ": " + cdr.error().to_string();
+    return;
+  }
+  auto st = writer_.write(channel_[i], static_cast<uint32_t>(per_topic_[i]), now, now, cdr.value());
   if (!st.ok()) {
     ++write_errors_;
     last_error_ = st.error().to_string();

@@ -40,7 +40,7 @@ class RecordNode {
 
  private:
   Status drain();
-  void on_sample(size_t topic, std::vector<uint8_t> cdr);
+  void on_sample(size_t topic, Result<std::vector<uint8_t>> cdr);
 
   RecordConfig cfg_;
   std::shared_ptr<bus::Participant> bus_;

@@ -66,6 +66,60 @@ Result<ReplayConfig> load_replay_config(const std::string& file,
 ReplayNode::ReplayNode(ReplayConfig cfg, std::shared_ptr<bus::Participant> bus)
     : cfg_(std::move(cfg)), bus_(std::move(bus)) {}
 
+namespace {
+/// The replayed file as an mcap::Source (the indexed reader's summary: channels up front).
+class FileSource : public mcap::Source {
+ public:
+  explicit FileSource(const std::string& path) : f_(path, std::ios::binary) {
+    f_.seekg(0, std::ios::end);
+    size_ = f_ ? static_cast<uint64_t>(f_.tellg()) : 0;
+  }
+  uint64_t size() const override { return size_; }
+  Status read(uint64_t offset, std::span<uint8_t> out) override {
+    if (offset > size_ || out.size() > size_ - offset) {
+      return make_error("bad_mcap", "read past the end of the file", "byte " + std::to_string(offset));
+    }
+    f_.seekg(static_cast<std::streamoff>(offset));
+    f_.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(out.size()));
+    if (!f_) return make_error("replay_read", "read error", "byte " + std::to_string(offset));
+    return Ok{};
+  }
+
+ private:
+  std::ifstream f_;
+  uint64_t size_ = 0;
+};
+}  // namespace
+
+Status ReplayNode::open_channel(uint16_t id, const std::string& topic, const std::string& encoding,
+                                const std::string& type) {
+  if (pubs_.count(id) || skipped_.count(id)) return Ok{};
+  if (!cfg_.topics.empty() && !cfg_.topics.count(topic)) {
+    skipped_[id] = "not in --topics";
+    return Ok{};
+  }
+  if (encoding != "cdr" || !supported_type(type)) {
+    skipped_[id] = "unsupported (" + encoding + ", " + type + ")";
+    std::cerr << "pitsense-replay: skipping " << topic << ": " << skipped_[id] << "\n";
+    return Ok{};
+  }
+  auto p = advertise_cdr(*bus_, Topic{topic, type, qos_for(topic, type)});
+  if (!p.ok()) return p.error();
+  pubs_[id] = std::move(p.value());
+  return Ok{};
+}
+
+void ReplayNode::wait_for_readers() {
+  using Clock = std::chrono::steady_clock;
+  const auto until = Clock::now() + std::chrono::duration<double>(cfg_.wait_for_subscribers_s);
+  while (Clock::now() < until && !io::shutdown_requested()) {
+    bool all = true;
+    for (const auto& [id, p] : pubs_) all = all && p->matched_readers() > 0;
+    if (all) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 Status ReplayNode::start() {
   std::ifstream f(cfg_.file, std::ios::binary);
   if (!f) return make_error("replay_open", "cannot open '" + cfg_.file + "'", cfg_.file);
@@ -74,6 +128,25 @@ Status ReplayNode::start() {
 
 void ReplayNode::run() {
   using Clock = std::chrono::steady_clock;
+  {
+    // Every channel of the summary up front, so each topic's readers can match before the
+    // first message. A file without a readable summary (e.g. truncated) is streamed anyway:
+    // its channels are advertised as they are met, and the stream reports the damage.
+    FileSource src(cfg_.file);
+    auto ir = mcap::IndexedReader::open(src);
+    if (ir.ok()) {
+      for (const auto& [id, ch] : ir->summary().channels) {
+        const auto& sc = ir->summary().schemas;
+        auto st = open_channel(id, ch.topic, ch.message_encoding,
+                               sc.count(ch.schema_id) ? sc.at(ch.schema_id).name : "");
+        if (!st.ok()) {
+          std::cerr << "pitsense-replay: " << st.error().to_string() << "\n";
+          failed_ = true;
+          return;
+        }
+      }
+    }
+  }
   std::ifstream f(cfg_.file, std::ios::binary);
   mcap::StreamReader reader;
   std::vector<uint8_t> block(1 << 20);
@@ -106,21 +179,12 @@ void ReplayNode::run() {
     if (e.kind == K::kEnd) break;
     if (e.kind == K::kChannel) {
       const auto& ch = e.channel;
-      if (pubs_.count(ch.id) || skipped_.count(ch.id)) continue;
       const auto& schemas = reader.schemas();
-      const std::string type = schemas.count(ch.schema_id) ? schemas.at(ch.schema_id).name : "";
-      if (!cfg_.topics.empty() && !cfg_.topics.count(ch.topic)) {
-        skipped_[ch.id] = "not in --topics";
-      } else if (ch.message_encoding != "cdr" || !supported_type(type)) {
-        skipped_[ch.id] = "unsupported (" + ch.message_encoding + ", " + type + ")";
-        std::cerr << "pitsense-replay: skipping " << ch.topic << ": " << skipped_[ch.id] << "\n";
-      } else {
-        auto p = advertise_cdr(*bus_, Topic{ch.topic, type, qos_for(ch.topic, type)});
-        if (!p.ok()) {
-          report(p.error());
-          return;
-        }
-        pubs_[ch.id] = std::move(p.value());
+      auto st = open_channel(ch.id, ch.topic, ch.message_encoding,
+                             schemas.count(ch.schema_id) ? schemas.at(ch.schema_id).name : "");
+      if (!st.ok()) {
+        report(st.error());
+        return;
       }
       continue;
     }
@@ -131,14 +195,7 @@ void ReplayNode::run() {
       continue;
     }
     if (!started) {
-      // Give the subscribers of the first topics time to match (bounded).
-      const auto until = Clock::now() + std::chrono::duration<double>(cfg_.wait_for_subscribers_s);
-      while (Clock::now() < until && !io::shutdown_requested()) {
-        bool all = true;
-        for (const auto& [id, p] : pubs_) all = all && p->matched_readers() > 0;
-        if (all) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
+      wait_for_readers();  // bounded
       started = true;
       t0 = e.message.log_time;
       w0 = Clock::now();

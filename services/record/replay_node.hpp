@@ -28,6 +28,8 @@ Result<ReplayConfig> load_replay_config(const std::string& file, const std::vect
 
 class ReplayNode {
  public:
+  /// Advertises every channel of the file's summary (when it has a readable one) and waits for
+  /// their readers before the first message; channels met later are advertised when met.
   ReplayNode(ReplayConfig cfg, std::shared_ptr<bus::Participant> bus);
   Status start();
   void run();
@@ -39,6 +41,11 @@ class ReplayNode {
   std::shared_ptr<bus::Participant> bus_;
   std::map<uint16_t, std::unique_ptr<CdrPublisher>> pubs_;  // by channel id
   std::map<uint16_t, std::string> skipped_;                  // channel -> why
+  /// Advertises (or skips, with the reason) one channel; an error only from the bus.
+  Status open_channel(uint16_t id, const std::string& topic, const std::string& encoding,
+                      const std::string& type);
+  /// Waits up to wait_for_subscribers_s for a matched reader on every publisher.
+  void wait_for_readers();
   uint64_t published_ = 0, filtered_ = 0, publish_errors_ = 0;
   bool failed_ = false;
 };

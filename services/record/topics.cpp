@@ -21,15 +21,6 @@ Result<bool> with_msg_type(const std::string& t, F&& f) {
 }
 
 template <class T>
-int64_t stamp_of(const T& s) {
-  if constexpr (requires { s.header.stamp.ns; }) {
-    return s.header.stamp.ns;
-  } else {
-    return 0;
-  }
-}
-
-template <class T>
 class TypedCdrPublisher : public CdrPublisher {
  public:
   TypedCdrPublisher(std::unique_ptr<bus::Publisher<T>> p, bus::Vendor v) : p_(std::move(p)), v_(v) {}
@@ -83,15 +74,13 @@ bool supported_type(const std::string& t) {
 
 Result<std::unique_ptr<bus::Subscription>> subscribe_cdr(
     bus::Participant& p, const Topic& topic,
-    std::function<void(std::vector<uint8_t>, int64_t)> on_sample) {
+    std::function<void(Result<std::vector<uint8_t>>)> on_sample) {
   std::unique_ptr<bus::Subscription> sub;
   const bus::Vendor v = p.vendor();
   auto r = with_msg_type(topic.ros_type, [&](auto* tag) -> Result<bool> {
     using T = std::remove_pointer_t<decltype(tag)>;
-    auto s = p.subscribe<T>(topic.name, topic.qos, [v, on_sample](const T& sample) {
-      auto cdr = bus::serialize(v, sample);
-      if (cdr.ok()) on_sample(std::move(cdr.value()), stamp_of(sample));
-    });
+    auto s = p.subscribe<T>(topic.name, topic.qos,
+                            [v, on_sample](const T& sample) { on_sample(bus::serialize(v, sample)); });
     if (!s.ok()) return s.error();
     sub = std::move(s.value());
     return true;

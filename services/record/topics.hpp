@@ -28,10 +28,11 @@ bus::Qos qos_for(const std::string& topic, const std::string& ros_type);
 /// True when pitsense can carry `ros_type` (a bus type with a ros2msg schema).
 bool supported_type(const std::string& ros_type);
 
-/// Subscribes `topic`; every sample arrives as its CDR (the vendor's serialization).
+/// Subscribes `topic`; every sample arrives as its CDR (the vendor's serialization), or as the
+/// error that kept it from being serialized.
 Result<std::unique_ptr<bus::Subscription>> subscribe_cdr(
     bus::Participant& p, const Topic& topic,
-    std::function<void(std::vector<uint8_t> cdr, int64_t stamp_ns)> on_sample);
+    std::function<void(Result<std::vector<uint8_t>> cdr)> on_sample);
 
 /// A publisher that takes CDR: deserializes (validating) and publishes.
 class CdrPublisher {

@@ -198,3 +198,32 @@ TEST(McapFixture, OurTfMessageSchemaIsTheRecordersWithoutComments) {
     EXPECT_EQ(strip(*ours), strip(theirs)) << s.name;
   }
 }
+
+TEST(McapFixture, TfMessageCdrVectorKnownAnswer) {
+  // fixtures/ros2/cdr_vectors.json: foxglove/mcap's TFMessage vector (100 B, padding before
+  // child_frame_id and before translation.x), both vendors, decode and re-encode.
+  std::ifstream f(kDir + "cdr_vectors.json");
+  const auto j = nlohmann::json::parse(f);
+  std::string hex;
+  for (const auto& v : j["vectors"]) {
+    if (v["ros_type"] == "tf2_msgs/msg/TFMessage") hex = v["hex"].get<std::string>();
+  }
+  ASSERT_EQ(hex.size(), 200u);
+  std::vector<uint8_t> cdr;
+  for (size_t i = 0; i < hex.size(); i += 2) cdr.push_back(static_cast<uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  for (auto vendor : {bus::Vendor::kCyclone, bus::Vendor::kFastDds}) {
+    auto d = bus::deserialize<msg::TFMessage>(vendor, cdr);
+    ASSERT_TRUE(d.ok()) << d.error().to_string();
+    ASSERT_EQ(d->transforms.size(), 1u);
+    const auto& t = d->transforms[0];
+    EXPECT_EQ(t.header.stamp.ns, 1490149580LL * 1'000'000'000 + 117017840);
+    EXPECT_EQ(t.header.frame_id, "base_link");
+    EXPECT_EQ(t.child_frame_id, "radar");
+    EXPECT_EQ(t.transform.translation.x, 3.835);
+    EXPECT_EQ(t.transform.translation.y, 0.0);
+    EXPECT_EQ(t.transform.rotation.w, 1.0);
+    auto again = bus::serialize(vendor, d.value());
+    ASSERT_TRUE(again.ok());
+    EXPECT_EQ(again.value(), cdr);
+  }
+}
