@@ -35,7 +35,8 @@ Result<RecordConfig> load_record_config(const std::string& file,
     if (args[i] == "--out" && i + 1 < args.size()) {
       c.out = args[++i];
     } else {
-      reader.add_error("(arguments)", "unknown argument '" + args[i] + "' (allowed: --out FILE.mcap)");
+      reader.add_error("(arguments)",
+                       "unknown argument '" + args[i] + "' (allowed: --out FILE.mcap)");
     }
   }
   if (c.out.empty()) reader.add_error("(arguments)", "--out FILE.mcap is required");
@@ -67,8 +68,9 @@ Status RecordNode::start() {
     channel_.push_back(cid.value());
   }
   for (size_t i = 0; i < topics_.size(); ++i) {
-    auto s = subscribe_cdr(*bus_, topics_[i],
-                           [this, i](Result<std::vector<uint8_t>> cdr) { on_sample(i, std::move(cdr)); });
+    auto s = subscribe_cdr(*bus_, topics_[i], [this, i](Result<std::vector<uint8_t>> cdr) {
+      on_sample(i, std::move(cdr));
+    });
     if (!s.ok()) return s.error();
     subs_.push_back(std::move(s.value()));
   }
@@ -76,10 +78,10 @@ Status RecordNode::start() {
 }
 
 void RecordNode::on_sample(size_t i, Result<std::vector<uint8_t>> cdr) {
-  const uint64_t now = static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(
-          std::chrono::system_clock::now().time_since_epoch())
-          .count());
+  const uint64_t now =
+      static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::system_clock::now().time_since_epoch())
+                                .count());
   std::lock_guard lk(mu_);
   if (writer_.finished()) return;
   if (!cdr.ok()) {  // a sample the bus could not serialize: counted, never written
@@ -120,7 +122,8 @@ void RecordNode::run() {
     }
     if (std::chrono::steady_clock::now() >= next_progress) {
       std::cout << "pitsense-record: progress: " << describe() << std::endl;
-      next_progress += std::chrono::milliseconds(static_cast<int64_t>(cfg_.progress_period_s * 1000));
+      next_progress +=
+          std::chrono::milliseconds(static_cast<int64_t>(cfg_.progress_period_s * 1000));
     }
   }
   // Stop the callbacks first, then close the last chunk and write the summary.
@@ -150,7 +153,8 @@ std::string RecordNode::describe() const {
   for (size_t i = 0; i < topics_.size(); ++i) {
     if (per_topic_[i]) s += "; " + topics_[i].name + " " + std::to_string(per_topic_[i]);
   }
-  if (write_errors_) s += "; write errors " + std::to_string(write_errors_) + " (last: " + last_error_ + ")";
+  if (write_errors_)
+    s += "; write errors " + std::to_string(write_errors_) + " (last: " + last_error_ + ")";
   return s;
 }
 

@@ -21,14 +21,15 @@
 namespace pitsense::record {
 
 struct RecordConfig {
-  std::string out;                      // --out FILE.mcap
-  std::vector<std::string> lidar_ids;   // lidars: [...]
+  std::string out;                     // --out FILE.mcap
+  std::vector<std::string> lidar_ids;  // lidars: [...]
   uint64_t chunk_size_bytes = 4u << 20;
   int zstd_level = 3;
-  double progress_period_s = 5.0;       // a "progress:" line with the counts this often
+  double progress_period_s = 5.0;  // a "progress:" line with the counts this often
 };
 /// deploy/config/record.yaml + the arguments (--out FILE.mcap required).
-Result<RecordConfig> load_record_config(const std::string& file, const std::vector<std::string>& args);
+Result<RecordConfig> load_record_config(const std::string& file,
+                                        const std::vector<std::string>& args);
 
 class RecordNode {
  public:

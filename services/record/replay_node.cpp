@@ -44,7 +44,8 @@ Result<ReplayConfig> load_replay_config(const std::string& file,
         char* end = nullptr;
         c.rate = std::strtod(v.c_str(), &end);
         if (end == v.c_str() || *end != '\0' || !(c.rate > 0) || c.rate > 1e6)
-          reader.add_error("(arguments)", "--rate '" + v + "' (allowed: a number in (0, 1e6] or 'max')");
+          reader.add_error("(arguments)",
+                           "--rate '" + v + "' (allowed: a number in (0, 1e6] or 'max')");
       }
     } else if (a == "--topics" && i + 1 < args.size()) {
       std::stringstream ss(args[++i]);
@@ -77,7 +78,8 @@ class FileSource : public mcap::Source {
   uint64_t size() const override { return size_; }
   Status read(uint64_t offset, std::span<uint8_t> out) override {
     if (offset > size_ || out.size() > size_ - offset) {
-      return make_error("bad_mcap", "read past the end of the file", "byte " + std::to_string(offset));
+      return make_error("bad_mcap", "read past the end of the file",
+                        "byte " + std::to_string(offset));
     }
     f_.seekg(static_cast<std::streamoff>(offset));
     f_.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(out.size()));
@@ -212,7 +214,8 @@ void ReplayNode::run() {
     } else {
       ++publish_errors_;
       std::cerr << "pitsense-replay: message on channel " << e.message.channel_id
-                << " (chunk at byte " << e.offset << ") not published: " << st.error().message << "\n";
+                << " (chunk at byte " << e.offset << ") not published: " << st.error().message
+                << "\n";
     }
   }
   // Reliable writers keep their history for matched readers; stay a moment so it is delivered.

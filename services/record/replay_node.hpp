@@ -19,12 +19,13 @@ namespace pitsense::record {
 
 struct ReplayConfig {
   std::string file;
-  double rate = 1.0;                 // 0 = as fast as possible
-  std::set<std::string> topics;      // empty = all
+  double rate = 1.0;             // 0 = as fast as possible
+  std::set<std::string> topics;  // empty = all
   double wait_for_subscribers_s = 2.0;
   double linger_s = 1.0;
 };
-Result<ReplayConfig> load_replay_config(const std::string& file, const std::vector<std::string>& args);
+Result<ReplayConfig> load_replay_config(const std::string& file,
+                                        const std::vector<std::string>& args);
 
 class ReplayNode {
  public:
@@ -40,7 +41,7 @@ class ReplayNode {
   ReplayConfig cfg_;
   std::shared_ptr<bus::Participant> bus_;
   std::map<uint16_t, std::unique_ptr<CdrPublisher>> pubs_;  // by channel id
-  std::map<uint16_t, std::string> skipped_;                  // channel -> why
+  std::map<uint16_t, std::string> skipped_;                 // channel -> why
   /// Advertises (or skips, with the reason) one channel; an error only from the bus.
   Status open_channel(uint16_t id, const std::string& topic, const std::string& encoding,
                       const std::string& type);

@@ -14,16 +14,19 @@ Result<bool> with_msg_type(const std::string& t, F&& f) {
   if (t == "nav_msgs/msg/Odometry") return f(static_cast<msg::Odometry*>(nullptr));
   if (t == "geometry_msgs/msg/PoseWithCovarianceStamped")
     return f(static_cast<msg::PoseWithCovarianceStamped*>(nullptr));
-  if (t == "geometry_msgs/msg/TransformStamped") return f(static_cast<msg::TransformStamped*>(nullptr));
+  if (t == "geometry_msgs/msg/TransformStamped")
+    return f(static_cast<msg::TransformStamped*>(nullptr));
   if (t == "tf2_msgs/msg/TFMessage") return f(static_cast<msg::TFMessage*>(nullptr));
-  if (t == "diagnostic_msgs/msg/DiagnosticArray") return f(static_cast<msg::DiagnosticArray*>(nullptr));
+  if (t == "diagnostic_msgs/msg/DiagnosticArray")
+    return f(static_cast<msg::DiagnosticArray*>(nullptr));
   return make_error("unsupported_type", "ROS 2 type '" + t + "' is not a pitsense bus type");
 }
 
 template <class T>
 class TypedCdrPublisher : public CdrPublisher {
  public:
-  TypedCdrPublisher(std::unique_ptr<bus::Publisher<T>> p, bus::Vendor v) : p_(std::move(p)), v_(v) {}
+  TypedCdrPublisher(std::unique_ptr<bus::Publisher<T>> p, bus::Vendor v)
+      : p_(std::move(p)), v_(v) {}
   Status publish(std::span<const uint8_t> cdr) override {
     auto s = bus::deserialize<T>(v_, cdr);
     if (!s.ok()) return s.error();
@@ -60,7 +63,8 @@ std::vector<Topic> pitsense_topics(const std::vector<std::string>& lidar_ids) {
 
 bus::Qos qos_for(const std::string& topic, const std::string& t) {
   // As the services advertise them (timesync, pose, assembler, conditioner).
-  if (t == "tf2_msgs/msg/TFMessage") return topic == "/tf_static" ? bus::qos::state() : bus::qos::stream(100);
+  if (t == "tf2_msgs/msg/TFMessage")
+    return topic == "/tf_static" ? bus::qos::state() : bus::qos::stream(100);
   if (t == "pitsense_msgs/msg/TimeSyncStatus") return bus::qos::state();
   if (t == "sensor_msgs/msg/PointCloud2") return bus::qos::cloud(4);
   if (t == "sensor_msgs/msg/LaserScan") return bus::qos::sensor();
@@ -79,8 +83,9 @@ Result<std::unique_ptr<bus::Subscription>> subscribe_cdr(
   const bus::Vendor v = p.vendor();
   auto r = with_msg_type(topic.ros_type, [&](auto* tag) -> Result<bool> {
     using T = std::remove_pointer_t<decltype(tag)>;
-    auto s = p.subscribe<T>(topic.name, topic.qos,
-                            [v, on_sample](const T& sample) { on_sample(bus::serialize(v, sample)); });
+    auto s = p.subscribe<T>(topic.name, topic.qos, [v, on_sample](const T& sample) {
+      on_sample(bus::serialize(v, sample));
+    });
     if (!s.ok()) return s.error();
     sub = std::move(s.value());
     return true;

@@ -39,7 +39,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   MemorySource src({data, size});
   auto ir = IndexedReader::open(src, limits);
   if (ir.ok()) {
-    for (size_t i = 0; i < ir->summary().chunk_indexes.size() && i < 64; ++i) (void)ir->read_chunk(i);
+    for (size_t i = 0; i < ir->summary().chunk_indexes.size() && i < 64; ++i)
+      (void)ir->read_chunk(i);
   }
   return 0;
 }

@@ -128,8 +128,8 @@ class In {
   [[nodiscard]] size_t pos() const { return p_; }
   std::span<const uint8_t> rest() const { return c_.subspan(p_); }
   Error error() const {
-    return bad(std::string(rec_) + " record: " +
-                   (err_.empty() ? "field runs past the end of the record" : err_),
+    return bad(std::string(rec_) +
+                   " record: " + (err_.empty() ? "field runs past the end of the record" : err_),
                at_);
   }
 
@@ -138,7 +138,8 @@ class In {
   bool fixed(T& v, int n) {
     if (!need(static_cast<uint64_t>(n))) return false;
     uint64_t x = 0;
-    for (int i = 0; i < n; ++i) x |= static_cast<uint64_t>(c_[p_ + static_cast<size_t>(i)]) << (8 * i);
+    for (int i = 0; i < n; ++i)
+      x |= static_cast<uint64_t>(c_[p_ + static_cast<size_t>(i)]) << (8 * i);
     v = static_cast<T>(x);
     p_ += static_cast<size_t>(n);
     return true;
@@ -308,7 +309,8 @@ Result<SummaryOffset> decode_summary_offset(std::span<const uint8_t> c, uint64_t
 Result<Footer> decode_footer(std::span<const uint8_t> c, uint64_t at) {
   In in(c, at, "Footer");
   Footer f;
-  if (c.size() != 20) return bad("Footer record of " + std::to_string(c.size()) + " bytes (must be 20)", at);
+  if (c.size() != 20)
+    return bad("Footer record of " + std::to_string(c.size()) + " bytes (must be 20)", at);
   in.u64(f.summary_start);
   in.u64(f.summary_offset_start);
   in.u32(f.summary_crc);
@@ -353,8 +355,8 @@ Result<ChunkContents> decode_chunk(std::span<const uint8_t> c, uint64_t at,
     data = plain;
   } else {
     return make_error("unsupported_mcap",
-                      "Chunk compression '" + comp + "' is not supported (supported: zstd, none) (at " +
-                          at_text(at) + ")",
+                      "Chunk compression '" + comp +
+                          "' is not supported (supported: zstd, none) (at " + at_text(at) + ")",
                       at_text(at));
   }
   if (ucrc != 0) {
@@ -449,16 +451,17 @@ uint16_t Writer::add_schema(const std::string& name, const std::string& encoding
 }
 uint16_t Writer::add_schema(const std::string& name, const std::string& encoding,
                             const std::string& text) {
-  return add_schema(name, encoding,
-                    std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+  return add_schema(
+      name, encoding,
+      std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
 }
 
 Result<uint16_t> Writer::add_channel(uint16_t schema_id, const std::string& topic,
                                      const std::string& message_encoding,
                                      std::map<std::string, std::string> metadata) {
   if (schema_id > schemas_.size()) {
-    return make_error("bad_mcap_channel", "channel '" + topic + "': no schema with id " +
-                                              std::to_string(schema_id));
+    return make_error("bad_mcap_channel",
+                      "channel '" + topic + "': no schema with id " + std::to_string(schema_id));
   }
   if (channels_.size() >= 65535) {
     return make_error("bad_mcap_channel", "channel '" + topic + "': more than 65535 channels");
@@ -476,7 +479,9 @@ Status Writer::write(uint16_t channel_id, uint32_t sequence, uint64_t log_time,
     return make_error("bad_mcap_channel", "no channel with id " + std::to_string(channel_id));
   }
   const Channel& ch = channels_[channel_id];
-  auto append = [&](const std::vector<uint8_t>& r) { chunk_.insert(chunk_.end(), r.begin(), r.end()); };
+  auto append = [&](const std::vector<uint8_t>& r) {
+    chunk_.insert(chunk_.end(), r.begin(), r.end());
+  };
   if (ch.schema_id != 0 && !schema_in_file_[ch.schema_id - 1]) {
     append(encode(schemas_[ch.schema_id - 1]));
     schema_in_file_[ch.schema_id - 1] = true;
@@ -519,10 +524,11 @@ Status Writer::flush_chunk() {
   std::span<const uint8_t> recs(chunk_);
   if (opt_.compression == Compression::kZstd) {
     comp.resize(ZSTD_compressBound(chunk_.size()));
-    const size_t n = ZSTD_compress(comp.data(), comp.size(), chunk_.data(), chunk_.size(),
-                                   opt_.zstd_level);
+    const size_t n =
+        ZSTD_compress(comp.data(), comp.size(), chunk_.data(), chunk_.size(), opt_.zstd_level);
     if (ZSTD_isError(n)) {
-      return make_error("mcap_zstd", std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
+      return make_error("mcap_zstd",
+                        std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
     }
     comp.resize(n);
     recs = comp;
@@ -728,7 +734,8 @@ Result<std::optional<StreamReader::Event>> StreamReader::next() {
       base_ += whole.size();
     };
     if (state_ == State::kHeader) {
-      if (op != kHeader) return fail("the first record is opcode " + std::to_string(op) + ", not Header", at);
+      if (op != kHeader)
+        return fail("the first record is opcode " + std::to_string(op) + ", not Header", at);
       auto h = decode_header(content, at);
       if (!h.ok()) return fail(h.error().message, at);
       crc_ = crc32(whole, crc_);
@@ -741,7 +748,8 @@ Result<std::optional<StreamReader::Event>> StreamReader::next() {
       if (op == kDataEnd) {
         if (len < 4) return fail("DataEnd record shorter than 4 bytes", at);
         uint32_t want = 0;
-        for (int i = 0; i < 4; ++i) want |= static_cast<uint32_t>(content[static_cast<size_t>(i)]) << (8 * i);
+        for (int i = 0; i < 4; ++i)
+          want |= static_cast<uint32_t>(content[static_cast<size_t>(i)]) << (8 * i);
         if (want != 0 && want != crc_) {
           return fail("data section CRC is " + std::to_string(crc_) + ", DataEnd says " +
                           std::to_string(want) + " (corrupt data section)",
@@ -753,7 +761,8 @@ Result<std::optional<StreamReader::Event>> StreamReader::next() {
         crc_ = 0;
         continue;
       }
-      if (op == kFooter) return fail("Footer before DataEnd (the data section has no DataEnd record)", at);
+      if (op == kFooter)
+        return fail("Footer before DataEnd (the data section has no DataEnd record)", at);
       crc_ = crc32(whole, crc_);
       switch (op) {
         case kSchema: {
@@ -898,12 +907,15 @@ Result<IndexedReader> IndexedReader::open(Source& src, ReaderLimits limits) {
   const uint64_t size = src.size();
   constexpr uint64_t kFooterRec = 1 + 8 + 20;
   if (size < 8 + 9 + kFooterRec + 8) {
-    return bad("truncated MCAP: " + std::to_string(size) + " bytes is too short for magic, "
-               "Header, Footer and magic", size);
+    return bad("truncated MCAP: " + std::to_string(size) +
+                   " bytes is too short for magic, "
+                   "Header, Footer and magic",
+               size);
   }
   std::vector<uint8_t> head(8 + 9);
   if (auto st = src.read(0, head); !st.ok()) return st.error();
-  if (std::memcmp(head.data(), kMagic, 8) != 0) return bad("not an MCAP file: bad leading magic", 0);
+  if (std::memcmp(head.data(), kMagic, 8) != 0)
+    return bad("not an MCAP file: bad leading magic", 0);
   if (head[8] != kHeader) return bad("the first record is not a Header", 8);
   const uint64_t hlen = rd64(&head[9]);
   if (hlen > size - 17 - kFooterRec - 8) return bad("Header length runs past the file", 8);
@@ -930,10 +942,12 @@ Result<IndexedReader> IndexedReader::open(Source& src, ReaderLimits limits) {
                       at_text(foot_at));
   }
   if (f->summary_start >= foot_at || f->summary_start < 17 + hlen) {
-    return bad("Footer summary_start " + std::to_string(f->summary_start) + " outside the file", foot_at);
+    return bad("Footer summary_start " + std::to_string(f->summary_start) + " outside the file",
+               foot_at);
   }
   std::vector<uint8_t> sum(static_cast<size_t>(foot_at - f->summary_start));
-  if (sum.size() > limits.max_record_bytes) return bad("summary section above the record size limit", f->summary_start);
+  if (sum.size() > limits.max_record_bytes)
+    return bad("summary section above the record size limit", f->summary_start);
   if (auto st = src.read(f->summary_start, sum); !st.ok()) return st.error();
   if (f->summary_crc != 0) {
     uint32_t c = crc32(sum);
@@ -1010,7 +1024,8 @@ Result<std::vector<Message>> IndexedReader::read_chunk(size_t i) {
   }
   std::vector<uint8_t> rec(static_cast<size_t>(ci.chunk_length));
   if (auto st = src_->read(at, rec); !st.ok()) return st.error();
-  if (rec[0] != kChunk) return bad("Chunk Index points at opcode " + std::to_string(rec[0]) + ", not a Chunk", at);
+  if (rec[0] != kChunk)
+    return bad("Chunk Index points at opcode " + std::to_string(rec[0]) + ", not a Chunk", at);
   if (rd64(&rec[1]) != ci.chunk_length - 9) {
     return bad("Chunk record length disagrees with its Chunk Index", at);
   }
@@ -1058,7 +1073,8 @@ Result<std::vector<Message>> IndexedReader::read_chunk(size_t i) {
   out.reserve(cc->messages.size());
   for (auto& [off, m] : cc->messages) {
     if (!summary_.channels.count(m.channel_id)) {
-      return bad("message on channel " + std::to_string(m.channel_id) + " that the summary lacks", at);
+      return bad("message on channel " + std::to_string(m.channel_id) + " that the summary lacks",
+                 at);
     }
     out.push_back(std::move(m));
   }
@@ -1071,7 +1087,8 @@ Result<std::vector<Message>> IndexedReader::read_all() {
   std::vector<size_t> order(summary_.chunk_indexes.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return summary_.chunk_indexes[a].message_start_time < summary_.chunk_indexes[b].message_start_time;
+    return summary_.chunk_indexes[a].message_start_time <
+           summary_.chunk_indexes[b].message_start_time;
   });
   std::vector<Message> all;
   for (size_t i : order) {

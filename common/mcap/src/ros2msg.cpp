@@ -59,7 +59,8 @@ const std::map<std::string, std::string>& table() {
       {"diagnostic_msgs/msg/DiagnosticStatus",
        "byte OK=0\nbyte WARN=1\nbyte ERROR=2\nbyte STALE=3\nbyte level\nstring name\n"
        "string message\nstring hardware_id\nKeyValue[] values\n"},
-      {"diagnostic_msgs/msg/DiagnosticArray", "std_msgs/Header header\nDiagnosticStatus[] status\n"},
+      {"diagnostic_msgs/msg/DiagnosticArray",
+       "std_msgs/Header header\nDiagnosticStatus[] status\n"},
       {"pitsense_msgs/msg/EchoChannel", "float32[] ranges\nfloat32[] intensities\n"},
       {"pitsense_msgs/msg/ScanFrame",
        "std_msgs/Header header\nstring lidar_id\nuint32 scan_counter\nuint32 telegram_counter\n"
@@ -76,9 +77,9 @@ const std::map<std::string, std::string>& table() {
 }
 
 const std::set<std::string>& primitives() {
-  static const std::set<std::string> p = {"bool",   "byte",    "char",    "float32", "float64",
-                                          "int8",   "uint8",   "int16",   "uint16",  "int32",
-                                          "uint32", "int64",   "uint64",  "string",  "wstring"};
+  static const std::set<std::string> p = {"bool",   "byte",  "char",   "float32", "float64",
+                                          "int8",   "uint8", "int16",  "uint16",  "int32",
+                                          "uint32", "int64", "uint64", "string",  "wstring"};
   return p;
 }
 
@@ -103,7 +104,8 @@ std::vector<std::string> ros2_known_types() {
   return v;
 }
 
-std::vector<std::string> ros2_msg_dependencies(const std::string& text, const std::string& package) {
+std::vector<std::string> ros2_msg_dependencies(const std::string& text,
+                                               const std::string& package) {
   std::vector<std::string> deps;
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {

@@ -14,7 +14,8 @@ Eigen::Quaterniond q_of(const msg::Quaternion& q) { return {q.w, q.x, q.y, q.z};
 }  // namespace
 
 TEST(TfStatic, ShippedMountsKnownAnswer) {
-  // deploy/config/assembler.yaml: xyz [0, 0, 2], rpy [90, 0, +-45] (R = Rz(yaw) Ry(pitch) Rx(roll)).
+  // deploy/config/assembler.yaml: xyz [0, 0, 2], rpy [90, 0, +-45] (R = Rz(yaw) Ry(pitch)
+  // Rx(roll)).
   std::vector<assembly::LidarMount> mounts(2);
   mounts[0].id = "left";
   mounts[0].base_to_lidar = assembly::extrinsic_from_xyz_rpy({0, 0, 2}, {90, 0, 45});
@@ -45,7 +46,9 @@ TEST(TfStatic, ShippedMountsKnownAnswer) {
   // centre beam (lidar x) of the left scanner points along yaw +45 deg, and lidar y (the
   // scan plane's second axis) straight up.
   const Eigen::Quaterniond q = q_of(l.transform.rotation);
-  EXPECT_NEAR((q * Eigen::Vector3d::UnitX() - Eigen::Vector3d(std::sqrt(0.5), std::sqrt(0.5), 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(
+      (q * Eigen::Vector3d::UnitX() - Eigen::Vector3d(std::sqrt(0.5), std::sqrt(0.5), 0)).norm(), 0,
+      1e-12);
   EXPECT_NEAR((q * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm(), 0, 1e-12);
   const Eigen::Vector3d p_lidar(3, -1, 0.5);
   const Eigen::Vector3d via_tf = q * p_lidar + Eigen::Vector3d(0, 0, 2);

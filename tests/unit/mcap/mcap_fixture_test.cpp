@@ -91,7 +91,9 @@ TEST(McapFixture, StreamAndIndexedReadersMatchTheExpectedValues) {
     EXPECT_EQ(first_last[id].second, c["last_log_time"].get<uint64_t>()) << c["topic"];
     EXPECT_EQ(sr.channels().at(id).topic, c["topic"]);
     EXPECT_EQ(sr.channels().at(id).message_encoding, "cdr");
-    EXPECT_EQ(sr.channels().at(id).metadata.count("topic_type_hash") ? sr.channels().at(id).metadata.at("topic_type_hash") : "",
+    EXPECT_EQ(sr.channels().at(id).metadata.count("topic_type_hash")
+                  ? sr.channels().at(id).metadata.at("topic_type_hash")
+                  : "",
               c["topic_type_hash"]);
   }
   for (const auto& s : e["schemas"]) {
@@ -107,7 +109,8 @@ TEST(McapFixture, StreamAndIndexedReadersMatchTheExpectedValues) {
   EXPECT_EQ(ir->summary().channels.size(), 4u);
   EXPECT_EQ(ir->summary().schemas.size(), 3u);
   ASSERT_EQ(ir->summary().chunk_indexes.size(), 1u);
-  EXPECT_EQ(ir->summary().chunk_indexes[0].uncompressed_size, e["chunks"]["uncompressed_size"].get<uint64_t>());
+  EXPECT_EQ(ir->summary().chunk_indexes[0].uncompressed_size,
+            e["chunks"]["uncompressed_size"].get<uint64_t>());
   auto all = ir->read_all();
   ASSERT_TRUE(all.ok()) << all.error().to_string();
   EXPECT_EQ(all->size(), 8197u);
@@ -210,7 +213,8 @@ TEST(McapFixture, TfMessageCdrVectorKnownAnswer) {
   }
   ASSERT_EQ(hex.size(), 200u);
   std::vector<uint8_t> cdr;
-  for (size_t i = 0; i < hex.size(); i += 2) cdr.push_back(static_cast<uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  for (size_t i = 0; i < hex.size(); i += 2)
+    cdr.push_back(static_cast<uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16)));
   for (auto vendor : {bus::Vendor::kCyclone, bus::Vendor::kFastDds}) {
     auto d = bus::deserialize<msg::TFMessage>(vendor, cdr);
     ASSERT_TRUE(d.ok()) << d.error().to_string();

@@ -1,11 +1,12 @@
 // pitsense::mcap: hand-built records and CRCs (known answers), writer/reader round trips
 // (property tests over random messages, chunk sizes, compression and feed sizes), and
 // corrupt/truncated input (clear error with the byte offset; no message from a corrupt chunk).
+#include "pitsense/mcap/mcap.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "pitsense/mcap/mcap.hpp"
 #include "pitsense/mcap/ros2msg.hpp"
 
 using namespace pitsense;
@@ -44,7 +45,8 @@ Read stream(const std::vector<uint8_t>& file, size_t piece) {
       p += n;
       continue;
     }
-    if (e.value()->kind == StreamReader::Event::Kind::kMessage) r.messages.push_back(e.value()->message);
+    if (e.value()->kind == StreamReader::Event::Kind::kMessage)
+      r.messages.push_back(e.value()->message);
     if (e.value()->kind == StreamReader::Event::Kind::kEnd) break;
   }
   auto st = sr.finish();
@@ -58,7 +60,11 @@ std::vector<uint8_t> drain(Writer& w) { return w.take_output(); }
 // A file with `n` messages on 3 channels, chunks of `chunk` bytes.
 std::vector<uint8_t> make_file(int n, uint64_t chunk, Compression c, std::vector<Message>* out,
                                uint32_t seed = 1) {
-  Writer w({.profile = "ros2", .library = "test", .compression = c, .zstd_level = 1, .chunk_size = chunk});
+  Writer w({.profile = "ros2",
+            .library = "test",
+            .compression = c,
+            .zstd_level = 1,
+            .chunk_size = chunk});
   const uint16_t s1 = w.add_schema("a/msg/A", "ros2msg", std::string("int32 x\n"));
   const uint16_t s2 = w.add_schema("b/msg/B", "ros2msg", std::string("string s\n"));
   std::vector<uint16_t> ch = {w.add_channel(s1, "/a", "cdr").value(),
@@ -97,18 +103,19 @@ TEST(Mcap, Crc32KnownAnswers) {
 }
 
 TEST(Mcap, HandBuiltRecords) {
-  EXPECT_EQ(encode(Header{"ros2", "x"}),
-            bytes({0x01, 13, 0, 0, 0, 0, 0, 0, 0, 4, 0, 0, 0, 'r', 'o', 's', '2', 1, 0, 0, 0, 'x'}));
+  EXPECT_EQ(encode(Header{"ros2", "x"}), bytes({0x01, 13, 0,   0,   0,   0,   0, 0, 0, 4, 0,
+                                                0,    0,  'r', 'o', 's', '2', 1, 0, 0, 0, 'x'}));
   Message m{7, 0x01020304, 0x1122334455667788ull, 5, {0xAA, 0xBB}};
-  EXPECT_EQ(encode(m), bytes({0x05, 24, 0, 0, 0, 0, 0, 0, 0, 7, 0, 4, 3, 2, 1, 0x88, 0x77, 0x66,
-                              0x55, 0x44, 0x33, 0x22, 0x11, 5, 0, 0, 0, 0, 0, 0, 0, 0xAA, 0xBB}));
+  EXPECT_EQ(encode(m),
+            bytes({0x05, 24,   0,    0,    0,    0,    0, 0, 0, 7, 0, 4, 3, 2, 1,    0x88, 0x77,
+                   0x66, 0x55, 0x44, 0x33, 0x22, 0x11, 5, 0, 0, 0, 0, 0, 0, 0, 0xAA, 0xBB}));
   Channel c{1, 2, "/t", "cdr", {{"k", "v"}}};
-  EXPECT_EQ(encode(c), bytes({0x04, 31, 0, 0, 0, 0, 0, 0, 0, 1, 0, 2, 0, 2, 0, 0, 0, '/', 't', 3,
-                              0, 0, 0, 'c', 'd', 'r', 10, 0, 0, 0, 1, 0, 0, 0, 'k', 1, 0, 0, 0,
-                              'v'}));
+  EXPECT_EQ(encode(c),
+            bytes({0x04, 31, 0, 0,   0,   0,   0,  0, 0, 1, 0, 2, 0, 2, 0,   0, 0, '/', 't', 3,
+                   0,    0,  0, 'c', 'd', 'r', 10, 0, 0, 0, 1, 0, 0, 0, 'k', 1, 0, 0,   0,   'v'}));
   Schema s{1, "n", "e", {9}};
-  EXPECT_EQ(encode(s), bytes({0x03, 17, 0, 0, 0, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 'n', 1, 0, 0, 0, 'e',
-                              1, 0, 0, 0, 9}));
+  EXPECT_EQ(encode(s), bytes({0x03, 17, 0,   0, 0, 0, 0, 0,   0, 1, 0, 1, 0,
+                              0,    0,  'n', 1, 0, 0, 0, 'e', 1, 0, 0, 0, 9}));
   // Decoding is the inverse, and a short record names the record and the offset.
   auto enc = encode(c);
   auto d = decode_channel({enc.data() + 9, enc.size() - 9}, 100);
@@ -184,8 +191,8 @@ TEST(Mcap, ChunkRecordsAndIndexesKnownAnswer) {
   EXPECT_EQ(rd(mi + 24), 109u);
   // Chunk CRC = CRC of the records field.
   const uint64_t hdr = ci.chunk_start_offset + 9;
-  const uint32_t crc = f[hdr + 24] | f[hdr + 25] << 8 | f[hdr + 26] << 16 |
-                       static_cast<uint32_t>(f[hdr + 27]) << 24;
+  const uint32_t crc =
+      f[hdr + 24] | f[hdr + 25] << 8 | f[hdr + 26] << 16 | static_cast<uint32_t>(f[hdr + 27]) << 24;
   EXPECT_EQ(crc, crc32({f.data() + ci.chunk_start_offset + ci.chunk_length - recs, recs}));
   ASSERT_TRUE(r->summary().statistics);
   EXPECT_EQ(r->summary().statistics->message_count, 2u);
@@ -220,7 +227,8 @@ TEST(Mcap, RoundTripProperty) {
     EXPECT_EQ(ir->summary().schemas.size(), 2u);
     EXPECT_EQ(ir->summary().channels.at(1).metadata.at("k"), "v");
     uint64_t chunk_msgs = 0;
-    for (size_t i = 0; i < ir->summary().chunk_indexes.size(); ++i) chunk_msgs += ir->read_chunk(i)->size();
+    for (size_t i = 0; i < ir->summary().chunk_indexes.size(); ++i)
+      chunk_msgs += ir->read_chunk(i)->size();
     EXPECT_EQ(chunk_msgs, static_cast<uint64_t>(n));
   }
 }
@@ -299,9 +307,9 @@ TEST(Mcap, CorruptSummaryAndDataCrcAreReported) {
   ASSERT_TRUE(ir.ok());
   // Corrupt one byte of the Statistics record in the summary.
   auto g = f;
-  const auto stats_group = std::find_if(ir->summary().summary_offsets.begin(),
-                                        ir->summary().summary_offsets.end(),
-                                        [](const SummaryOffset& s) { return s.group_opcode == kStatistics; });
+  const auto stats_group =
+      std::find_if(ir->summary().summary_offsets.begin(), ir->summary().summary_offsets.end(),
+                   [](const SummaryOffset& s) { return s.group_opcode == kStatistics; });
   ASSERT_NE(stats_group, ir->summary().summary_offsets.end());
   g[stats_group->group_start + 12] ^= 0xFF;
   MemorySource gs(g);
@@ -365,16 +373,16 @@ TEST(Ros2Msg, SchemaConcatenationOrderAndDependencies) {
   ASSERT_TRUE(s);
   // The order ROS 2's recorder writes (the nav2 fixture's schemas have the same): depth first,
   // each type's dependencies sorted by name.
-  EXPECT_EQ(msg_order("nav_msgs/msg/Odometry"),
-            (std::vector<std::string>{"geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose",
-                                      "geometry_msgs/Point", "geometry_msgs/Quaternion",
-                                      "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
-                                      "geometry_msgs/Vector3", "std_msgs/Header",
-                                      "builtin_interfaces/Time"}));
-  EXPECT_EQ(msg_order("tf2_msgs/msg/TFMessage"), (std::vector<std::string>{"geometry_msgs/TransformStamped",
-                                             "geometry_msgs/Transform", "geometry_msgs/Quaternion",
-                                             "geometry_msgs/Vector3", "std_msgs/Header",
-                                             "builtin_interfaces/Time"}));
+  EXPECT_EQ(
+      msg_order("nav_msgs/msg/Odometry"),
+      (std::vector<std::string>{
+          "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose", "geometry_msgs/Point",
+          "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
+          "geometry_msgs/Vector3", "std_msgs/Header", "builtin_interfaces/Time"}));
+  EXPECT_EQ(msg_order("tf2_msgs/msg/TFMessage"),
+            (std::vector<std::string>{"geometry_msgs/TransformStamped", "geometry_msgs/Transform",
+                                      "geometry_msgs/Quaternion", "geometry_msgs/Vector3",
+                                      "std_msgs/Header", "builtin_interfaces/Time"}));
   EXPECT_EQ(s->rfind("geometry_msgs/TransformStamped[] transforms\n", 0), 0u);
   EXPECT_EQ(ros2_msg_dependencies("Header h\nfloat64[9] c\nuint8 A = 1\nfoo/Bar[<=3] b # x\n", "p"),
             (std::vector<std::string>{"p/msg/Header", "foo/msg/Bar"}));

@@ -216,11 +216,12 @@ Result<Footer> decode_footer(std::span<const uint8_t> content, uint64_t at);
 struct ChunkContents {
   std::vector<Schema> schemas;
   std::vector<Channel> channels;
-  std::vector<std::pair<uint64_t, Message>> messages;  // (offset in the uncompressed records, message)
+  std::vector<std::pair<uint64_t, Message>>
+      messages;  // (offset in the uncompressed records, message)
   uint64_t message_start_time = 0, message_end_time = 0;
 };
 struct ReaderLimits {
-  uint64_t max_record_bytes = 1ull << 30;         // any one record (and a chunk's compressed records)
+  uint64_t max_record_bytes = 1ull << 30;  // any one record (and a chunk's compressed records)
   uint64_t max_chunk_uncompressed_bytes = 1ull << 30;
 };
 Result<ChunkContents> decode_chunk(std::span<const uint8_t> content, uint64_t at,
@@ -264,12 +265,12 @@ class StreamReader {
 
   ReaderLimits limits_;
   std::vector<uint8_t> buf_;
-  size_t pos_ = 0;      // read position in buf_
-  uint64_t base_ = 0;   // file offset of buf_[pos_]
+  size_t pos_ = 0;     // read position in buf_
+  uint64_t base_ = 0;  // file offset of buf_[pos_]
   enum class State { kMagic, kHeader, kData, kSummary, kMagicEnd, kDone } state_ = State::kMagic;
   std::optional<Error> error_;
-  uint32_t crc_ = 0;            // running CRC of the data section (then of the summary)
-  std::deque<Event> pending_;   // events of a decoded chunk
+  uint32_t crc_ = 0;           // running CRC of the data section (then of the summary)
+  std::deque<Event> pending_;  // events of a decoded chunk
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, Channel> channels_;
   std::optional<Statistics> stats_;
