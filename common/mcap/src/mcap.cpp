@@ -342,6 +342,14 @@ Result<ChunkContents> decode_chunk(std::span<const uint8_t> c, uint64_t at,
     }
     data = recs;
   } else if (comp == "zstd") {
+    // A frame that states its size must state uncompressed_size: checked before allocating.
+    const unsigned long long framed = ZSTD_getFrameContentSize(recs.data(), recs.size());
+    if (framed == ZSTD_CONTENTSIZE_ERROR) return bad("Chunk: zstd: not a zstd frame", at);
+    if (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != usize) {
+      return bad("Chunk: the zstd frame holds " + std::to_string(framed) +
+                     " bytes, uncompressed_size says " + std::to_string(usize),
+                 at);
+    }
     plain.resize(static_cast<size_t>(usize));
     const size_t r = ZSTD_decompress(plain.data(), plain.size(), recs.data(), recs.size());
     if (ZSTD_isError(r)) {
