@@ -337,6 +337,26 @@ TEST(Mcap, CorruptSummaryAndDataCrcAreReported) {
   EXPECT_EQ(e.error().where, "byte 8");
 }
 
+TEST(Mcap, ChunkSizeLiesAreCaughtBeforeUse) {
+  // A file whose one zstd chunk says it holds one byte more than its frame: refused at the
+  // chunk's offset, before allocating or parsing.
+  Writer w({.profile = "", .library = "", .compression = Compression::kZstd});
+  const uint16_t c = w.add_channel(0, "/x", "").value();
+  ASSERT_TRUE(w.write(c, 0, 1, 1, bytes({1, 2, 3})).ok());
+  ASSERT_TRUE(w.finish().ok());
+  auto f = w.take_output();
+  MemorySource src(f);
+  auto ir = IndexedReader::open(src);
+  ASSERT_TRUE(ir.ok());
+  const uint64_t at = ir->summary().chunk_indexes.at(0).chunk_start_offset;
+  f[at + 9 + 16] += 1;  // uncompressed_size, low byte
+  auto r = stream(f, 1000);
+  ASSERT_TRUE(r.error);
+  EXPECT_EQ(r.error->where, "byte " + std::to_string(at));
+  EXPECT_NE(r.error->message.find("zstd frame holds"), std::string::npos) << r.error->message;
+  EXPECT_TRUE(r.messages.empty());
+}
+
 TEST(Mcap, UnsupportedCompressionIsNamed) {
   // A chunk that claims lz4: a clear "unsupported" error at the chunk's offset.
   std::vector<uint8_t> f(kMagic, kMagic + 8);
