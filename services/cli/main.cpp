@@ -31,6 +31,8 @@ const std::map<std::string, std::string>& known() {
       {"sim", "the simulator"},
       {"report", "write a report"},
       {"gateway", "serve DDS topics to Foxglove / a browser over WebSocket"},
+      {"record", "record every pitsense topic to an MCAP file (ros2 profile)"},
+      {"replay", "publish an MCAP recording back onto DDS (original timing or --rate)"},
   };
   return k;
 }

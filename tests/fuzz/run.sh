@@ -19,7 +19,7 @@ fi
 build="${PITSENSE_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 fixtures="${PITSENSE_FIXTURES_DIR:-$(cd "$src/.." && pwd)/shared/fixtures}"
 targets=(fuzz_cola fuzz_cola_framer fuzz_nmea fuzz_sync fuzz_lms_session fuzz_pcd fuzz_pointcloud2
-  fuzz_cdr fuzz_ws_client)
+  fuzz_cdr fuzz_ws_client fuzz_mcap)
 # -fno-sanitize-recover: undefined behaviour is a failure, not a line in the log.
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g"
 if [[ ! -f "$build/CMakeCache.txt" ]]; then
@@ -51,7 +51,7 @@ for t in "${targets[@]}"; do
 done
 declare -A seed_of=([fuzz_cola]=cola [fuzz_cola_framer]=cola [fuzz_nmea]=nmea [fuzz_sync]=sync
   [fuzz_lms_session]=cola [fuzz_pcd]=pcd [fuzz_pointcloud2]=none [fuzz_cdr]=none
-  [fuzz_ws_client]=none)
+  [fuzz_ws_client]=none [fuzz_mcap]=none)
 
 failed=0
 for t in "${targets[@]}"; do

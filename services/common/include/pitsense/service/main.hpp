@@ -50,8 +50,19 @@ struct Spec {
   std::vector<Option<Config>> options = {};             // beyond the common flags
 };
 
+/// Optional, for tools with their own arguments (pitsense-record --out F, pitsense-replay FILE):
+/// arguments that are neither common flags nor `options` go to `load` with the config file
+/// (instead of being refused), and the exit code after run() comes from the node.
 template <class Config, class Node>
-int run(int argc, char** argv, const Spec<Config, Node>& spec) {
+struct ToolArgs {
+  std::function<Result<Config>(const std::string&, const std::vector<std::string>&)> load;
+  std::string usage;                   // shown in --help, e.g. "--out FILE.mcap"
+  std::function<int(Node&)> exit_code;
+};
+
+template <class Config, class Node>
+int run(int argc, char** argv, const Spec<Config, Node>& spec,
+        const ToolArgs<Config, Node>& tool = {}) {
   keep_freed_memory();  // sweep-sized buffers are reused, not page-faulted in every cycle
   io::install_shutdown_handlers();
   auto bus_opts = bus::parse_options(argc, argv);
@@ -62,7 +73,8 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
   std::string config_file = spec.default_config;
   bool validate_only = false;
   std::vector<std::pair<const Option<Config>*, std::string>> given;
-  std::string usage = " [--config FILE] [--validate]";
+  std::vector<std::string> extra;
+  std::string usage = (tool.usage.empty() ? "" : " " + tool.usage) + " [--config FILE] [--validate]";
   std::string allowed = "--config FILE, --validate";
   for (const auto& o : spec.options) {
     usage += " [" + o.flag + " " + o.value_name + "]";
@@ -86,12 +98,14 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       std::cout << "usage: " << spec.name << usage << "\n";
       for (const auto& o : spec.options) std::cout << "  " << o.flag << " " << o.value_name << ": " << o.help << "\n";
       return 0;
+    } else if (tool.load) {
+      extra.push_back(a);
     } else {
       std::cerr << spec.name << ": unknown argument '" << a << "' (allowed: " << allowed << ")\n";
       return 2;
     }
   }
-  auto cfg = spec.load(config_file);
+  auto cfg = tool.load ? tool.load(config_file, extra) : spec.load(config_file);
   if (!cfg.ok()) {
     std::cerr << spec.name << ": invalid configuration:\n" << cfg.error().message << "\n";
     return 2;
@@ -116,6 +130,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec) {
       std::cout << spec.name << ": running" << std::endl;
       node.run();
       std::cout << spec.name << ": stopped; " << spec.describe_stopped(node) << std::endl;
+      if (tool.exit_code) rc = tool.exit_code(node);
     }
   }
   sbus.value().reset();  // stops the security diagnostics, shuts the participant down
