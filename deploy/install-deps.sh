@@ -52,7 +52,7 @@ while read -r name status; do
 done < <(dpkg-query -W -f='${Package} ${db:Status-Status}\n' "${packages[@]}" 2>/dev/null || true)
 # dpkg-query prints nothing for packages it has never heard of: add those too.
 for p in "${packages[@]}"; do
-  dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null | grep -qx installed || {
+  dpkg-query -W -f='${db:Status-Status}\n' "$p" 2>/dev/null | grep -qx installed || {
     [[ " ${missing[*]:-} " == *" $p "* ]] || missing+=("$p")
   }
 done
