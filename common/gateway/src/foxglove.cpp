@@ -14,6 +14,7 @@
 #include "foxglove/PoseInFrame.pb.h"
 #include "pitsense/cloud/pointcloud2.hpp"
 #include "pitsense/cloud/voxel.hpp"
+#include "proto_util.hpp"
 
 namespace pitsense::gateway {
 
@@ -21,23 +22,8 @@ namespace gp = google::protobuf;
 
 namespace {
 
-void set_stamp(gp::Timestamp* t, UtcTime stamp) {
-  int64_t s = stamp.ns / 1'000'000'000;
-  int64_t n = stamp.ns % 1'000'000'000;
-  if (n < 0) {
-    n += 1'000'000'000;
-    s -= 1;
-  }
-  t->set_seconds(s);
-  t->set_nanos(static_cast<int32_t>(n));
-}
-
-void add_file(const gp::FileDescriptor* f, std::set<std::string>& seen,
-              gp::FileDescriptorSet& set) {
-  if (!seen.insert(f->name()).second) return;
-  for (int i = 0; i < f->dependency_count(); ++i) add_file(f->dependency(i), seen, set);
-  f->CopyTo(set.add_file());  // dependencies first, as protoc --include_imports writes them
-}
+using detail::add_file;
+using detail::set_stamp;
 
 Schema make_schema(const gp::Descriptor* d) {
   gp::FileDescriptorSet set;

@@ -9,28 +9,15 @@
 #include <set>
 
 #include "pitsense/Status.pb.h"
+#include "proto_util.hpp"
 
 namespace pitsense::gateway {
 
 namespace gp = google::protobuf;
 
 namespace {
-void set_stamp(gp::Timestamp* t, UtcTime stamp) {
-  int64_t s = stamp.ns / 1'000'000'000;
-  int64_t n = stamp.ns % 1'000'000'000;
-  if (n < 0) {
-    n += 1'000'000'000;
-    s -= 1;
-  }
-  t->set_seconds(s);
-  t->set_nanos(static_cast<int32_t>(n));
-}
-void add_file(const gp::FileDescriptor* f, std::set<std::string>& seen,
-              gp::FileDescriptorSet& set) {
-  if (!seen.insert(f->name()).second) return;
-  for (int i = 0; i < f->dependency_count(); ++i) add_file(f->dependency(i), seen, set);
-  f->CopyTo(set.add_file());
-}
+using detail::add_file;
+using detail::set_stamp;
 }  // namespace
 
 std::string status_descriptor_set() {

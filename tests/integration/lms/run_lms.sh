@@ -6,18 +6,10 @@
 set -uo pipefail
 bin="$1"; src="$2"; work="$3"; fault="$4"
 rm -rf "$work"; mkdir -p "$work"
-export PITSENSE_DOMAIN=$(( 100 + ($$ % 100) ))
-base=$(( 40000 + ($$ % 500) * 20 ))
-time_port=$((base + 2)); cola_base=$((base + 10))
+source "$(dirname "$0")/lms_env.sh"
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; for p in "${pids[@]}"; do timeout 10 tail --pid="$p" -f /dev/null 2>/dev/null; kill -KILL "$p" 2>/dev/null; done; }
 trap cleanup EXIT
-
-sed -e "s/^mode: .*/mode: direct/" \
-    -e "s/127.0.0.1:5603/127.0.0.1:$time_port/" \
-    -e "s/127.0.0.1:2111/127.0.0.1:$cola_base/" \
-    -e "s/127.0.0.1:2112/127.0.0.1:$((cola_base + 1))/" \
-    "$src/deploy/config/timesync.yaml" > "$work/timesync.yaml"
 
 # What each fault must show in the left LiDAR's diagnostics, then the recovery.
 common=(--lidar left --timeout 40)

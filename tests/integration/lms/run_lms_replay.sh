@@ -8,17 +8,10 @@
 set -uo pipefail
 bin="$1"; src="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
-export PITSENSE_DOMAIN=$(( 100 + ($$ % 100) ))
-base=$(( 40000 + ($$ % 500) * 20 ))
-time_port=$((base + 2)); cola_base=$((base + 10))
+source "$(dirname "$0")/lms_env.sh"
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; for p in "${pids[@]}"; do timeout 10 tail --pid="$p" -f /dev/null 2>/dev/null; kill -KILL "$p" 2>/dev/null; done; pids=(); }
 trap cleanup EXIT
-sed -e "s/^mode: .*/mode: direct/" \
-    -e "s/127.0.0.1:5603/127.0.0.1:$time_port/" \
-    -e "s/127.0.0.1:2111/127.0.0.1:$cola_base/" \
-    -e "s/127.0.0.1:2112/127.0.0.1:$((cola_base + 1))/" \
-    "$src/deploy/config/timesync.yaml" > "$work/timesync.yaml"
 expect=(--lidar left --timeout 40 --eq cola_state=streaming --has device=LMS511 --eq firmware=V1.80
         --eq startup_failures=0 --min-frames 100)
 
