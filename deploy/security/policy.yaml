@@ -12,10 +12,10 @@ validity_days: 365              # identity certificates and permissions grants
 
 # One identity per service and host. "local" is the single-host layout (pitsense demo).
 hosts:
-  local:   [timesync, pose, assembler, conditioner, recorder, gateway]
+  local:   [timesync, pose, assembler, conditioner, recorder, gateway, record]
   sensors: [timesync, pose]
   compute: [assembler, conditioner]
-  control: [recorder, gateway]
+  control: [recorder, gateway, record]
 
 # Every identity may publish these (its own health).
 all:
@@ -26,10 +26,10 @@ services:
     publish: [/pitsense/lidar/*/frame, /pitsense/lidar/*/scan, /pitsense/lidar/*/time/status,
               /pitsense/time/status]
   pose:         # its status is its /pitsense/diagnostics entry
-    publish: [/pitsense/pose, /pitsense/gnss/fix]
-  assembler:
+    publish: [/pitsense/pose, /pitsense/gnss/fix, /tf]
+  assembler:    # /tf_static: the LiDAR mounts it assembles with
     subscribe: [/pitsense/lidar/*/frame, /pitsense/pose]
-    publish: [/pitsense/cloud/assembled]
+    publish: [/pitsense/cloud/assembled, /tf_static]
   conditioner:
     subscribe: [/pitsense/cloud/assembled]
     publish: [/pitsense/cloud/conditioned]
@@ -37,8 +37,11 @@ services:
     subscribe: [/pitsense/cloud/assembled, /pitsense/cloud/conditioned, /pitsense/lidar/*/frame,
                 /pitsense/pose, /pitsense/diagnostics]
   gateway:      # read-only: the off-shovel consumers' bridge
-    subscribe: [/pitsense/cloud/conditioned, /pitsense/pose, /pitsense/gnss/fix,
-                /pitsense/time/status, /pitsense/diagnostics]
+    subscribe: [/pitsense/cloud/conditioned, /pitsense/cloud/assembled, /pitsense/pose,
+                /pitsense/gnss/fix, /pitsense/lidar/*/scan, /pitsense/time/status,
+                /pitsense/diagnostics, /tf, /tf_static]
+  record:       # read-only: pitsense record, every topic to MCAP
+    subscribe: [/pitsense/*, /tf, /tf_static]
 
 # Governance: every RTPS message (discovery, liveliness, data) is encrypted and authenticated
 # between participants (rtps_protection ENCRYPT, discovery and liveliness protected); only
