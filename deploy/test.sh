@@ -17,9 +17,16 @@ if [[ "${PITSENSE_SANITIZE:-0}" == 1 || "${PITSENSE_SANITIZE:-}" == ON ]]; then
 fi
 build="${PITSENSE_BUILD_DIR:-$root/build}"
 "$root/deploy/build.sh"
-# The container tier (tests/integration/container) needs podman, runc and mmdebstrap; its tests
-# skip (exit 77) where podman cannot run. PITSENSE_NO_CONTAINERS=1 leaves them uninstalled.
-if [[ -z "${PITSENSE_NO_CONTAINERS:-}" ]]; then "$root/deploy/install-deps.sh" --containers; fi
+# The container tier (tests/integration/container: podman, runc, mmdebstrap) costs 6-10 min on
+# 2 cores (image build from Debian packages, then 5 tests), which the whole run cannot afford:
+# PITSENSE_CONTAINERS=1 ./deploy/test.sh installs what it needs and runs it; otherwise its
+# tests skip (exit 77) with that reason. `ctest -L container` runs it on its own.
+if [[ "${PITSENSE_CONTAINERS:-0}" == 1 ]]; then
+  "$root/deploy/install-deps.sh" --containers
+  export PITSENSE_CONTAINER_TIER=1
+else
+  export PITSENSE_CONTAINER_TIER=0
+fi
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600 "$@"
 if [[ -x "$root/tests/fuzz/run.sh" && -z "${PITSENSE_NO_FUZZ:-}" ]]; then
   "$root/tests/fuzz/run.sh" --seconds "${PITSENSE_FUZZ_SECONDS:-30}"

@@ -24,6 +24,7 @@ CT_MADE=()
 CT_NET=""
 
 ct_init() {
+  [[ "${PITSENSE_CONTAINER_TIER:-1}" != 0 ]] || mh_skip "container tier off in this run (PITSENSE_CONTAINERS=1 ./deploy/test.sh runs it: 6-10 min on 2 cores)"
   [[ $(id -u) -eq 0 ]] || mh_skip "not root (mmdebstrap and rootful podman need root)"
   command -v podman >/dev/null || mh_skip "no podman (deploy/install-deps.sh --containers installs podman, runc, mmdebstrap)"
   command -v mmdebstrap >/dev/null || mh_skip "no mmdebstrap (deploy/install-deps.sh --containers)"
