@@ -357,6 +357,9 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
   if (o.secure && o.dds != "cyclone") {
     return bad("--secure runs on Cyclone DDS only (--dds cyclone): Fast DDS 2.9.1 fails the DDS Security handshake with Cyclone peers");
   }
+  if (!o.capture_dir.empty() && !o.replay_raw_dir.empty()) {
+    return bad("--capture and --replay-raw exclude each other (capture a live run, replay it in another)");
+  }
   return o;
 }
 
