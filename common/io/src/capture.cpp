@@ -24,9 +24,24 @@ Result<CaptureFile> CaptureFile::create(const std::string& dir, const cap::Strea
   auto head = cap::encode_header(header);
   if (!head.ok()) return head.error();
   const std::string path = dir + "/" + header.name + ".pscap";
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // A service restarted on the same folder (a supervisor's restart) continues its stream: the
+  // file is kept when it is a capture of the same stream, cut back to its last complete record
+  // if the earlier process died mid-write. Anything else at that path is replaced.
+  bool append = false;
+  if (std::filesystem::exists(path, ec)) {
+    auto old = read_capture(path);
+    if (old.ok() && old->header.kind == header.kind && old->header.name == header.name &&
+        old->header.endpoint == header.endpoint) {
+      append = true;
+      if (old->truncated_at) std::filesystem::resize_file(path, *old->truncated_at, ec);
+      if (ec) return make_error("capture_open", "cannot repair " + path + ": " + ec.message(), path);
+    }
+  }
+  const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC);
+  const int fd = ::open(path.c_str(), flags, 0644);
   if (fd < 0) return make_error("capture_open", "cannot create " + path + ": " + std::strerror(errno), path);
   CaptureFile f(fd, path);
+  if (append) return f;
   const auto& h = head.value();
   if (::write(fd, h.data(), h.size()) != static_cast<ssize_t>(h.size())) {
     return make_error("capture_write", "cannot write " + path + ": " + std::strerror(errno), path);

@@ -3,9 +3,12 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "pitsense/io/capture.hpp"
 #include "pitsense/io/pcd.hpp"
 #include "pitsense/io/serial.hpp"
 #include "pitsense/io/socket.hpp"
@@ -240,4 +243,61 @@ TEST(Pcd, ReadingAMissingFileIsAnErrorNamingIt) {
   auto r = io::read_pcd("/nonexistent/x.pcd");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().where, "/nonexistent/x.pcd");
+}
+
+// Raw capture files (pitsense/io/capture.hpp): a restarted service continues its stream.
+TEST(IoCapture, ARestartedServiceContinuesItsStreamAfterRepairingACutRecord) {
+  namespace cap = pitsense::codec::capture;
+  const std::string dir = ::testing::TempDir() + "/pitsense-capture-test";
+  std::filesystem::remove_all(dir);
+  const cap::StreamHeader h{cap::Kind::sync_udp, "sync", "127.0.0.1:5600"};
+  const std::vector<uint8_t> a = {1, 2, 3}, b = {4, 5};
+  {
+    auto f = pitsense::io::CaptureFile::create(dir, h);
+    ASSERT_TRUE(f.ok()) << f.error().to_string();
+    ASSERT_TRUE(f->write(cap::Direction::from_device, a).ok());
+    ASSERT_TRUE(f->write(cap::Direction::to_device, b).ok());
+    EXPECT_EQ(f->records(), 2u);
+  }
+  const std::string path = dir + "/sync.pscap";
+  // The process died inside a third record: 5 bytes of it on disk.
+  const auto full = std::filesystem::file_size(path);
+  {
+    std::ofstream o(path, std::ios::binary | std::ios::app);
+    o.write("PSRC\x01", 5);
+  }
+  {
+    auto f = pitsense::io::CaptureFile::create(dir, h);
+    ASSERT_TRUE(f.ok());
+    EXPECT_EQ(std::filesystem::file_size(path), full);  // cut back to the complete records
+    ASSERT_TRUE(f->write(cap::Direction::from_device, b).ok());
+  }
+  auto c = pitsense::io::read_capture(path);
+  ASSERT_TRUE(c.ok()) << c.error().to_string();
+  EXPECT_FALSE(c->truncated_at.has_value());
+  ASSERT_EQ(c->records.size(), 3u);
+  EXPECT_EQ(c->records[0].bytes, a);
+  EXPECT_EQ(c->records[1].direction, cap::Direction::to_device);
+  EXPECT_EQ(c->records[2].bytes, b);
+  EXPECT_LE(c->records[1].mono_ns, c->records[2].mono_ns);
+  // Another stream under that name (another endpoint) replaces the file.
+  {
+    auto f = pitsense::io::CaptureFile::create(dir, {cap::Kind::sync_udp, "sync", "127.0.0.1:6000"});
+    ASSERT_TRUE(f.ok());
+  }
+  auto d = pitsense::io::read_capture(path);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->header.endpoint, "127.0.0.1:6000");
+  EXPECT_TRUE(d->records.empty());
+  // A corrupt file is refused by the reader with its path and offset.
+  {
+    std::fstream o(path, std::ios::binary | std::ios::in | std::ios::out);
+    o.seekp(0);
+    o.write("X", 1);
+  }
+  auto e = pitsense::io::read_capture(path);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().code, "bad_magic");
+  EXPECT_EQ(e.error().where, path + ": byte 0");
+  std::filesystem::remove_all(dir);
 }

@@ -19,8 +19,9 @@ namespace pitsense::io {
 
 class CaptureFile {
  public:
-  /// Creates DIR (and parents) and DIR/<header.name>.pscap, replacing an older file of that
-  /// name. Errors name the path and errno text.
+  /// Creates DIR (and parents) and DIR/<header.name>.pscap. An existing capture of the same
+  /// stream (kind, name, endpoint) is continued, cut back to its last complete record; any
+  /// other file of that name is replaced. Errors name the path and errno text.
   static Result<CaptureFile> create(const std::string& dir, const codec::capture::StreamHeader& header);
   CaptureFile(CaptureFile&&) noexcept;
   CaptureFile& operator=(CaptureFile&&) noexcept;
