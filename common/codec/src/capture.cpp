@@ -82,8 +82,11 @@ Status append_record(std::vector<uint8_t>& out, int64_t utc_ns, int64_t mono_ns,
   return Ok{};
 }
 
-Result<Capture> decode(std::span<const uint8_t> f) {
-  Capture c;
+namespace {
+
+/// Checks the header and every complete record into c (header, truncated_at); with `keep` the
+/// records are copied into c.records too.
+Status walk(std::span<const uint8_t> f, Capture& c, bool keep) {
   size_t at = 0;
   auto need = [&](size_t n) { return f.size() - at >= n; };
   if (!need(kFileMagic.size()) || std::memcmp(f.data(), kFileMagic.data(), kFileMagic.size()) != 0) {
@@ -139,14 +142,30 @@ Result<Capture> decode(std::span<const uint8_t> f) {
     if (get_le<uint32_t>(f.data() + at + kRecordFixed + len) != crc32_ieee(body)) {
       return make_error(Errc::bad_crc, "record CRC mismatch", at);
     }
-    Record r;
-    r.utc_ns = get_le<int64_t>(f.data() + at + 4);
-    r.mono_ns = get_le<int64_t>(f.data() + at + 12);
-    r.direction = static_cast<Direction>(dir);
-    r.bytes.assign(f.data() + at + kRecordFixed, f.data() + at + kRecordFixed + len);
-    c.records.push_back(std::move(r));
+    if (keep) {
+      Record r;
+      r.utc_ns = get_le<int64_t>(f.data() + at + 4);
+      r.mono_ns = get_le<int64_t>(f.data() + at + 12);
+      r.direction = static_cast<Direction>(dir);
+      r.bytes.assign(f.data() + at + kRecordFixed, f.data() + at + kRecordFixed + len);
+      c.records.push_back(std::move(r));
+    }
     at += kRecordFixed + len + kRecordCrc;
   }
+  return Ok{};
+}
+
+}  // namespace
+
+Result<Capture> decode(std::span<const uint8_t> f) {
+  Capture c;
+  if (auto st = walk(f, c, true); !st.ok()) return st.error();
+  return c;
+}
+
+Result<Capture> check(std::span<const uint8_t> f) {
+  Capture c;
+  if (auto st = walk(f, c, false); !st.ok()) return st.error();
   return c;
 }
 

@@ -1,6 +1,8 @@
 #include "pitsense/io/capture.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -17,6 +19,29 @@
 namespace pitsense::io {
 namespace cap = codec::capture;
 
+namespace {
+
+/// codec::capture::check of a file, mapped rather than read: a capture continued after a
+/// restart may be large, and only its structure is needed.
+Result<cap::Capture> check_capture(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return make_error("capture_open", "cannot open " + path + ": " + std::strerror(errno), path);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || st.st_size <= 0) {
+    ::close(fd);
+    return make_error("capture_open", "cannot map " + path, path);
+  }
+  const auto size = static_cast<size_t>(st.st_size);
+  void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (m == MAP_FAILED) return make_error("capture_open", "cannot map " + path + ": " + std::strerror(errno), path);
+  auto c = cap::check(std::span<const uint8_t>(static_cast<const uint8_t*>(m), size));
+  ::munmap(m, size);
+  return c;
+}
+
+}  // namespace
+
 Result<CaptureFile> CaptureFile::create(const std::string& dir, const cap::StreamHeader& header) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -29,7 +54,7 @@ Result<CaptureFile> CaptureFile::create(const std::string& dir, const cap::Strea
   // if the earlier process died mid-write. Anything else at that path is replaced.
   bool append = false;
   if (std::filesystem::exists(path, ec)) {
-    auto old = read_capture(path);
+    auto old = check_capture(path);
     if (old.ok() && old->header.kind == header.kind && old->header.name == header.name &&
         old->header.endpoint == header.endpoint) {
       append = true;

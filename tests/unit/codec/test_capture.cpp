@@ -91,7 +91,15 @@ TEST(CodecCapture, AFileCutInsideItsLastRecordKeepsTheRecordsBefore) {
     ASSERT_TRUE(c.ok()) << cut;
     EXPECT_EQ(c->records.size(), 1u);
     EXPECT_EQ(c->truncated_at, second) << cut;
+    auto k = cap::check(std::span<const uint8_t>(f).first(cut));  // the same walk, no copies
+    ASSERT_TRUE(k.ok()) << cut;
+    EXPECT_TRUE(k->records.empty());
+    EXPECT_EQ(k->truncated_at, second) << cut;
+    EXPECT_EQ(k->header.endpoint, "127.0.0.1:5600");
   }
+  auto bad = f;
+  bad[second + 26] ^= 0x40;
+  EXPECT_EQ(cap::check(bad).error().code, "bad_crc");
 }
 
 TEST(CodecCapture, CorruptionIsRejectedWithItsByteOffset) {

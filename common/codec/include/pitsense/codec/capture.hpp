@@ -70,5 +70,8 @@ struct Capture {
 /// A whole capture file. Errors (codec Errc codes, `where` = "byte N"): bad_magic, bad_version,
 /// bad_field (unknown kind or direction), bad_crc, oversize, truncated (inside the header).
 [[nodiscard]] Result<Capture> decode(std::span<const uint8_t> file);
+/// The same checks without copying a record out: `records` stays empty (header and
+/// truncated_at are set). For a file that may be large (a capture continued after a restart).
+[[nodiscard]] Result<Capture> check(std::span<const uint8_t> file);
 
 }  // namespace pitsense::codec::capture
