@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cctype>
 #include <chrono>
 #include <filesystem>
@@ -77,6 +78,32 @@ bool contains_ci(const std::string& hay, const char* needle) {
   return h.find(needle) != std::string::npos;
 }
 
+volatile std::sig_atomic_t g_stop = 0;  // SIGINT/SIGTERM during --linger
+extern "C" void on_stop_signal(int) { g_stop = 1; }
+
+/// deploy/config/gateway.yaml with `bind` = --gateway and one scan channel per scene LiDAR
+/// (the shipped file names the paper's left/right).
+Status write_gateway_yaml(const Options& o, const sim::Scene& scene, const std::string& dst) {
+  const std::string src = o.config_dir + "/gateway.yaml";
+  auto root = load_yaml(src);
+  if (!root.ok()) return root.error();
+  YAML::Node g = root.value();
+  g["bind"] = o.gateway;
+  YAML::Node channels(YAML::NodeType::Sequence);
+  for (const auto& c : g["channels"]) {
+    if (c["type"] && c["type"].as<std::string>() == "scan") continue;
+    channels.push_back(c);
+  }
+  for (const auto& l : scene.lidars) {
+    YAML::Node c;
+    c["topic"] = "/pitsense/lidar/" + l.id + "/scan";
+    c["type"] = "scan";
+    channels.push_back(c);
+  }
+  g["channels"] = channels;
+  return write_yaml(g, src, dst);
+}
+
 struct Pass {
   std::string name;        // "day", "night"
   std::string dir;
@@ -135,7 +162,8 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
         return write_yaml(pose, tpl.pose_file, cfg + "/pose.yaml");
       }(),
       write_yaml(tpl.assembler, tpl.assembler_file, cfg + "/assembler.yaml"),
-      write_patched_yaml(o.config_dir + "/conditioner.yaml", cfg + "/conditioner.yaml", {})};
+      write_patched_yaml(o.config_dir + "/conditioner.yaml", cfg + "/conditioner.yaml", {}),
+      o.gateway.empty() ? Status{Ok{}} : write_gateway_yaml(o, scene, cfg + "/gateway.yaml")};
   for (const auto& w : writes) {
     if (!w.ok()) {
       r.processes_ok = false;
@@ -171,6 +199,7 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
   if (!o.security_dir.empty()) env["PITSENSE_DDS_SECURITY"] = o.security_dir;
   std::vector<launch::ProcessSpec> specs = {
       spec("recorder", "pitsense-recorder", {"--out", pass.dir, "--lidars", lidar_list}, env, true),
+      spec("gateway", "pitsense-gateway", {"--config", cfg + "/gateway.yaml"}, env, true),
       spec("conditioner", "pitsense-conditioner", {"--config", cfg + "/conditioner.yaml"}, env, true),
       spec("assembler", "pitsense-assembler", {"--config", cfg + "/assembler.yaml"}, env, true),
       spec("pose", "pitsense-pose", with_capture({"--config", cfg + "/pose.yaml"}), env, true),
@@ -182,6 +211,7 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
     sim_args.push_back("--speed");
     sim_args.push_back(std::to_string(*o.speed));
   }
+  if (o.gateway.empty()) specs.erase(specs.begin() + 1);
   specs.back().ready_delay_s = 1.5;  // let discovery settle before data flows
   if (o.replay_raw_dir.empty()) {
     specs.push_back(spec("sim", "pitsense-sim", sim_args, env, false));
@@ -231,6 +261,16 @@ PassResult run_pass(const Options& o, const Pass& pass, int domain, int port_bas
     if (any_failed) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
+  if (o.linger_s > 0 && !g_stop) {
+    std::cout << "[demo] " << pass.name << ": " << r.assembled << " sweep(s) assembled, " << r.conditioned
+              << " conditioned; the pipeline stays up " << o.linger_s << " s"
+              << (o.gateway.empty() ? "" : " (browser view: http://" + o.gateway + "/)") << ", Ctrl-C ends it\n"
+              << std::flush;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.linger_s);
+    while (!g_stop && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
   std::cout << "[demo] " << pass.name << ": " << r.assembled << " sweep(s) assembled, "
             << r.conditioned << " conditioned; stopping\n" << std::flush;
   sup.stop_all();
@@ -271,9 +311,11 @@ std::string usage() {
   return "usage: pitsense demo [--scene FILE] [--out DIR] [--duration S] [--dds cyclone|fastdds]\n"
          "                     [--domain N] [--port-base P] [--time sim|real] [--speed X]\n"
          "                     [--conditions day|night|rain] [--no-night] [--no-report] [--secure]\n"
-         "                     [--capture DIR | --replay-raw DIR]\n"
+         "                     [--capture DIR | --replay-raw DIR] [--gateway HOST:PORT] [--linger S]\n"
          "  --capture DIR: timesync and pose record every raw device byte into DIR (docs/capture.md)\n"
          "  --replay-raw DIR: play such a capture instead of the simulator (same --port-base)\n"
+         "  --gateway HOST:PORT: also run pitsense-gateway there (Foxglove WebSocket, browser view /)\n"
+         "  --linger S: keep the pipeline up S s after each pass's last cloud (e.g. to look at it)\n"
          "defaults: --scene deploy/scenes/paper.yaml --out out/demo --dds cyclone --time sim\n";
 }
 
@@ -334,6 +376,17 @@ Result<Options> parse_args(const std::vector<std::string>& args) {
         return bad("--conditions is one of: day, night, rain");
       }
       o.conditions = *v;
+    } else if (a == "--gateway") {
+      auto v = value();
+      const auto colon = v ? v->rfind(':') : std::string::npos;
+      if (!v || colon == std::string::npos || colon == 0 || colon + 1 == v->size()) {
+        return bad("--gateway needs HOST:PORT (e.g. 127.0.0.1:8765)");
+      }
+      o.gateway = *v;
+    } else if (a == "--linger") {
+      auto v = number(0, 86400);
+      if (!v) return bad("--linger needs seconds in [0, 86400]");
+      o.linger_s = *v;
     } else if (a == "--no-night") {
       o.night_pass = false;
     } else if (a == "--no-report") {
@@ -438,6 +491,10 @@ int run(const Options& options) {
       std::cout << "[demo] " << o.replay_raw_dir << " has no truth/ (not a simulated run): no report\n";
       report = false;
     }
+  }
+  if (o.linger_s > 0) {
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
   }
   int rc = 0;
   for (size_t i = 0; i < passes.size(); ++i) {

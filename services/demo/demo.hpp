@@ -31,6 +31,10 @@ struct Options {
   // and every service on it with --dds-security (Cyclone only).
   bool secure = false;
   std::string security_dir;  // set by run() when secure: the services' --dds-security folder
+  // --gateway HOST:PORT: pitsense-gateway in every pass, serving Foxglove WebSocket and the
+  // browser view there (channels of deploy/config/gateway.yaml, scans per scene LiDAR).
+  std::string gateway;
+  double linger_s = 0;  // --linger S: the pipeline stays up S s after a pass's last cloud
 };
 
 Result<Options> parse_args(const std::vector<std::string>& args);

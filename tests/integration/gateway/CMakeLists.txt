@@ -24,3 +24,9 @@ foreach(pair
     LABELS "integration;gateway" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
 add_dependencies(pitsense-gateway-feed pitsense-gateway)
+
+add_test(NAME integration.gateway.HeadlessChromiumShowsTheRunningDemosCloud
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_demo_browser.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/run-demo)
+set_tests_properties(integration.gateway.HeadlessChromiumShowsTheRunningDemosCloud PROPERTIES
+  FIXTURES_REQUIRED gateway_npm LABELS "integration;gateway" TIMEOUT 420 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
