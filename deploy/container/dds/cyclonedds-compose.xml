@@ -8,8 +8,8 @@
     <General>
       <Interfaces><NetworkInterface autodetermine="true" multicast="false"/></Interfaces>
       <AllowMulticast>false</AllowMulticast>
-      <MaxMessageSize>1456B</MaxMessageSize>
-      <FragmentSize>1344B</FragmentSize>
+      <MaxMessageSize>1316B</MaxMessageSize>
+      <FragmentSize>1204B</FragmentSize>
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>

@@ -232,5 +232,13 @@ sprot=$(sed -n 's/.* protected=\([0-9]*\).*/\1/p' <<< "$sec_scan")
 if [[ "${stf:-x}" != 0 || "${sph:-x}" != 0 || ${sprot:-0} -eq 0 ]]; then
   echo "FAIL: plaintext on the secure wire (topic hits ${stf:-?}, point hits ${sph:-?}, protected messages ${sprot:-?})"; fail=1
 fi
+# The site profile builds messages small enough that the security overhead keeps every datagram
+# within one Ethernet frame (deploy/dds/cyclonedds-site.xml): no IP fragment on either run.
+for t in plain sec; do
+  nfrag=$(sed -n 's/.*ip_fragments=\([0-9]*\).*/\1/p' "$MH_WORK/$t-wire.log")
+  if [[ "${nfrag:-x}" != 0 ]]; then
+    echo "FAIL: $t run: ${nfrag:-?} IP fragments on compute's link (datagrams above the 1500-byte MTU)"; fail=1
+  fi
+done
 [[ $fail -eq 0 ]] || exit 1
 echo "PASS"
