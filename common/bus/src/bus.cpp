@@ -54,8 +54,9 @@ Qos cloud(int32_t depth) {
 
 Result<ParticipantOptions> parse_options(int& argc, char** argv) {
   ParticipantOptions o;
-  std::string vendor_arg, domain_arg, xml_arg, sec_arg, id_arg;
-  bool have_vendor = false, have_domain = false, have_xml = false, have_sec = false, have_id = false;
+  std::string vendor_arg, domain_arg, xml_arg, sec_arg, id_arg, key_arg;
+  bool have_vendor = false, have_domain = false, have_xml = false, have_sec = false, have_id = false,
+       have_key = false;
   int out = argc > 0 ? 1 : 0;
   for (int i = out; i < argc; ++i) {
     std::string a = argv[i];
@@ -80,7 +81,8 @@ Result<ParticipantOptions> parse_options(int& argc, char** argv) {
                                    std::tuple{"--domain", &domain_arg, &have_domain},
                                    std::tuple{"--dds-xml", &xml_arg, &have_xml},
                                    std::tuple{"--dds-security", &sec_arg, &have_sec},
-                                   std::tuple{"--dds-identity", &id_arg, &have_id}}) {
+                                   std::tuple{"--dds-identity", &id_arg, &have_id},
+                                   std::tuple{"--dds-security-key", &key_arg, &have_key}}) {
       auto r = take(flag, *dst, *have);
       if (!r.ok()) return r.error();
       if (r.value()) {
@@ -149,6 +151,24 @@ Result<ParticipantOptions> parse_options(int& argc, char** argv) {
       id_arg = env;
       have_id = true;
     }
+  }
+  if (!have_key) {
+    if (const char* env = getenv_or_null("PITSENSE_DDS_SECURITY_KEY")) {
+      key_arg = env;
+      have_key = true;
+    }
+  }
+  if (have_key) {
+    if (key_arg.empty()) {
+      return make_error("bad_dds_security_key", "--dds-security-key needs a file (the identity's PEM private key)",
+                        "--dds-security-key / PITSENSE_DDS_SECURITY_KEY");
+    }
+    if (!have_sec) {
+      return make_error("bad_dds_security_key",
+                        "--dds-security-key '" + key_arg + "' without --dds-security DIR: a key alone is no identity",
+                        "--dds-security-key / PITSENSE_DDS_SECURITY_KEY");
+    }
+    o.private_key = key_arg;
   }
   if (have_sec) {
     if (sec_arg.empty()) {

@@ -161,7 +161,7 @@ Result<SecurityFiles> security_files(const ParticipantOptions& o) {
   f.permissions_ca = dir + "/permissions_ca.pem";
   f.governance = dir + "/governance.p7s";
   f.certificate = dir + "/" + f.identity + "/cert.pem";
-  f.private_key = dir + "/" + f.identity + "/key.pem";
+  f.private_key = o.private_key.empty() ? dir + "/" + f.identity + "/key.pem" : absolute(o.private_key);
   f.permissions = dir + "/" + f.identity + "/permissions.p7s";
   return f;
 }

@@ -2,7 +2,8 @@
 # The start-up checks of a secure service (common/bus check_security, via service::run and
 # ServiceBus): a valid identity starts; a group/world-readable key, a permissions document
 # re-signed by another CA or edited after signing, a certificate from another CA, an expired
-# certificate, a missing identity and Fast DDS with --dds-security are each refused with exit 1
+# certificate, a missing identity, Fast DDS with --dds-security and a --dds-security-key without
+# --dds-security are each refused with exit 1 (exit 2 for the last: a usage error)
 # and a message naming the fault; a certificate expiring in 10 days starts with a WARN on stderr
 # and a WARN on /pitsense/diagnostics (recorded by the recorder itself).
 #   test_start.sh BIN_DIR SOURCE_DIR WORK_DIR
@@ -111,7 +112,28 @@ else
   echo "FAIL soon: exit $rrc"; sed 's/^/   /' "$work/soon-recorder.log" | head -5; head -3 "$work/soon-out/diagnostics.jsonl" 2>/dev/null; fail=1
 fi
 
-# 7. an identity that is not in the folder, and Fast DDS asked to run secure
+# 7. the key from elsewhere (--dds-security-key), as systemd's LoadCredential= hands it to a
+#    DynamicUser= service: a folder without <identity>/key.pem, the key owner-only in another
+#    directory, starts; the same with the key group-readable is refused; a key alone is refused.
+d=$(copy credkey); mkdir -p "$work/credentials"; mv "$d/assembler/key.pem" "$work/credentials/dds-key.pem"
+rc=$(start_for credkey 3 "$d" --dds-security-key "$work/credentials/dds-key.pem")
+if [[ $rc -eq 0 ]] && grep -q "DDS Security on (identity 'assembler'" "$work/credkey.log"; then
+  echo "PASS credkey: ran secure with the key from --dds-security-key"
+else
+  echo "FAIL credkey: exit $rc"; sed 's/^/   /' "$work/credkey.log" | head -8; fail=1
+fi
+chmod 0640 "$work/credentials/dds-key.pem"
+expect_refused credkey640 "$d" "dds-key.pem has mode 0640" --dds-security-key "$work/credentials/dds-key.pem"
+chmod 0600 "$work/credentials/dds-key.pem"
+"$bin/pitsense-assembler" --config "$src/deploy/config/assembler.yaml" --dds-security-key "$work/credentials/dds-key.pem" \
+  > "$work/keyalone.log" 2>&1; krc=$?
+if [[ $krc -ne 0 ]] && grep -q "without --dds-security DIR" "$work/keyalone.log"; then
+  echo "PASS keyalone: refused (exit $krc)"
+else
+  echo "FAIL keyalone: exit $krc"; head -3 "$work/keyalone.log"; fail=1
+fi
+
+# 8. an identity that is not in the folder, and Fast DDS asked to run secure
 expect_refused missing "$pki/local" "identity 'nobody' is incomplete" --dds-identity nobody
 expect_refused fastdds "$pki/local" "supported with Cyclone DDS only" --dds fastdds
 

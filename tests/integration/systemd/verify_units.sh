@@ -49,6 +49,32 @@ grep -q '^SupplementaryGroups=dialout$' "$work/units/pitsense-pose.service" \
 grep -q '^StateDirectory=' "$work/units/pitsense-recorder.service" 2>/dev/null \
   || { echo "FAIL: the recorder unit has no StateDirectory= (a dynamic user cannot write elsewhere)"; fail=1; }
 
+# The DDS Security drop-in (deploy/systemd/dds-security.conf) on every unit: verify reads it
+# with the unit, so an unknown key or a bad specifier in it is reported.
+dropin="$src/deploy/systemd/dds-security.conf"
+if [[ -f $dropin ]]; then
+  rm -rf "$work/secure"; mkdir -p "$work/secure"
+  for u in "$work"/units/*.service; do
+    cp "$u" "$work/secure/"; mkdir -p "$work/secure/$(basename "$u").d"; cp "$dropin" "$work/secure/$(basename "$u").d/"
+  done
+  if verify "$work"/secure/*.service; then
+    echo "systemd-analyze verify: ${#units[@]} units with the DDS Security drop-in, no messages"
+  else
+    echo "FAIL: systemd-analyze verify reported the messages above for the DDS Security drop-in"; fail=1
+  fi
+  grep -q '^LoadCredential=dds-key.pem:/etc/pitsense/dds-security/%j/key.pem$' "$dropin" && \
+    grep -q '^Environment=PITSENSE_DDS_SECURITY_KEY=%d/dds-key.pem$' "$dropin" \
+    || { echo "FAIL: the drop-in does not hand the key over as a credential"; fail=1; }
+  cp -r "$work/secure/pitsense-pose.service" "$work/secure/pitsense-pose.service.d" "$work/broken/"
+  sed -i 's/^LoadCredential=/LoadCredentials=/' "$work/broken/pitsense-pose.service.d/dds-security.conf"
+  if verify "$work/broken/pitsense-pose.service" >/dev/null; then
+    echo "FAIL: the check missed a broken drop-in (LoadCredentials=)"; fail=1
+  fi
+  rm -rf "$work/broken/pitsense-pose.service" "$work/broken/pitsense-pose.service.d"
+else
+  echo "FAIL: $dropin missing"; fail=1
+fi
+
 # Negative controls: each breakage must be reported.
 i=0
 for breakage in 's/^Restart=on-failure/Restart=sometimes/' 's/^SupplementaryGroups=/SupplementaryGroup=/' \

@@ -65,12 +65,16 @@ struct ParticipantOptions {
   // <identity>/permissions.p7s). Empty = plain (unauthenticated, unencrypted) DDS.
   std::string security_dir;
   std::string identity;  // the <identity> folder; empty = security::default_identity(name)
+  // Optional: the identity's private key from this file instead of <identity>/key.pem. For
+  // keys handed over by the service manager: systemd's LoadCredential= gives a DynamicUser=
+  // service its key as $CREDENTIALS_DIRECTORY/<name>, owned by that user, mode 0400.
+  std::string private_key;
 };
 
 /// Reads --dds cyclone|fastdds, --domain N, --dds-xml FILE, --dds-security DIR,
-/// --dds-identity NAME from argv (removing them) with the environment as fallback:
-/// PITSENSE_DDS, PITSENSE_DOMAIN (else ROS_DOMAIN_ID), PITSENSE_DDS_SECURITY,
-/// PITSENSE_DDS_IDENTITY, and the vendors' usual variables CYCLONEDDS_URI /
+/// --dds-identity NAME, --dds-security-key FILE from argv (removing them) with the environment
+/// as fallback: PITSENSE_DDS, PITSENSE_DOMAIN (else ROS_DOMAIN_ID), PITSENSE_DDS_SECURITY,
+/// PITSENSE_DDS_IDENTITY, PITSENSE_DDS_SECURITY_KEY, and the vendors' usual variables CYCLONEDDS_URI /
 /// FASTRTPS_DEFAULT_PROFILES_FILE for the XML. Bad values are errors naming the value and what
 /// is allowed.
 Result<ParticipantOptions> parse_options(int& argc, char** argv);

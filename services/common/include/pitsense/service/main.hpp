@@ -80,7 +80,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec,
     usage += " [" + o.flag + " " + o.value_name + "]";
     allowed += ", " + o.flag + " " + o.value_name;
   }
-  usage += " [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE] [--dds-security DIR] [--dds-identity NAME]";
+  usage += " [--dds cyclone|fastdds] [--domain N] [--dds-xml FILE] [--dds-security DIR] [--dds-identity NAME] [--dds-security-key FILE]";
   allowed += ", --dds, --domain, --dds-xml, --dds-security, --dds-identity";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
