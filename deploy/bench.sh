@@ -4,8 +4,9 @@
 # the same run. Numbers, not pass/fail. Usage: deploy/bench.sh [codec|sim|assembly|cloud|bus|accuracy|gateway|soak]...
 # accuracy: the full pipeline on 30 random scenes (tests/bench/accuracy/run.sh; PITSENSE_ACCURACY_SEEDS
 # sets the count), report in out/accuracy/accuracy.md.
-# soak: the full pipeline at 2x the sensor rate, plain then secure, PITSENSE_SOAK_S simulated
-# seconds each (default 600; tests/bench/soak/run.sh); not in the default list (20+ minutes).
+# soak: the full pipeline at 2x the sensor rate, plain, secure, then plain with a loss window and
+# an assembler kill (--faults, needs root), PITSENSE_SOAK_S simulated seconds each (default 1200 =
+# 10 minutes wall; tests/bench/soak/run.sh); not in the default list (30+ minutes).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${PITSENSE_BENCH_BUILD:-$root/build-bench}"
@@ -30,8 +31,9 @@ for w in "${which[@]}"; do
                "$root/tests/bench/gateway/run.sh" "$build/bin" "$root" ;;
     soak) cmake --build "$build" --target pitsense pitsense-demo pitsense-sim pitsense-timesync pitsense-pose \
             pitsense-assembler pitsense-conditioner pitsense-recorder -j "$(nproc)" && \
-          "$root/tests/bench/soak/run.sh" "$build/bin" --duration "${PITSENSE_SOAK_S:-600}" && \
-          "$root/tests/bench/soak/run.sh" "$build/bin" --secure --duration "${PITSENSE_SOAK_S:-600}" ;;
+          "$root/tests/bench/soak/run.sh" "$build/bin" --duration "${PITSENSE_SOAK_S:-1200}" && \
+          "$root/tests/bench/soak/run.sh" "$build/bin" --secure --duration "${PITSENSE_SOAK_S:-1200}" && \
+          "$root/tests/bench/soak/run.sh" "$build/bin" --faults --duration "${PITSENSE_SOAK_S:-1200}" ;;
     *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy gateway soak)" >&2; exit 2 ;;
   esac
 done
