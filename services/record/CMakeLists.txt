@@ -5,7 +5,8 @@ if(NOT TARGET pitsense::bus OR NOT TARGET pitsense::mcap)
 endif()
 add_library(pitsense_record_nodes STATIC topics.cpp record_node.cpp replay_node.cpp)
 target_include_directories(pitsense_record_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pitsense_record_nodes PUBLIC pitsense::bus pitsense::mcap pitsense::io pitsense::config)
+target_link_libraries(pitsense_record_nodes PUBLIC pitsense::bus pitsense::mcap pitsense::io pitsense::config
+  PRIVATE pitsense::gateway)  # --encoding protobuf: the Foxglove conversions
 add_executable(pitsense-record main_record.cpp)
 target_link_libraries(pitsense-record PRIVATE pitsense_record_nodes pitsense::service)
 add_executable(pitsense-replay main_replay.cpp)

@@ -25,6 +25,7 @@ Result<ReplayConfig> load_replay_config(const std::string& file,
     auto m = root.child("mcap");
     (void)m.get<double>("chunk_size_bytes");
     (void)m.get<int>("zstd_level");
+    (void)m.get_enum("message_encoding", {"cdr", "protobuf"});  // replay plays cdr channels
     m.finish();
   }
   {

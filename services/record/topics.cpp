@@ -1,5 +1,9 @@
 #include "topics.hpp"
 
+#include <type_traits>
+
+#include "pitsense/gateway/foxglove.hpp"
+
 namespace pitsense::record {
 
 namespace {
@@ -85,6 +89,44 @@ Result<std::unique_ptr<bus::Subscription>> subscribe_cdr(
     using T = std::remove_pointer_t<decltype(tag)>;
     auto s = p.subscribe<T>(topic.name, topic.qos, [v, on_sample](const T& sample) {
       on_sample(bus::serialize(v, sample));
+    });
+    if (!s.ok()) return s.error();
+    sub = std::move(s.value());
+    return true;
+  });
+  if (!r.ok()) return r.error();
+  return sub;
+}
+
+Result<std::unique_ptr<bus::Subscription>> subscribe_protobuf(
+    bus::Participant& p, const Topic& topic,
+    std::function<void(Result<std::vector<std::string>>)> on_sample) {
+  if (!gateway::schema_for_ros_type(topic.ros_type)) {
+    return make_error("no_foxglove_schema", topic.ros_type + " has no Foxglove schema", topic.name);
+  }
+  if (topic.ros_type == "sensor_msgs/msg/PointCloud2") {
+    return make_error("cloud_on_bus_thread",
+                      "clouds are converted off the bus thread (RecordNode), not in a callback", topic.name);
+  }
+  std::unique_ptr<bus::Subscription> sub;
+  auto r = with_msg_type(topic.ros_type, [&](auto* tag) -> Result<bool> {
+    using T = std::remove_pointer_t<decltype(tag)>;
+    auto s = p.subscribe<T>(topic.name, topic.qos, [on_sample](const T& m) {
+      if constexpr (std::is_same_v<T, msg::Odometry>) {
+        on_sample(std::vector<std::string>{gateway::encode_pose_in_frame(m)});
+      } else if constexpr (std::is_same_v<T, msg::TFMessage>) {
+        on_sample(std::vector<std::string>{gateway::encode_frame_transforms(m)});
+      } else if constexpr (std::is_same_v<T, msg::NavSatFix>) {
+        on_sample(std::vector<std::string>{gateway::encode_location_fix(m)});
+      } else if constexpr (std::is_same_v<T, msg::LaserScan>) {
+        on_sample(std::vector<std::string>{gateway::encode_laser_scan(m)});
+      } else if constexpr (std::is_same_v<T, msg::DiagnosticArray>) {
+        on_sample(gateway::encode_status(m));
+      } else if constexpr (std::is_same_v<T, msg::TimeSyncStatus>) {
+        on_sample(std::vector<std::string>{gateway::encode_status(m)});
+      } else {
+        on_sample(make_error("no_foxglove_schema", "no Foxglove conversion"));
+      }
     });
     if (!s.ok()) return s.error();
     sub = std::move(s.value());

@@ -34,6 +34,15 @@ Result<std::unique_ptr<bus::Subscription>> subscribe_cdr(
     bus::Participant& p, const Topic& topic,
     std::function<void(Result<std::vector<uint8_t>> cdr)> on_sample);
 
+/// Subscribes `topic`; every sample arrives as its Foxglove protobuf serialization
+/// (gateway::schema_for_ros_type; a DiagnosticArray gives one pitsense.Status per status), or
+/// as the error that kept it from being converted. An error for a type without a Foxglove schema
+/// and for PointCloud2: converting a cloud takes long enough to hold up the participant's other
+/// readers, so the caller subscribes clouds itself and converts them on its own thread.
+Result<std::unique_ptr<bus::Subscription>> subscribe_protobuf(
+    bus::Participant& p, const Topic& topic,
+    std::function<void(Result<std::vector<std::string>> messages)> on_sample);
+
 /// A publisher that takes CDR: deserializes (validating) and publishes.
 class CdrPublisher {
  public:

@@ -211,6 +211,36 @@ std::string encode_frame_transforms(const msg::Odometry& odom) {
   return all.SerializeAsString();
 }
 
+std::string encode_frame_transforms(const msg::TFMessage& tf) {
+  foxglove::FrameTransforms all;
+  for (const auto& ts : tf.transforms) {
+    auto* t = all.add_transforms();
+    set_stamp(t->mutable_timestamp(), ts.header.stamp);
+    t->set_parent_frame_id(ts.header.frame_id);
+    t->set_child_frame_id(ts.child_frame_id);
+    t->mutable_translation()->set_x(ts.transform.translation.x);
+    t->mutable_translation()->set_y(ts.transform.translation.y);
+    t->mutable_translation()->set_z(ts.transform.translation.z);
+    t->mutable_rotation()->set_x(ts.transform.rotation.x);
+    t->mutable_rotation()->set_y(ts.transform.rotation.y);
+    t->mutable_rotation()->set_z(ts.transform.rotation.z);
+    t->mutable_rotation()->set_w(ts.transform.rotation.w);
+  }
+  return all.SerializeAsString();
+}
+
+std::optional<SchemaId> schema_for_ros_type(std::string_view t) {
+  if (t == "sensor_msgs/msg/PointCloud2") return SchemaId::kPointCloud;
+  if (t == "nav_msgs/msg/Odometry") return SchemaId::kPoseInFrame;
+  if (t == "tf2_msgs/msg/TFMessage") return SchemaId::kFrameTransforms;
+  if (t == "sensor_msgs/msg/NavSatFix") return SchemaId::kLocationFix;
+  if (t == "sensor_msgs/msg/LaserScan") return SchemaId::kLaserScan;
+  if (t == "diagnostic_msgs/msg/DiagnosticArray" || t == "pitsense_msgs/msg/TimeSyncStatus") {
+    return SchemaId::kStatus;
+  }
+  return std::nullopt;
+}
+
 std::string encode_location_fix(const msg::NavSatFix& fix) {
   foxglove::LocationFix f;
   set_stamp(f.mutable_timestamp(), fix.header.stamp);

@@ -23,7 +23,7 @@ fi
 
 # The npm reader: installed from the committed lock file into the build tree.
 js="$work/../js"
-if [[ ! -d "$js/node_modules/@mcap/core" ]]; then
+if [[ ! -d "$js/node_modules/@mcap/core" ]] || ! cmp -s "$here/js/package-lock.json" "$js/package-lock.json"; then
   mkdir -p "$js"; cp "$here/js/package.json" "$here/js/package-lock.json" "$js/"
   (cd "$js" && timeout 300 npm ci --no-audit --no-fund > "$work/npm.log" 2>&1) || { cat "$work/npm.log"; echo "FAIL: npm ci"; exit 1; }
 fi
@@ -60,11 +60,12 @@ sed -e "s/swing: {from_deg: -100, to_deg: 100,/swing: {from_deg: -30, to_deg: 30
 # ---- 1. live run -------------------------------------------------------------------------
 export PITSENSE_DOMAIN=$dom
 "$bin/pitsense-record" --config "$work/record.yaml" --out "$work/live.mcap" > "$work/record.log" 2>&1 & rec=$!; pids+=($rec)
+"$bin/pitsense-record" --config "$work/record.yaml" --out "$work/live-pb.mcap" --encoding protobuf > "$work/record-pb.log" 2>&1 & recpb=$!; pids+=($recpb)
 "$bin/pitsense-conditioner" --config "$src/deploy/config/conditioner.yaml" > "$work/conditioner.log" 2>&1 & cond=$!; pids+=($cond)
 "$bin/pitsense-assembler" --config "$src/deploy/config/assembler.yaml" > "$work/assembler.log" 2>&1 & asm=$!; pids+=($asm)
 "$bin/pitsense-pose" --config "$work/pose.yaml" > "$work/pose.log" 2>&1 & pose=$!; pids+=($pose)
 "$bin/pitsense-timesync" --config "$work/timesync.yaml" > "$work/timesync.log" 2>&1 & ts=$!; pids+=($ts)
-for f in record conditioner assembler pose; do
+for f in record record-pb conditioner assembler pose; do
   wait_for 30 "$work/$f.log" ": running" || { echo "FAIL: $f did not start"; cat "$work/$f.log"; exit 1; }
 done
 wait_for 30 "$work/timesync.log" "frames on udp" || { echo "FAIL: timesync did not start"; cat "$work/timesync.log"; exit 1; }
@@ -77,10 +78,11 @@ sleep 2
 stop "$asm"   # publishes the partial sweep (flush_on_shutdown)
 n_asm=$(grep -oE "sweeps published [0-9]+" "$work/assembler.log" | awk '{print $3}')
 end=$(( $(date +%s) + 90 ))
-while (( $(date +%s) < end )) && (( $(rec_count "$work/record.log" /pitsense/cloud/conditioned) < n_asm )); do sleep 0.5; done
+while (( $(date +%s) < end )) && (( $(rec_count "$work/record.log" /pitsense/cloud/conditioned) < n_asm ||
+                                    $(rec_count "$work/record-pb.log" /pitsense/cloud/conditioned) < n_asm )); do sleep 0.5; done
 stop "$cond" "$pose" "$ts"
 sleep 1
-stop "$rec"
+stop "$rec" "$recpb"
 n_cond=$(grep -oE "published [0-9]+, rejected" "$work/conditioner.log" | grep -oE "[0-9]+")
 n_pose=$(grep -oE "valid [0-9]+, degraded [0-9]+" "$work/pose.log" | grep -oE "[0-9]+" | awk '{s += $1} END {print s}')
 n_tf=$(grep -oE "tf published [0-9]+" "$work/pose.log" | awk '{print $3}')
@@ -101,6 +103,9 @@ JSON
 fail=0
 echo "--- @mcap/core reads live.mcap ($(stat -c %s "$work/live.mcap") bytes)"
 check live "$work/live.mcap" "$work/expect.json" || fail=1
+echo "--- @mcap/core + protobufjs read live-pb.mcap (--encoding protobuf, $(stat -c %s "$work/live-pb.mcap") bytes)"
+grep -q "pitsense-record: stopped" "$work/record-pb.log" || { echo "FAIL: record --encoding protobuf did not stop cleanly"; tail "$work/record-pb.log"; fail=1; }
+check protobuf "$work/live-pb.mcap" "$work/live.mcap" "$work/expect.json" || fail=1
 
 # ---- 2. replay -> conditioner: byte-identical ---------------------------------------------
 export PITSENSE_DOMAIN=$(( dom + 1 ))

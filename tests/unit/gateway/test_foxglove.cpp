@@ -205,6 +205,44 @@ TEST(FoxgloveConvert, OdometryBecomesPoseInFrameAndFrameTransform) {
   EXPECT_EQ(t.transforms(0).rotation().w(), 0.8);
 }
 
+TEST(FoxgloveConvert, TfMessageBecomesOneFrameTransformPerTransform) {
+  msg::TFMessage tf;
+  for (int i = 0; i < 2; ++i) {
+    msg::TransformStamped ts;
+    ts.header = {UtcTime{5'000'000'000 + i}, "base_link"};
+    ts.child_frame_id = i == 0 ? "lidar_left" : "lidar_right";
+    ts.transform.translation = {0.5, i == 0 ? 1.25 : -1.25, 2.0};
+    ts.transform.rotation = {0.0, 0.0, i == 0 ? 0.38268343236508984 : -0.38268343236508984,
+                             0.9238795325112867};
+    tf.transforms.push_back(ts);
+  }
+  const auto t = parse<foxglove::FrameTransforms>(encode_frame_transforms(tf));
+  ASSERT_EQ(t.transforms_size(), 2);
+  for (int i = 0; i < 2; ++i) {
+    const auto& x = t.transforms(i);
+    EXPECT_EQ(x.parent_frame_id(), "base_link");
+    EXPECT_EQ(x.child_frame_id(), i == 0 ? "lidar_left" : "lidar_right");
+    EXPECT_EQ(x.timestamp().seconds(), 5);
+    EXPECT_EQ(x.timestamp().nanos(), i);
+    EXPECT_EQ(x.translation().y(), i == 0 ? 1.25 : -1.25);
+    EXPECT_EQ(x.rotation().z(), i == 0 ? 0.38268343236508984 : -0.38268343236508984);
+    EXPECT_EQ(x.rotation().w(), 0.9238795325112867);
+  }
+  EXPECT_EQ(parse<foxglove::FrameTransforms>(encode_frame_transforms(msg::TFMessage{})).transforms_size(), 0);
+}
+
+TEST(FoxgloveConvert, EveryRecordedRosTypeHasItsSchemaAndScanFramesHaveNone) {
+  EXPECT_EQ(schema_for_ros_type("sensor_msgs/msg/PointCloud2"), SchemaId::kPointCloud);
+  EXPECT_EQ(schema_for_ros_type("nav_msgs/msg/Odometry"), SchemaId::kPoseInFrame);
+  EXPECT_EQ(schema_for_ros_type("tf2_msgs/msg/TFMessage"), SchemaId::kFrameTransforms);
+  EXPECT_EQ(schema_for_ros_type("sensor_msgs/msg/NavSatFix"), SchemaId::kLocationFix);
+  EXPECT_EQ(schema_for_ros_type("sensor_msgs/msg/LaserScan"), SchemaId::kLaserScan);
+  EXPECT_EQ(schema_for_ros_type("diagnostic_msgs/msg/DiagnosticArray"), SchemaId::kStatus);
+  EXPECT_EQ(schema_for_ros_type("pitsense_msgs/msg/TimeSyncStatus"), SchemaId::kStatus);
+  EXPECT_EQ(schema_for_ros_type("pitsense_msgs/msg/ScanFrame"), std::nullopt);
+  EXPECT_EQ(schema_for_ros_type("sensor_msgs/PointCloud2"), std::nullopt);  // ROS 1 spelling
+}
+
 TEST(FoxgloveConvert, NavSatFixBecomesLocationFix) {
   msg::NavSatFix f;
   f.header = {UtcTime{3}, "gnss"};

@@ -2,6 +2,8 @@
 // streaming, CRCs validated) and decodes every message with @foxglove/rosmsg (the ros2msg
 // schema text) + @foxglove/rosmsg2-serialization (CDR), as ROS 2 / Foxglove tools do.
 //   node check.js live FILE.mcap EXPECT.json   summary, channels, counts, decoded contents
+//   node check.js protobuf PB.mcap CDR.mcap EXPECT.json   the --encoding protobuf file: Foxglove
+//                                               schemas, protobufjs-decoded, = the ros2 file
 //   node check.js same A.mcap B.mcap TOPIC      TOPIC's payloads byte-identical, in order
 //   node check.js pick FILE.mcap TOPIC N        the chunk holding TOPIC's N-th message (JSON)
 //   node check.js prefix FILE.mcap GOT.mcap TOPIC CHUNK   GOT holds exactly TOPIC's messages of
@@ -13,6 +15,8 @@ const { FileHandleReadable } = require("@mcap/nodejs");
 const { parse } = require("@foxglove/rosmsg");
 const { MessageReader } = require("@foxglove/rosmsg2-serialization");
 const fzstd = require("fzstd");
+const protobuf = require("protobufjs");
+const descriptor = require("protobufjs/ext/descriptor");
 
 const decompressHandlers = {
   zstd: (buf, size) => {
@@ -199,9 +203,84 @@ async function prefix(path, got, topic, chunk) {
   check(!G.some((g) => after.some((a) => Buffer.compare(g, a) === 0)), `none of the ${after.length} messages of the bad chunk or later was published`);
 }
 
+// pitsense-record --encoding protobuf: the Foxglove schemas (as the gateway serves them), decoded
+// with protobufjs from each schema record's FileDescriptorSet; the contents are compared with the
+// ros2 file recorded from the same run at the same time.
+async function protobufFile(path, cdrPath, expectPath) {
+  const exp = JSON.parse(fs.readFileSync(expectPath, "utf8"));
+  const { reader, close } = await openIndexed(path);
+  check(reader.header.profile === "", `header profile '${reader.header.profile}' is empty (no ros2 profile)`);
+  const schemaOf = { "/pitsense/cloud/assembled": "foxglove.PointCloud", "/pitsense/cloud/conditioned": "foxglove.PointCloud",
+    "/pitsense/pose": "foxglove.PoseInFrame", "/tf": "foxglove.FrameTransforms", "/tf_static": "foxglove.FrameTransforms",
+    "/pitsense/gnss/fix": "foxglove.LocationFix", "/pitsense/diagnostics": "pitsense.Status", "/pitsense/time/status": "pitsense.Status" };
+  const want = exp.topics.filter((t) => !t.endsWith("/frame")).sort();   // ScanFrame: no Foxglove schema
+  const types = new Map();
+  for (const [id, ch] of reader.channelsById) {
+    const sc = reader.schemasById.get(ch.schemaId);
+    const root = protobuf.Root.fromDescriptor(descriptor.FileDescriptorSet.decode(sc.data));
+    types.set(id, { topic: ch.topic, name: sc.name, enc: sc.encoding, msgEnc: ch.messageEncoding, type: root.lookupType(sc.name) });
+  }
+  const topics = [...types.values()].map((t) => t.topic).sort();
+  check(JSON.stringify(topics) === JSON.stringify(want), `channels: ${topics.length} topics = every pitsense topic but the scan frames`);
+  check([...types.values()].every((t) => t.enc === "protobuf" && t.msgEnc === "protobuf"), "every channel: schema protobuf, messages protobuf");
+  for (const t of types.values()) {
+    const w = schemaOf[t.topic] || (t.topic.endsWith("/scan") ? "foxglove.LaserScan" : "pitsense.Status");
+    if (t.name !== w) check(false, `${t.topic}: schema ${t.name}, want ${w}`);
+  }
+  const byTopic = {};
+  let n = 0;
+  for await (const m of reader.readMessages({ validateCrcs: true })) {
+    const t = types.get(m.channelId);
+    (byTopic[t.topic] = byTopic[t.topic] || []).push({ logTime: m.logTime, v: t.type.decode(m.data) });
+    n++;
+  }
+  await close();
+  check(reader.statistics && reader.statistics.messageCount === BigInt(n), `statistics: ${reader.statistics.messageCount} messages = ${n} decoded with protobufjs`);
+  const st = streamCount(path);
+  check(st.done && st.n === n, `streaming reader (CRCs validated): ${st.n} messages, complete file`);
+  const count = (t) => (byTopic[t] || []).length;
+  for (const [topic, c] of Object.entries(exp.counts)) check(count(topic) === c, `${topic}: ${count(topic)} messages, the publisher reported ${c}`);
+  // Clouds: the same points as the ros2 file's PointCloud2 of the same run.
+  const cdr = (await readAll(cdrPath)).msgs;
+  const f = (o, k) => o[k] !== undefined ? o[k] : o[k.replace(/_([a-z])/g, (_, c) => c.toUpperCase())];
+  for (const topic of ["/pitsense/cloud/assembled", "/pitsense/cloud/conditioned"]) {
+    const P = byTopic[topic] || [], C = cdr.filter((m) => m.topic === topic).map((m) => m.decode());
+    let ok = 0;
+    for (let i = 0; i < Math.min(P.length, C.length); i++) {
+      const p = P[i].v, c = C[i], data = f(p, "data"), stride = f(p, "point_stride");
+      const np = data.length / stride, nc = c.width * c.height;
+      const fx = f(p, "fields").find((e) => e.name === "x"), cx = c.fields.find((e) => e.name === "x");
+      const dv = new DataView(data.buffer, data.byteOffset, data.byteLength);
+      const cv = new DataView(c.data.buffer, c.data.byteOffset, c.data.byteLength);
+      const same3 = [0, 4, 8].every((d) => dv.getFloat32(fx.offset + d, true) === cv.getFloat32(cx.offset + d, true)) &&
+        [0, 4, 8].every((d) => dv.getFloat32((np - 1) * stride + fx.offset + d, true) === cv.getFloat32((nc - 1) * c.point_step + cx.offset + d, true));
+      const ts = f(p, "timestamp");
+      if (f(p, "frame_id") === "site" && Number.isInteger(np) && np === nc && same3 &&
+          Number(ts.seconds) === c.header.stamp.sec && ts.nanos === c.header.stamp.nanosec) ok++;
+    }
+    check(P.length === C.length && ok === P.length && P.length > 0,
+      `${topic}: ${ok}/${P.length} foxglove.PointCloud = the ros2 file's PointCloud2 (count, stamp, first and last point)`);
+  }
+  const tfs = byTopic["/tf_static"] || [];
+  check(tfs.length === 1, `/tf_static: ${tfs.length} message`);
+  if (tfs.length) {
+    const got = {};
+    for (const t of tfs[0].v.transforms) got[f(t, "child_frame_id")] = t;
+    for (const [child, w] of Object.entries(exp.tf_static)) {
+      const t = got[child];
+      const v = t && [t.translation.x || 0, t.translation.y || 0, t.translation.z || 0, t.rotation.x || 0, t.rotation.y || 0, t.rotation.z || 0, t.rotation.w || 0];
+      check(t && f(t, "parent_frame_id") === "base_link" && v.every((x, i) => Math.abs(x - w[i]) < 1e-12),
+        `/tf_static FrameTransform base_link -> ${child} = configured mount`);
+    }
+  }
+  const poses = byTopic["/pitsense/pose"] || [];
+  check(poses.length > 0 && poses.every((p) => f(p.v, "frame_id") === "site"), `/pitsense/pose: ${poses.length} foxglove.PoseInFrame in frame site`);
+}
+
 (async () => {
   const [mode, ...a] = process.argv.slice(2);
   if (mode === "live") await live(a[0], a[1]);
+  else if (mode === "protobuf") await protobufFile(a[0], a[1], a[2]);
   else if (mode === "same") await same(a[0], a[1], a[2]);
   else if (mode === "pick") await pick(a[0], a[1], Number(a[2]));
   else if (mode === "prefix") await prefix(a[0], a[1], a[2], Number(a[3]));

@@ -19,7 +19,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pitsense/core/result.hpp"
@@ -44,6 +46,11 @@ struct Schema {
                                         // message's file and every file it imports
 };
 [[nodiscard]] Schema schema(SchemaId id);
+/// The Foxglove schema a ROS 2 type is recorded as (pitsense record --encoding protobuf):
+/// PointCloud2 -> PointCloud, Odometry -> PoseInFrame, TFMessage -> FrameTransforms, NavSatFix ->
+/// LocationFix, LaserScan -> LaserScan, DiagnosticArray and TimeSyncStatus -> pitsense.Status;
+/// nullopt for a type without one (pitsense_msgs/msg/ScanFrame: raw multi-echo frames).
+[[nodiscard]] std::optional<SchemaId> schema_for_ros_type(std::string_view ros_type);
 
 /// sensor_msgs/PointField datatype -> foxglove.PackedElementField.NumericType value; 0
 /// (UNKNOWN) for a datatype outside 1..8.
@@ -64,6 +71,9 @@ struct CloudEncoding {
                                                        double voxel_m = 0);
 [[nodiscard]] std::string encode_pose_in_frame(const msg::Odometry& odom);
 [[nodiscard]] std::string encode_frame_transforms(const msg::Odometry& odom);
+/// tf2_msgs/TFMessage -> foxglove.FrameTransforms, one transform per TransformStamped
+/// (parent = header.frame_id, child = child_frame_id, its own stamp).
+[[nodiscard]] std::string encode_frame_transforms(const msg::TFMessage& tf);
 [[nodiscard]] std::string encode_location_fix(const msg::NavSatFix& fix);
 [[nodiscard]] std::string encode_laser_scan(const msg::LaserScan& scan);
 }  // namespace pitsense::gateway
