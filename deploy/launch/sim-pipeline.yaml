@@ -44,3 +44,12 @@ processes:
     restart_backoff_s: {initial: 0.5, max: 10}
     max_restarts: 5
     stop_timeout_s: 5
+  # Viewers off the DDS network: Foxglove WebSocket and the browser view at http://127.0.0.1:8765/
+  # (deploy/config/gateway.yaml binds loopback: open it to the mine network deliberately).
+  - name: gateway
+    command: pitsense-gateway
+    config: deploy/config/gateway.yaml
+    restart: on-failure
+    restart_backoff_s: {initial: 0.5, max: 10}
+    max_restarts: 5
+    stop_timeout_s: 5
