@@ -14,9 +14,9 @@
 # docker's embedded DNS). A peer that does not resolve within 5 s of start-up stops the service
 # with exit 1 and the error in its log; `restart: on-failure` starts it again.
 # Mounts, all read-only and side by side (none inside another): configs at
-# /etc/pitsense/config, DDS XML at /etc/pitsense/dds, scenes at /etc/pitsense/scenes. timesync
-# and pose read deploy/container/config/ (the shipped configs with their UDP inputs bound to
-# the container's interfaces instead of 127.0.0.1); assembler and conditioner deploy/config/.
+# /etc/pitsense/config, DDS XML at /etc/pitsense/dds, scenes at /etc/pitsense/scenes. timesync,
+# pose and the gateway read deploy/container/config/ (the shipped configs with their inputs bound
+# to the container's interfaces instead of 127.0.0.1); assembler and conditioner deploy/config/.
 # Hardening: read-only root, no capabilities, no-new-privileges, user 10001 (the image's).
 # Real sensors: the synchronizer and the GNSS receiver send UDP to this host; publish the
 # ports (below, commented) or run timesync and pose with `network_mode: host` and the
@@ -65,11 +65,13 @@ services:
       - ./config:/etc/pitsense/config:ro
       - ./dds:/etc/pitsense/dds:ro
     # ports: ["5600:5600/udp"]      # frames from the synchronizer
-  # The gateway, once it exists (services/gateway): uncomment, and add "gateway" to the
-  # <Peers> of dds/cyclonedds-compose.xml.
-  # gateway:
-  #   <<: *service
-  #   command: [gateway, --config, /etc/pitsense/config/gateway.yaml]
+  gateway:                          # viewers: http://<host>:8765/ and ws://<host>:8765
+    <<: *service
+    command: [gateway, --config, /etc/pitsense/config/gateway.yaml]
+    volumes:
+      - ./config:/etc/pitsense/config:ro
+      - ./dds:/etc/pitsense/dds:ro
+    ports: ["127.0.0.1:8765:8765"]  # this host only; publish it to the mine network deliberately
 
 networks:
   pitsense: {}

@@ -20,6 +20,7 @@
         <Peer address="assembler"/>
         <Peer address="conditioner"/>
         <Peer address="recorder"/>
+        <Peer address="gateway"/>
       </Peers>
     </Discovery>
     <Internal>

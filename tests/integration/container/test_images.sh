@@ -49,8 +49,8 @@ rc=0; podman run --rm "$PITSENSE_PCD_IMAGE" recorder > "$MH_WORK/recorder.txt" 2
 [[ $rc -eq 2 ]] && grep -q -- "--out DIR is required" "$MH_WORK/recorder.txt" \
   || { echo "FAIL: pitsense recorder in $PITSENSE_PCD_IMAGE (exit $rc):"; cat "$MH_WORK/recorder.txt"; fail=1; }
 # the compose copies differ from the shipped files only where they must
-for f in timesync pose; do
-  d=$(diff <(sed -e '/_bind:/s/"127\.0\.0\.1:\([0-9]*\)"/"0.0.0.0:\1"/' "$MH_SRC/deploy/config/$f.yaml") \
+for f in timesync pose gateway; do
+  d=$(diff <(sed -e '/_bind:/s/"127\.0\.0\.1:\([0-9]*\)"/"0.0.0.0:\1"/' -e 's/^bind: 127\.0\.0\.1:8765 .*/bind: 0.0.0.0:8765                # HOST:PORT: every interface of the container (compose.yaml publishes the port)/' "$MH_SRC/deploy/config/$f.yaml") \
            <(tail -n +3 "$MH_SRC/deploy/container/config/$f.yaml"))
   [[ -z "$d" ]] || { echo "FAIL: deploy/container/config/$f.yaml drifted from deploy/config/$f.yaml:"; echo "$d" | head; fail=1; }
 done
