@@ -6,6 +6,8 @@
 # sets the count), report in out/accuracy/accuracy.md.
 # soak: the full pipeline at 2x the sensor rate, plain then secure, PITSENSE_SOAK_S simulated
 # seconds each (default 600; tests/bench/soak/run.sh); not in the default list (20+ minutes).
+# fleet: three shovels and a control room behind 20 Mbit/s (tests/integration/fleet) in real
+# time, PITSENSE_FLEET_S simulated seconds (default 30); needs root; not in the default list.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${PITSENSE_BENCH_BUILD:-$root/build-bench}"
@@ -32,6 +34,10 @@ for w in "${which[@]}"; do
             pitsense-assembler pitsense-conditioner pitsense-recorder -j "$(nproc)" && \
           "$root/tests/bench/soak/run.sh" "$build/bin" --duration "${PITSENSE_SOAK_S:-600}" && \
           "$root/tests/bench/soak/run.sh" "$build/bin" --secure --duration "${PITSENSE_SOAK_S:-600}" ;;
-    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy gateway soak)" >&2; exit 2 ;;
+    fleet) cmake --build "$build" --target pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler \
+             pitsense-conditioner pitsense-recorder -j "$(nproc)" && \
+           FLEET_SPEED=1 FLEET_DURATION="${PITSENSE_FLEET_S:-30}" \
+             bash "$root/tests/integration/fleet/test_fleet.sh" "$build/bin" "$root" "$build/fleet" ;;
+    *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy gateway soak fleet)" >&2; exit 2 ;;
   esac
 done

@@ -16,6 +16,6 @@ target_link_libraries(pitsense_bus_fastdds PRIVATE pitsense_bus_cyclone)
 find_package(OpenSSL REQUIRED)
 target_link_libraries(pitsense_bus_cyclone PUBLIC pitsense::security)
 pitsense_library(NAME bus
-  SOURCES src/bus.cpp src/dds_security.cpp
+  SOURCES src/bus.cpp src/dds_security.cpp src/topics.cpp
   PUBLIC_LIBS pitsense::core pitsense::msgs pitsense::security
   PRIVATE_LIBS pitsense_bus_cyclone pitsense_bus_fastdds OpenSSL::Crypto Threads::Threads)

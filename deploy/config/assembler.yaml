@@ -41,12 +41,6 @@ queues:
   max_waiting_frames: 200         # frames waiting for poses (oldest dropped, counted)
   max_pending_frames: 6000        # transformed frames not yet in a published sweep
   max_output_sweeps: 4            # completed sweeps not yet published
-topics:
-  pose: /pitsense/pose
-  frame_prefix: /pitsense/lidar/  # + <id> + /frame
-  cloud: /pitsense/cloud/assembled
-  diagnostics: /pitsense/diagnostics
-  tf_static: /tf_static           # base_link -> lidar_<id> from lidars[] (transient local)
 output:
   frame_id: site
   base_frame_id: base_link        # parent frame of the mounts on tf_static (the pose child frame)

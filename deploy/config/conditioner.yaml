@@ -1,9 +1,8 @@
 # pitsense-conditioner: the conditioning chain (common/cloud, paper §4.1–4.2).
 # Every key is required; unknown keys are errors. Units in the key names.
-topics:
-  input: /pitsense/cloud/assembled      # PointCloud2, one sweep (DESIGN §3)
-  output: /pitsense/cloud/conditioned   # PointCloud2, same fields and header
-  diagnostics: /pitsense/diagnostics
+# Topics (common/bus/include/pitsense/bus/topics.hpp): /pitsense/cloud/assembled (PointCloud2,
+# one sweep) in, /pitsense/cloud/conditioned (same fields and header) and /pitsense/diagnostics
+# out; /<machine>/pitsense/... on a host with a machine name (PITSENSE_MACHINE).
 diagnostics_period_s: 1.0         # [s] diagnostics also follow every conditioned cloud
 queue_depth: 2                    # clouds waiting; beyond it the oldest is dropped (counted)
 coverage_max_gap_s: 0.5           # [s] a longer hole between received sweeps is reported as

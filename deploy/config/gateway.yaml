@@ -3,8 +3,9 @@
 # marked optional; unknown keys are errors. Units in the key names.
 bind: 127.0.0.1:8765              # HOST:PORT; loopback by default: open it to the mine network
                                   # deliberately (e.g. 0.0.0.0:8765 or one interface's address)
-diagnostics_topic: /pitsense/diagnostics
-diagnostics_period_s: 1.0         # [s] the gateway's counters on diagnostics_topic
+diagnostics_period_s: 1.0         # [s] the gateway's counters on /pitsense/diagnostics
+# machines: [shovel_07, shovel_08]  # optional (fleet): every channel once per machine, from
+                                  # /<machine>/pitsense/... and advertised as /<machine><as>
 client:                           # per WebSocket client
   queue_max_bytes: 33554432       # [B] queued for one client besides its newest message; beyond
                                   # it the oldest large message (a cloud) is dropped first

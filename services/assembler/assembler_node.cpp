@@ -96,26 +96,6 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     n.finish();
   }
   {
-    config::Node n = root.child("topics");
-    c.pose_topic = n.get<std::string>("pose");
-    c.frame_prefix = n.get<std::string>("frame_prefix");
-    c.cloud_topic = n.get<std::string>("cloud");
-    c.diagnostics_topic = n.get<std::string>("diagnostics");
-    c.tf_static_topic = n.get<std::string>("tf_static");
-    const std::pair<const char*, const std::string*> topics[] = {
-        {"tf_static", &c.tf_static_topic},
-        {"pose", &c.pose_topic},
-        {"frame_prefix", &c.frame_prefix},
-        {"cloud", &c.cloud_topic},
-        {"diagnostics", &c.diagnostics_topic}};
-    for (const auto& [key, value] : topics) {
-      if (n.has(key) && (value->empty() || (*value)[0] != '/')) {
-        n.error(key, "must be an absolute ROS topic name ('/...')");
-      }
-    }
-    n.finish();
-  }
-  {
     config::Node n = root.child("output");
     c.frame_id = n.get<std::string>("frame_id");
     c.base_frame_id = n.get<std::string>("base_frame_id");
@@ -153,30 +133,32 @@ AssemblerNode::AssemblerNode(NodeConfig cfg, std::shared_ptr<bus::Participant> b
       core_(assembly::SweepAssembler::create(cfg_.core).value()) {}
 
 Status AssemblerNode::start() {
-  // Depth 4: on a lossy link a sweep under repair must not be replaced by the next one (the
-  // multihost loss test lost 1 of 4 clouds at depth 1); late joiners get the last sweeps.
-  auto cp = bus_->advertise<msg::PointCloud2>(cfg_.cloud_topic, bus::qos::cloud(4));
+  using bus::Topic;
+  const bus::Names names = bus_->names();
+  auto qos = [](Topic t) { return bus::topic_spec(t).qos; };
+  auto cp = bus_->advertise<msg::PointCloud2>(names.topic(Topic::kCloudAssembled), qos(Topic::kCloudAssembled));
   if (!cp.ok()) return cp.error();
   cloud_pub_ = std::move(cp.value());
-  auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));
+  auto dp = bus_->advertise<msg::DiagnosticArray>(names.topic(Topic::kDiagnostics), qos(Topic::kDiagnostics));
   if (!dp.ok()) return dp.error();
   diag_pub_ = std::move(dp.value());
   // The assembler owns the mounts (lidars[]), so it publishes them: tf2's /tf_static QoS
   // (reliable, transient local, depth 1), sent once; a late joiner gets it from the history.
-  auto tp = bus_->advertise<msg::TFMessage>(cfg_.tf_static_topic, bus::qos::state());
+  // Both frames are this machine's: <machine>/base_link -> <machine>/lidar_<id>.
+  auto tp = bus_->advertise<msg::TFMessage>(names.topic(Topic::kTfStatic), qos(Topic::kTfStatic));
   if (!tp.ok()) return tp.error();
   tf_static_pub_ = std::move(tp.value());
-  auto st = tf_static_pub_->publish(
-      assembly::mount_transforms(cfg_.core.lidars, cfg_.base_frame_id, UtcTime{}));
+  msg::TFMessage mounts = assembly::mount_transforms(cfg_.core.lidars, names.frame(cfg_.base_frame_id), UtcTime{});
+  for (auto& t : mounts.transforms) t.child_frame_id = names.frame(t.child_frame_id);
+  auto st = tf_static_pub_->publish(mounts);
   if (!st.ok()) return st.error();
-  auto ps = bus_->subscribe<msg::Odometry>(cfg_.pose_topic, bus::qos::stream(200),
+  auto ps = bus_->subscribe<msg::Odometry>(names.topic(Topic::kPose), qos(Topic::kPose),
                                            [this](const msg::Odometry& o) { on_pose(o); });
   if (!ps.ok()) return ps.error();
   subs_.push_back(std::move(ps.value()));
   for (const auto& l : cfg_.core.lidars) {
-    auto fs =
-        bus_->subscribe<msg::ScanFrame>(cfg_.frame_prefix + l.id + "/frame", bus::qos::stream(50),
-                                        [this](const msg::ScanFrame& f) { on_frame(f); });
+    auto fs = bus_->subscribe<msg::ScanFrame>(names.topic(Topic::kLidarFrame, l.id), qos(Topic::kLidarFrame),
+                                              [this](const msg::ScanFrame& f) { on_frame(f); });
     if (!fs.ok()) return fs.error();
     subs_.push_back(std::move(fs.value()));
   }

@@ -13,6 +13,7 @@
 
 #include "pitsense/assembly/sweep_assembler.hpp"
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/core/result.hpp"
 
@@ -21,8 +22,7 @@ namespace pitsense::assembler {
 struct NodeConfig {
   assembly::AssemblerConfig core;
   bool flush_on_shutdown = true;
-  std::string pose_topic, frame_prefix, cloud_topic, diagnostics_topic, frame_id;
-  std::string tf_static_topic;  ///< base_link -> lidar_<id> from the mounts, transient local
+  std::string frame_id;         ///< the cloud's frame: the site frame shared by the fleet
   std::string base_frame_id;    ///< parent of the mounts (the pose's child frame, base_link)
   double diagnostics_period_s = 1.0;
 };

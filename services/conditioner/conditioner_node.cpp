@@ -24,19 +24,6 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   config::Reader r(doc);
   config::Node root = r.root();
   NodeConfig c;
-  {
-    config::Node t = root.child("topics");
-    c.input_topic = t.get<std::string>("input");
-    c.output_topic = t.get<std::string>("output");
-    c.diagnostics_topic = t.get<std::string>("diagnostics");
-    for (const auto* k : {"input", "output", "diagnostics"}) {
-      const std::string& v = std::string(k) == "input"    ? c.input_topic
-                             : std::string(k) == "output" ? c.output_topic
-                                                          : c.diagnostics_topic;
-      if (!v.empty() && v[0] != '/') t.error(k, "must be an absolute ROS topic name ('/...')");
-    }
-    t.finish();
-  }
   c.diagnostics_period_s = root.get<double>("diagnostics_period_s", {0.05, 3600});
   c.queue_depth = static_cast<size_t>(root.get<int>("queue_depth", {1, 64}));
   c.coverage_max_gap_s = root.get<double>("coverage_max_gap_s", {0.001, 3600});
@@ -153,14 +140,18 @@ Status ConditionerNode::start() {
     }
   }
   // Depth 4: see the assembler (repair on lossy links must not be cut short by the next cloud).
-  auto cp = bus_->advertise<msg::PointCloud2>(cfg_.output_topic, bus::qos::cloud(4));
+  using bus::Topic;
+  const bus::Names names = bus_->names();
+  auto cp = bus_->advertise<msg::PointCloud2>(names.topic(Topic::kCloudConditioned),
+                                              bus::topic_spec(Topic::kCloudConditioned).qos);
   if (!cp.ok()) return cp.error();
   cloud_pub_ = std::move(cp).value();
-  auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));
+  auto dp = bus_->advertise<msg::DiagnosticArray>(names.topic(Topic::kDiagnostics),
+                                                  bus::topic_spec(Topic::kDiagnostics).qos);
   if (!dp.ok()) return dp.error();
   diag_pub_ = std::move(dp).value();
   auto sub = bus_->subscribe<msg::PointCloud2>(
-      cfg_.input_topic, bus::qos::cloud(),
+      names.topic(Topic::kCloudAssembled), bus::qos::cloud(),
       [this](const msg::PointCloud2& pc) { on_cloud(pc); });
   if (!sub.ok()) return sub.error();
   sub_ = std::move(sub).value();

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/cloud/chain.hpp"
 #include "pitsense/cloud/coverage.hpp"
 #include "pitsense/config/config.hpp"
@@ -29,7 +30,6 @@ namespace pitsense::conditioner {
 
 struct NodeConfig {
   cloud::ChainConfig chain;
-  std::string input_topic, output_topic, diagnostics_topic;
   double diagnostics_period_s = 1.0;
   size_t queue_depth = 2;  // clouds waiting to be conditioned; the oldest is dropped beyond
   double coverage_max_gap_s = 0.5;  // a longer hole between received sweeps = sweep lost upstream

@@ -72,9 +72,18 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     c.server.max_clients = static_cast<size_t>(cl.get<int>("max_clients", {1, 10000}));
     cl.finish();
   }
-  c.diagnostics_topic = root.get<std::string>("diagnostics_topic");
-  if (!c.diagnostics_topic.empty() && c.diagnostics_topic[0] != '/') {
-    root.error("diagnostics_topic", "must be an absolute ROS topic name ('/...')");
+  // Fleet: `machines: [a, b]` serves every channel once per machine, from that machine's topics
+  // (/a/pitsense/...) and advertised under its name (/a + as).
+  std::vector<bus::Names> machines;
+  if (root.has("machines")) {
+    std::string list;
+    for (const auto& m : root.get_string_list("machines")) list += (list.empty() ? "" : ",") + m;
+    auto m = bus::parse_machine_list(list, "machines");
+    if (m.ok()) {
+      machines = std::move(m.value());
+    } else {
+      root.error("machines", m.error().message);
+    }
   }
   c.diagnostics_period_s = root.get<double>("diagnostics_period_s", {0.05, 3600});
   auto chans = root.children("channels");
@@ -102,6 +111,18 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   }
   if (chans.empty() && root.has("channels"))
     root.error("channels", "must list at least one channel");
+  if (!machines.empty()) {
+    std::vector<ChannelConfig> fleet;
+    for (const auto& m : machines) {
+      for (ChannelConfig ch : c.channels) {
+        ch.topic = m.qualify(ch.topic);
+        ch.as = "/" + m.machine() + ch.as;
+        ch.machine = m.machine();
+        fleet.push_back(std::move(ch));
+      }
+    }
+    c.channels = std::move(fleet);
+  }
   root.finish();
   if (!r.ok()) return r.as_error();
   return c;
@@ -137,6 +158,11 @@ Status GatewayNode::subscribe(size_t index, const bus::Qos& qos) {
 }
 
 Status GatewayNode::start() {
+  // A channel of no listed machine reads this host's own topics (PITSENSE_MACHINE).
+  const bus::Names own = bus_->names();
+  for (auto& ch : cfg_.channels) {
+    if (ch.machine.empty()) ch.topic = own.qualify(ch.topic);
+  }
   std::vector<ws::Channel> channels;
   for (size_t i = 0; i < cfg_.channels.size(); ++i) {
     const Schema s = schema(info(cfg_.channels[i].kind).schema);
@@ -153,7 +179,8 @@ Status GatewayNode::start() {
   std::cout << "pitsense-gateway: serving http://" << cfg_.server.address << ":" << port_
             << "/ and ws://" << cfg_.server.address << ":" << port_ << " (foxglove.websocket.v1)"
             << std::endl;
-  auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));
+  auto dp = bus_->advertise<msg::DiagnosticArray>(own.topic(bus::Topic::kDiagnostics),
+                                                  bus::topic_spec(bus::Topic::kDiagnostics).qos);
   if (!dp.ok()) return dp.error();
   diag_pub_ = std::move(dp).value();
   for (size_t i = 0; i < cfg_.channels.size(); ++i) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/core/result.hpp"
 #include "ws_server.hpp"
@@ -30,12 +31,12 @@ struct ChannelConfig {
   std::string as;     // advertised topic (default: topic)
   ChannelKind kind = ChannelKind::kCloud;
   double voxel_m = 0;  // clouds: decimation voxel side [m], 0 = off
+  std::string machine;  // fleet (machines: [...]): whose topic this is; empty = this host's
 };
 
 struct NodeConfig {
   ServerOptions server;
   std::vector<ChannelConfig> channels;
-  std::string diagnostics_topic;
   double diagnostics_period_s = 1.0;
 };
 

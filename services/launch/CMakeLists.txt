@@ -6,4 +6,4 @@ pitsense_library(NAME supervisor
   PUBLIC_LIBS pitsense::launch pitsense::core Threads::Threads)
 
 add_executable(pitsense-launch main.cpp)
-target_link_libraries(pitsense-launch PRIVATE pitsense::supervisor pitsense::launch)
+target_link_libraries(pitsense-launch PRIVATE pitsense::supervisor pitsense::launch pitsense::bus)

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/launch/launch_file.hpp"
 #include "pitsense/launch/supervisor.hpp"
 
@@ -138,6 +139,23 @@ int main(int argc, char** argv) {
   if (auto errs = preflight(*lf, bin_dir); !errs.empty()) {
     for (const auto& e : errs) std::cerr << e << "\n";
     return kExitUsage;
+  }
+  // The machine namespace of this host (bus/topics.hpp): PITSENSE_MACHINE in `env`, checked
+  // here so that a bad name stops the launch before any process starts.
+  {
+    bool bad = false;
+    auto check = [&](const std::map<std::string, std::string>& env, const std::string& key) {
+      auto it = env.find("PITSENSE_MACHINE");
+      if (it == env.end()) return;
+      if (auto st = pitsense::bus::validate_machine(it->second); !st.ok()) {
+        std::cerr << file << ":" << key << ".PITSENSE_MACHINE: " << st.error().message << "\n";
+        bad = true;
+      }
+    };
+    check(lf->env, "env");
+    for (size_t i = 0; i < lf->processes.size(); ++i)
+      check(lf->processes[i].env, "processes[" + std::to_string(i) + "].env");
+    if (bad) return kExitUsage;
   }
   if (check_only) {
     std::cout << file << ": ok (" << lf->processes.size() << " processes)\n";

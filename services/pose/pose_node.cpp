@@ -1,10 +1,13 @@
 #include "pose_node.hpp"
 
+#include "pitsense/bus/topics.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
 
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/io/signals.hpp"
 #include "pitsense/service/config.hpp"
@@ -153,13 +156,8 @@ Result<PoseNodeConfig> load_config(const std::string& file) {
   }
   {
     auto o = root.child("output");
-    c.pose_topic = o.get<std::string>("pose_topic");
-    c.fix_topic = o.get<std::string>("fix_topic");
     c.fix_frame_id = o.get<std::string>("fix_frame_id");
-    c.tf_topic = o.get<std::string>("tf_topic");
     c.tf_period_s = o.get<double>("tf_period_s", {0, 60});
-    if (o.has("tf_topic") && (c.tf_topic.empty() || c.tf_topic[0] != '/'))
-      o.error("tf_topic", "must be an absolute ROS topic name ('/...')");
     c.diagnostics_period_s = o.get<double>("diagnostics_period_s", {0.05, 60});
     o.finish();
   }
@@ -185,17 +183,22 @@ PoseNode::PoseNode(PoseNodeConfig cfg, std::shared_ptr<bus::Participant> bus)
     : cfg_(std::move(cfg)), bus_(std::move(bus)), mapper_(cfg_.mapper), tracker_(cfg_.solver) {}
 
 Status PoseNode::start() {
-  auto p = bus_->advertise<msg::Odometry>(cfg_.pose_topic, bus::qos::stream(200));
+  using bus::Topic;
+  names_ = bus_->names();
+  fix_frame_ = names_.frame(cfg_.fix_frame_id);
+  base_frame_ = names_.frame("base_link");
+  auto qos = [](Topic t) { return bus::topic_spec(t).qos; };
+  auto p = bus_->advertise<msg::Odometry>(names_.topic(Topic::kPose), qos(Topic::kPose));
   if (!p.ok()) return p.error();
   pose_pub_ = std::move(p.value());
-  auto f = bus_->advertise<msg::NavSatFix>(cfg_.fix_topic, bus::qos::stream(50));
+  auto f = bus_->advertise<msg::NavSatFix>(names_.topic(Topic::kGnssFix), qos(Topic::kGnssFix));
   if (!f.ok()) return f.error();
   fix_pub_ = std::move(f.value());
-  // tf2's own QoS for /tf: reliable, volatile, depth 100.
-  auto t = bus_->advertise<msg::TFMessage>(cfg_.tf_topic, bus::qos::stream(100));
+  // /tf (shared by the fleet): site -> <machine>/base_link.
+  auto t = bus_->advertise<msg::TFMessage>(names_.topic(Topic::kTf), qos(Topic::kTf));
   if (!t.ok()) return t.error();
   tf_pub_ = std::move(t.value());
-  auto d = bus_->advertise<msg::DiagnosticArray>("/pitsense/diagnostics", bus::qos::stream(50));
+  auto d = bus_->advertise<msg::DiagnosticArray>(names_.topic(Topic::kDiagnostics), qos(Topic::kDiagnostics));
   if (!d.ok()) return d.error();
   diag_pub_ = std::move(d.value());
   if (const auto dir = io::capture_dir(cfg_.capture_dir)) {
@@ -238,10 +241,10 @@ void PoseNode::on_epoch(const geo::GnssEpoch& e, SteadyTime arrival) {
       break;
   }
   last_pose_ = p;
-  if (fix_pub_) (void)fix_pub_->publish(geo::to_navsatfix(p, cfg_.fix_frame_id));
+  if (fix_pub_) (void)fix_pub_->publish(geo::to_navsatfix(p, fix_frame_));
   // No fix = no position: never published as a pose (diagnostics say why).
   if (p.status != geo::PoseStatus::kInvalid && pose_pub_) {
-    const msg::Odometry o = geo::to_odometry(p);
+    const msg::Odometry o = geo::to_odometry(p, std::string(bus::kSiteFrame), base_frame_);
     (void)pose_pub_->publish(o);
     const bool due = !last_tf_ || cfg_.tf_period_s <= 0 || p.t < *last_tf_ ||
                      (p.t - *last_tf_).seconds() >= cfg_.tf_period_s;

@@ -1,6 +1,8 @@
 // pitsense-pose node: NMEA/INS bytes (UDP, TCP client or serial) -> geo::NmeaMapper (decoding,
 // sentence -> observation mapping, epoch assembly, stream-fault counters) -> geo::PoseTracker
-// -> /pitsense/pose, /pitsense/gnss/fix, /tf (site -> base_link), /pitsense/diagnostics.
+// -> /pitsense/pose, /pitsense/gnss/fix, /tf (site -> base_link), /pitsense/diagnostics
+// (names from the topic table, bus/topics.hpp: /<machine>/pitsense/... and <machine>/base_link
+// on a namespaced host).
 // Wiring only: every rule lives in common/geo (mapping, epochs, pose) and common/codec (NMEA);
 // this file reads the config, owns the link (open, set-up lines, watchdog, reconnect with
 // backoff) and publishes.
@@ -17,6 +19,7 @@
 
 #include "pitsense/io/capture.hpp"
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/core/result.hpp"
 #include "pitsense/geo/nmea_mapper.hpp"
 #include "pitsense/geo/pose_solver.hpp"
@@ -43,8 +46,7 @@ struct PoseNodeConfig {
   InputConfig input;
   geo::NmeaMapperConfig mapper;
   geo::PoseSolverConfig solver;
-  std::string pose_topic, fix_topic, fix_frame_id;
-  std::string tf_topic;    ///< site -> base_link (tf2_msgs/TFMessage), usually /tf
+  std::string fix_frame_id;  ///< NavSatFix frame (prefixed with the machine: <machine>/gnss)
   double tf_period_s = 0;  ///< 0: one transform per pose; else at most one per period (pose time)
   double diagnostics_period_s = 1.0;
   std::optional<std::string> capture_dir;  // --capture DIR (not in the YAML; docs/capture.md)
@@ -101,6 +103,8 @@ class PoseNode {
   PoseNodeConfig cfg_;
   std::optional<io::CaptureFile> capture_;
   std::shared_ptr<bus::Participant> bus_;
+  bus::Names names_;                   // this machine's topics and frames
+  std::string fix_frame_, base_frame_;  // <machine>/gnss, <machine>/base_link
   std::unique_ptr<bus::Publisher<msg::Odometry>> pose_pub_;
   std::unique_ptr<bus::Publisher<msg::NavSatFix>> fix_pub_;
   std::unique_ptr<bus::Publisher<msg::TFMessage>> tf_pub_;

@@ -17,6 +17,19 @@ Result<RecordConfig> load_record_config(const std::string& file,
   auto root = reader.root();
   RecordConfig c;
   c.lidar_ids = root.get_string_list("lidars");
+  auto set_machines = [&](const std::string& list, const std::string& where) {
+    auto m = bus::parse_machine_list(list, where);
+    if (m.ok()) {
+      c.machines = std::move(m.value());
+    } else {
+      reader.add_error(where, m.error().message);
+    }
+  };
+  if (root.has("machines")) {
+    std::string list;
+    for (const auto& m : root.get_string_list("machines")) list += (list.empty() ? "" : ",") + m;
+    if (!list.empty()) set_machines(list, "machines");
+  }
   c.progress_period_s = root.get<double>("progress_period_s", {0.1, 3600});
   {
     auto m = root.child("mcap");
@@ -34,9 +47,11 @@ Result<RecordConfig> load_record_config(const std::string& file,
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--out" && i + 1 < args.size()) {
       c.out = args[++i];
+    } else if (args[i] == "--machines" && i + 1 < args.size()) {
+      set_machines(args[++i], "--machines");
     } else {
       reader.add_error("(arguments)",
-                       "unknown argument '" + args[i] + "' (allowed: --out FILE.mcap)");
+                       "unknown argument '" + args[i] + "' (allowed: --out FILE.mcap, --machines a,b)");
     }
   }
   if (c.out.empty()) reader.add_error("(arguments)", "--out FILE.mcap is required");
@@ -56,7 +71,8 @@ RecordNode::RecordNode(RecordConfig cfg, std::shared_ptr<bus::Participant> bus)
 Status RecordNode::start() {
   file_.open(cfg_.out, std::ios::binary | std::ios::trunc);
   if (!file_) return make_error("record_open", "cannot create '" + cfg_.out + "'", cfg_.out);
-  topics_ = pitsense_topics(cfg_.lidar_ids);
+  topics_ = pitsense_topics(cfg_.machines.empty() ? std::vector<bus::Names>{bus_->names()} : cfg_.machines,
+                            cfg_.lidar_ids);
   per_topic_.assign(topics_.size(), 0);
   for (const auto& t : topics_) {
     auto schema = mcap::ros2msg_schema(t.ros_type);

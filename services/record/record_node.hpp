@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/mcap/mcap.hpp"
 #include "topics.hpp"
 
@@ -23,6 +24,9 @@ namespace pitsense::record {
 struct RecordConfig {
   std::string out;                     // --out FILE.mcap
   std::vector<std::string> lidar_ids;  // lidars: [...]
+  // machines: [...] or --machines a,b: record each machine's topics under its own channel
+  // names (/a/pitsense/...); empty = this host's own machine (PITSENSE_MACHINE, default none).
+  std::vector<bus::Names> machines;
   uint64_t chunk_size_bytes = 4u << 20;
   int zstd_level = 3;
   double progress_period_s = 5.0;  // a "progress:" line with the counts this often

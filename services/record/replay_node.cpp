@@ -20,6 +20,7 @@ Result<ReplayConfig> load_replay_config(const std::string& file,
   auto root = reader.root();
   ReplayConfig c;
   (void)root.get_string_list("lidars");  // read by pitsense-record
+  if (root.has("machines")) (void)root.get_string_list("machines");
   (void)root.get<double>("progress_period_s");
   {
     auto m = root.child("mcap");
@@ -105,7 +106,10 @@ Status ReplayNode::open_channel(uint16_t id, const std::string& topic, const std
     std::cerr << "pitsense-replay: skipping " << topic << ": " << skipped_[id] << "\n";
     return Ok{};
   }
-  auto p = advertise_cdr(*bus_, Topic{topic, type, qos_for(topic, type)});
+  // A file recorded without a machine namespace replays under this host's (PITSENSE_MACHINE);
+  // a fleet file's /<machine>/pitsense/... channels keep their names.
+  const std::string name = bus_->names().qualify(topic);
+  auto p = advertise_cdr(*bus_, Topic{name, type, qos_for(name, type)});
   if (!p.ok()) return p.error();
   pubs_[id] = std::move(p.value());
   return Ok{};

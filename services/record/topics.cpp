@@ -40,31 +40,25 @@ class TypedCdrPublisher : public CdrPublisher {
 };
 }  // namespace
 
-std::vector<Topic> pitsense_topics(const std::vector<std::string>& lidar_ids) {
-  std::vector<std::pair<std::string, std::string>> t = {
-      {"/pitsense/time/status", "pitsense_msgs/msg/TimeSyncStatus"},
-      {"/pitsense/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"},
-      {"/pitsense/pose", "nav_msgs/msg/Odometry"},
-      {"/pitsense/gnss/fix", "sensor_msgs/msg/NavSatFix"},
-      {"/pitsense/cloud/assembled", "sensor_msgs/msg/PointCloud2"},
-      {"/pitsense/cloud/conditioned", "sensor_msgs/msg/PointCloud2"},
-      {"/tf", "tf2_msgs/msg/TFMessage"},
-      {"/tf_static", "tf2_msgs/msg/TFMessage"},
-  };
-  for (const auto& id : lidar_ids) {
-    t.emplace_back("/pitsense/lidar/" + id + "/frame", "pitsense_msgs/msg/ScanFrame");
-    t.emplace_back("/pitsense/lidar/" + id + "/scan", "sensor_msgs/msg/LaserScan");
-    t.emplace_back("/pitsense/lidar/" + id + "/time/status", "pitsense_msgs/msg/TimeSyncStatus");
-  }
+std::vector<Topic> pitsense_topics(const std::vector<bus::Names>& machines,
+                                   const std::vector<std::string>& lidar_ids) {
   std::vector<Topic> out;
-  for (auto& [n, ty] : t) out.push_back({n, ty, qos_for(n, ty)});
+  bool first = true;
+  for (const auto& m : machines) {
+    for (const auto& t : bus::machine_topics(m, lidar_ids, first)) {
+      out.push_back({t.name, std::string(t.spec->ros_type), t.spec->qos});
+    }
+    first = false;
+  }
   return out;
 }
 
 bus::Qos qos_for(const std::string& topic, const std::string& t) {
-  // As the services advertise them (timesync, pose, assembler, conditioner).
-  if (t == "tf2_msgs/msg/TFMessage")
-    return topic == "/tf_static" ? bus::qos::state() : bus::qos::stream(100);
+  if (auto m = bus::match_topic(topic); m && bus::topic_spec(m->id).ros_type == t) {
+    return bus::topic_spec(m->id).qos;
+  }
+  // A topic outside the table: by type, as tf2 and the services would publish it.
+  if (t == "tf2_msgs/msg/TFMessage") return bus::qos::stream(100);
   if (t == "pitsense_msgs/msg/TimeSyncStatus") return bus::qos::state();
   if (t == "sensor_msgs/msg/PointCloud2") return bus::qos::cloud(4);
   if (t == "sensor_msgs/msg/LaserScan") return bus::qos::sensor();

@@ -12,18 +12,22 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 
 namespace pitsense::record {
 
 struct Topic {
-  std::string name;      // "/pitsense/pose"
+  std::string name;      // "/pitsense/pose", "/shovel_07/pitsense/pose"
   std::string ros_type;  // "nav_msgs/msg/Odometry"
   bus::Qos qos;
 };
 
-/// Every topic the pitsense services publish, for the given LiDAR ids.
-std::vector<Topic> pitsense_topics(const std::vector<std::string>& lidar_ids);
-/// The QoS the services publish `topic` of `ros_type` with (table above; by type otherwise).
+/// Every topic the pitsense services of these machines publish (the topic table,
+/// bus/topics.hpp), for the given LiDAR ids; the shared /tf and /tf_static once.
+std::vector<Topic> pitsense_topics(const std::vector<bus::Names>& machines,
+                                   const std::vector<std::string>& lidar_ids);
+/// The QoS the services publish `topic` of `ros_type` with (the topic table for a name of it,
+/// whatever its machine; by type otherwise).
 bus::Qos qos_for(const std::string& topic, const std::string& ros_type);
 /// True when pitsense can carry `ros_type` (a bus type with a ros2msg schema).
 bool supported_type(const std::string& ros_type);

@@ -56,30 +56,48 @@ Result<std::unique_ptr<RecorderNode>> RecorderNode::create(std::shared_ptr<bus::
     return Ok{};
   };
   auto& p = *self->bus_;
-  for (const std::string kind : {"assembled", "conditioned"}) {
+  const bus::Names& names = options.names;
+  using bus::Topic;
+  const std::pair<Topic, std::string> clouds[] = {{Topic::kCloudAssembled, "assembled"},
+                                                  {Topic::kCloudConditioned, "conditioned"}};
+  for (const auto& [topic, kind] : clouds) {
+    if (!(topic == Topic::kCloudAssembled ? options.assembled : options.conditioned)) continue;
     if (auto s = add(p.subscribe<msg::PointCloud2>(
-            "/pitsense/cloud/" + kind, bus::qos::cloud(4),
-            [self, kind](const msg::PointCloud2& c) { self->on_cloud(kind, c); }));
+            names.topic(topic), bus::topic_spec(topic).qos,
+            [self, kind, topic](const msg::PointCloud2& c) {
+              self->count(topic, c);
+              self->on_cloud(kind, c);
+            }));
         !s.ok()) {
       return s.error();
     }
   }
   for (const auto& id : options.lidar_ids) {
-    if (auto s = add(p.subscribe<msg::ScanFrame>("/pitsense/lidar/" + id + "/frame",
-                                                 bus::qos::stream(50),
-                                                 [self](const msg::ScanFrame& f) { self->on_frame(f); }));
+    if (auto s = add(p.subscribe<msg::ScanFrame>(names.topic(Topic::kLidarFrame, id),
+                                                 bus::topic_spec(Topic::kLidarFrame).qos,
+                                                 [self](const msg::ScanFrame& f) {
+                                                   self->count(Topic::kLidarFrame, f);
+                                                   self->on_frame(f);
+                                                 }));
         !s.ok()) {
       return s.error();
     }
   }
-  if (auto s = add(p.subscribe<msg::Odometry>("/pitsense/pose", bus::qos::stream(200),
-                                              [self](const msg::Odometry& o) { self->on_pose(o); }));
+  if (auto s = add(p.subscribe<msg::Odometry>(names.topic(Topic::kPose), bus::topic_spec(Topic::kPose).qos,
+                                              [self](const msg::Odometry& o) {
+                                                self->count(Topic::kPose, o);
+                                                self->on_pose(o);
+                                              }));
       !s.ok()) {
     return s.error();
   }
+  self->pose_sub_ = self->subs_.back().get();
   if (auto s = add(p.subscribe<msg::DiagnosticArray>(
-          "/pitsense/diagnostics", bus::qos::stream(50),
-          [self](const msg::DiagnosticArray& d) { self->on_diagnostics(d); }));
+          names.topic(Topic::kDiagnostics), bus::topic_spec(Topic::kDiagnostics).qos,
+          [self](const msg::DiagnosticArray& d) {
+            self->count(Topic::kDiagnostics, d);
+            self->on_diagnostics(d);
+          }));
       !s.ok()) {
     return s.error();
   }
@@ -111,8 +129,28 @@ Status RecorderNode::open_files() {
   return Ok{};
 }
 
+template <class T>
+void RecorderNode::count(bus::Topic t, const T& sample) {
+  if (!options_.count_bytes) return;
+  const auto cls = static_cast<size_t>(bus::topic_spec(t).cls);
+  auto cdr = bus::serialize(bus_->vendor(), sample);
+  std::lock_guard lock(mutex_);
+  health_.bytes[cls] += cdr.ok() ? cdr->size() : 0;
+  ++health_.samples[cls];
+}
+
+MachineHealth RecorderNode::health() const {
+  std::lock_guard lock(mutex_);
+  MachineHealth h = health_;
+  h.poses = poses_;
+  h.clouds = assembled_ + conditioned_;
+  h.pose_writers = pose_sub_ ? pose_sub_->matched_writers() : 0;
+  return h;
+}
+
 void RecorderNode::stop() {
   subs_.clear();  // no callbacks after this
+  pose_sub_ = nullptr;
   std::lock_guard lock(mutex_);
   for (std::FILE** f : {&clouds_csv_, &frames_csv_, &pose_csv_, &diag_jsonl_}) {
     if (*f) std::fclose(*f);
@@ -130,6 +168,7 @@ void RecorderNode::on_cloud(const std::string& kind, const msg::PointCloud2& clo
         sweep_index_.emplace(cloud.header.stamp.ns, static_cast<int>(sweep_index_.size()));
     index = it->second;
     (kind == "assembled" ? assembled_ : conditioned_)++;
+    if (cloud.header.frame_id != bus::kSiteFrame) ++health_.foreign_frames;
     if (clouds_csv_) {
       std::fprintf(clouds_csv_, "%s,%d,%" PRId64 ",%u,%" PRId64 ",%" PRId64 "\n", kind.c_str(),
                    index, cloud.header.stamp.ns, cloud.width * cloud.height, recv_utc, recv_steady);
@@ -158,6 +197,11 @@ void RecorderNode::on_frame(const msg::ScanFrame& f) {
 void RecorderNode::on_pose(const msg::Odometry& o) {
   std::lock_guard lock(mutex_);
   ++poses_;
+  health_.last_pose_steady_ns = SteadyTime::now().ns;
+  if (const std::string& m = options_.names.machine();
+      !m.empty() && o.child_frame_id.rfind(m + "/", 0) != 0) {
+    ++health_.foreign_frames;
+  }
   if (!pose_csv_) return;
   const auto& p = o.pose.pose.position;
   const auto& q = o.pose.pose.orientation;

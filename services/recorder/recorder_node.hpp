@@ -8,6 +8,9 @@
 //   frames.csv       lidar,scan_counter,stamp_ns,flags,recv_utc_ns,recv_steady_ns
 //   pose.csv         stamp_ns,x,y,z,qx,qy,qz,qw,var_x,var_y,var_z,var_yaw,recv_steady_ns
 //   diagnostics.jsonl  one JSON object per DiagnosticStatus
+// Topic names come from the topic table (bus/topics.hpp) for Options::names: one machine's
+// /<machine>/pitsense/... (a fleet recorder runs one node per machine, each into its own folder,
+// see main.cpp), or today's /pitsense/... with the default (empty) machine.
 // Threading: bus callbacks (any thread) append under one mutex; files are flushed on stop().
 #pragma once
 
@@ -20,6 +23,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/msgs/msgs.hpp"
 
 namespace pitsense::recorder {
@@ -28,6 +32,19 @@ struct Options {
   std::string out_dir;
   std::vector<std::string> lidar_ids{"left", "right"};
   bool write_pcd = true;
+  bool assembled = true, conditioned = true;  // which clouds (--clouds)
+  bus::Names names;          // whose topics (default: no machine namespace)
+  bool count_bytes = false;  // fleet: CDR bytes per topic class (bus::serialize of each sample)
+};
+
+/// What a fleet consumer watches per machine (health()).
+struct MachineHealth {
+  uint64_t poses = 0, clouds = 0;
+  int64_t last_pose_steady_ns = 0;  // 0: no pose yet
+  int pose_writers = 0;             // matched publishers of the pose topic (> 1: duplicate name)
+  uint64_t foreign_frames = 0;      // a pose child frame not <machine>/..., a cloud not in `site`
+  uint64_t bytes[4] = {0, 0, 0, 0};  // CDR bytes per bus::TopicClass (count_bytes)
+  uint64_t samples[4] = {0, 0, 0, 0};
 };
 
 class RecorderNode {
@@ -40,6 +57,7 @@ class RecorderNode {
   std::string progress() const;
   uint64_t conditioned_count() const;
   uint64_t assembled_count() const;
+  MachineHealth health() const;
 
  private:
   RecorderNode(std::shared_ptr<bus::Participant> bus, Options options);
@@ -48,6 +66,8 @@ class RecorderNode {
   void on_frame(const msg::ScanFrame& frame);
   void on_pose(const msg::Odometry& odom);
   void on_diagnostics(const msg::DiagnosticArray& diag);
+  template <class T>
+  void count(bus::Topic t, const T& sample);
 
   std::shared_ptr<bus::Participant> bus_;
   Options options_;
@@ -58,6 +78,8 @@ class RecorderNode {
   std::FILE* diag_jsonl_ = nullptr;
   std::map<int64_t, int> sweep_index_;  // cloud stamp -> sweep number
   uint64_t assembled_ = 0, conditioned_ = 0, frames_ = 0, poses_ = 0, write_errors_ = 0;
+  MachineHealth health_;
+  bus::Subscription* pose_sub_ = nullptr;
   std::vector<std::unique_ptr<bus::Subscription>> subs_;
 };
 

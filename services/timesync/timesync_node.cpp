@@ -8,6 +8,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/codec/errors.hpp"
 #include "pitsense/codec/nmea.hpp"
 #include "pitsense/codec/sync.hpp"
@@ -206,25 +207,27 @@ TimesyncNode::Lidar* TimesyncNode::by_index(int index) {
 }
 
 Status TimesyncNode::start() {
-  auto s = bus_->advertise<msg::TimeSyncStatus>("/pitsense/time/status", bus::qos::state());
+  const bus::Names names = bus_->names();
+  frame_names_ = names;
+  using bus::Topic;
+  auto qos = [](Topic t) { return bus::topic_spec(t).qos; };
+  auto s = bus_->advertise<msg::TimeSyncStatus>(names.topic(Topic::kTimeStatus), qos(Topic::kTimeStatus));
   if (!s.ok()) return s.error();
   status_pub_ = std::move(s.value());
-  auto d = bus_->advertise<msg::DiagnosticArray>("/pitsense/diagnostics", bus::qos::stream(50));
+  auto d = bus_->advertise<msg::DiagnosticArray>(names.topic(Topic::kDiagnostics), qos(Topic::kDiagnostics));
   if (!d.ok()) return d.error();
   diag_pub_ = std::move(d.value());
   for (auto& l : lidars_) {
-    auto f = bus_->advertise<msg::ScanFrame>("/pitsense/lidar/" + l->cfg.id + "/frame",
-                                             bus::qos::stream(50));
+    auto f = bus_->advertise<msg::ScanFrame>(names.topic(Topic::kLidarFrame, l->cfg.id),
+                                             qos(Topic::kLidarFrame));
     if (!f.ok()) return f.error();
     l->frame_pub = std::move(f.value());
-    auto sc = bus_->advertise<msg::LaserScan>("/pitsense/lidar/" + l->cfg.id + "/scan",
-                                              bus::qos::sensor());
+    auto sc = bus_->advertise<msg::LaserScan>(names.topic(Topic::kLidarScan, l->cfg.id),
+                                              qos(Topic::kLidarScan));
     if (!sc.ok()) return sc.error();
     l->scan_pub = std::move(sc.value());
-    // Per-LiDAR status on its own latched topic: /pitsense/time/status is keep-last 1, so
-    // several statuses written there back to back would overwrite each other.
-    auto st = bus_->advertise<msg::TimeSyncStatus>("/pitsense/lidar/" + l->cfg.id + "/time/status",
-                                                   bus::qos::state());
+    auto st = bus_->advertise<msg::TimeSyncStatus>(names.topic(Topic::kLidarTimeStatus, l->cfg.id),
+                                                   qos(Topic::kLidarTimeStatus));
     if (!st.ok()) return st.error();
     l->status_pub = std::move(st.value());
   }
@@ -364,6 +367,7 @@ void TimesyncNode::on_scan(Lidar& l, const cola::ScanData& scan, std::span<const
     return;
   }
   last_utc_ = first_beam;
+  frame.value().header.frame_id = frame_names_.frame(frame.value().header.frame_id);  // <machine>/lidar_<id>
   if (l.frame_pub) (void)l.frame_pub->publish(frame.value());
   if (l.scan_pub) (void)l.scan_pub->publish(timesync::laser_scan_from_frame(frame.value()));
   ++l.published;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/codec/cola.hpp"
 #include "pitsense/core/result.hpp"
 #include "pitsense/io/capture.hpp"
@@ -120,6 +121,7 @@ class TimesyncNode {
 
   TimesyncConfig cfg_;
   std::shared_ptr<bus::Participant> bus_;
+  bus::Names frame_names_;  // this machine's names (topics, frame ids)
   std::unique_ptr<bus::Publisher<msg::TimeSyncStatus>> status_pub_;
   std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
   mutable std::mutex mu_;

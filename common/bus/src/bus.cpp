@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "internal.hpp"
+#include "pitsense/bus/topics.hpp"
 
 namespace pitsense::bus {
 
@@ -54,8 +55,9 @@ Qos cloud(int32_t depth) {
 
 Result<ParticipantOptions> parse_options(int& argc, char** argv) {
   ParticipantOptions o;
-  std::string vendor_arg, domain_arg, xml_arg, sec_arg, id_arg;
-  bool have_vendor = false, have_domain = false, have_xml = false, have_sec = false, have_id = false;
+  std::string vendor_arg, domain_arg, xml_arg, sec_arg, id_arg, machine_arg;
+  bool have_vendor = false, have_domain = false, have_xml = false, have_sec = false, have_id = false,
+       have_machine = false;
   int out = argc > 0 ? 1 : 0;
   for (int i = out; i < argc; ++i) {
     std::string a = argv[i];
@@ -80,7 +82,8 @@ Result<ParticipantOptions> parse_options(int& argc, char** argv) {
                                    std::tuple{"--domain", &domain_arg, &have_domain},
                                    std::tuple{"--dds-xml", &xml_arg, &have_xml},
                                    std::tuple{"--dds-security", &sec_arg, &have_sec},
-                                   std::tuple{"--dds-identity", &id_arg, &have_id}}) {
+                                   std::tuple{"--dds-identity", &id_arg, &have_id},
+                                   std::tuple{"--machine", &machine_arg, &have_machine}}) {
       auto r = take(flag, *dst, *have);
       if (!r.ok()) return r.error();
       if (r.value()) {
@@ -165,8 +168,22 @@ Result<ParticipantOptions> parse_options(int& argc, char** argv) {
     }
     o.identity = id_arg;
   }
+  if (!have_machine) {
+    if (const char* env = getenv_or_null("PITSENSE_MACHINE")) {
+      machine_arg = env;
+      have_machine = true;
+    }
+  }
+  if (have_machine) {
+    if (auto s = validate_machine(machine_arg); !s.ok()) {
+      return make_error("bad_machine", s.error().message, "--machine / PITSENSE_MACHINE");
+    }
+    o.machine = machine_arg;
+  }
   return o;
 }
+
+Names Participant::names() const { return Names::create(machine_).value(); }
 
 std::string dds_topic_name(const std::string& ros_topic) {
   if (ros_topic.empty() || ros_topic[0] != '/') return "rt/" + ros_topic;
@@ -215,11 +232,17 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
                         options.security_dir);
     }
   }
-  switch (options.vendor) {
-    case Vendor::kCyclone: return internal::create_cyclone(options);
-    case Vendor::kFastDds: return internal::create_fastdds(options);
+  if (auto s = validate_machine(options.machine); !s.ok()) {
+    return make_error("bad_machine", s.error().message, "ParticipantOptions::machine");
   }
-  return make_error("bad_dds_vendor", "unknown DDS vendor (allowed: cyclone, fastdds)");
+  Result<std::shared_ptr<Participant>> p =
+      make_error("bad_dds_vendor", "unknown DDS vendor (allowed: cyclone, fastdds)");
+  switch (options.vendor) {
+    case Vendor::kCyclone: p = internal::create_cyclone(options); break;
+    case Vendor::kFastDds: p = internal::create_fastdds(options); break;
+  }
+  if (p.ok()) p.value()->machine_ = options.machine;
+  return p;
 }
 
 template <class T>

@@ -54,9 +54,6 @@ covariance:
   velocity_sigma_mps: 0.05
   max_twist_dt_s: 0.5
 output:
-  pose_topic: /pitsense/pose
-  fix_topic: /pitsense/gnss/fix
   fix_frame_id: gnss
-  tf_topic: /tf                   # tf2_msgs/TFMessage site -> base_link, one per pose
   tf_period_s: 0.0                # 0: every pose; else at most one transform per period (pose time)
   diagnostics_period_s: 1.0

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/cloud/pointcloud2.hpp"
 #include "pitsense/io/signals.hpp"
 
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<bus::Subscription>> subs;
   for (size_t l = 0; l < lidars.size(); ++l) {
     auto s = p.value()->subscribe<msg::ScanFrame>(
-        "/pitsense/lidar/" + lidars[l] + "/frame", bus::qos::stream(50),
+        bus::Names().topic(bus::Topic::kLidarFrame, lidars[l]), bus::qos::stream(50),
         [&, l](const msg::ScanFrame& fr) {
           FrameRec r;
           r.stamp = fr.header.stamp;
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {
     subs.push_back(std::move(s.value()));
   }
   auto cs = p.value()->subscribe<msg::PointCloud2>(
-      "/pitsense/cloud/assembled", bus::qos::cloud(), [&](const msg::PointCloud2& pc) {
+      bus::Names().topic(bus::Topic::kCloudAssembled), bus::qos::cloud(), [&](const msg::PointCloud2& pc) {
         auto c = cloud::from_pointcloud2(pc);
         if (!c.ok()) {
           std::cerr << "probe: bad cloud: " << c.error().to_string() << "\n";

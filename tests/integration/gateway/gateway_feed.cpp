@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 
 using namespace pitsense;
 
@@ -70,7 +71,7 @@ int main(int argc, char** argv) {
   int count = 1, wait_readers = 1;
   double rate_hz = 2, timeout_s = 30;
   bool with_pose = false;
-  std::string topic = "/pitsense/cloud/conditioned";
+  std::string topic = bus::Names().topic(bus::Topic::kCloudConditioned);
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -100,9 +101,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto pub = p.value()->advertise<msg::PointCloud2>(topic, bus::qos::cloud(4));
-  auto pose = p.value()->advertise<msg::Odometry>("/pitsense/pose", bus::qos::stream(200));
-  auto fix = p.value()->advertise<msg::NavSatFix>("/pitsense/gnss/fix", bus::qos::stream(50));
-  auto scan = p.value()->advertise<msg::LaserScan>("/pitsense/lidar/left/scan", bus::qos::sensor());
+  auto pose = p.value()->advertise<msg::Odometry>(bus::Names().topic(bus::Topic::kPose), bus::qos::stream(200));
+  auto fix = p.value()->advertise<msg::NavSatFix>(bus::Names().topic(bus::Topic::kGnssFix), bus::qos::stream(50));
+  auto scan = p.value()->advertise<msg::LaserScan>(bus::Names().topic(bus::Topic::kLidarScan, "left"), bus::qos::sensor());
   if (!pub.ok() || !pose.ok() || !fix.ok() || !scan.ok()) {
     std::fprintf(stderr, "advertise failed\n");
     return 1;

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/codec/nmea.hpp"
 #include "pitsense/geo/site_frame.hpp"
 #include "pitsense/io/serial.hpp"
@@ -89,13 +90,13 @@ class PoseUnderTest {
     auto p = bus::Participant::create(o);
     if (!p.ok()) return;
     participant_ = p.value();
-    auto s1 = participant_->subscribe<msg::Odometry>("/pitsense/pose", bus::qos::stream(200),
+    auto s1 = participant_->subscribe<msg::Odometry>(bus::Names().topic(bus::Topic::kPose), bus::qos::stream(200),
                                                      [this](const msg::Odometry& m) {
                                                        std::lock_guard lk(mu_);
                                                        poses_.push_back(m);
                                                      });
     auto s2 = participant_->subscribe<msg::DiagnosticArray>(
-        "/pitsense/diagnostics", bus::qos::stream(50), [this](const msg::DiagnosticArray& a) {
+        bus::Names().topic(bus::Topic::kDiagnostics), bus::qos::stream(50), [this](const msg::DiagnosticArray& a) {
           std::lock_guard lk(mu_);
           for (const auto& st : a.status) {
             if (st.name != "pitsense-pose: input") continue;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/io/signals.hpp"
 
 using namespace pitsense;
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
   bool seen_disc = false;
   const std::string diag_name = "pitsense-timesync: lidar " + lidar;
   std::vector<std::unique_ptr<bus::Subscription>> subs;
-  auto d = p.value()->subscribe<msg::DiagnosticArray>("/pitsense/diagnostics", bus::qos::stream(50),
+  auto d = p.value()->subscribe<msg::DiagnosticArray>(bus::Names().topic(bus::Topic::kDiagnostics), bus::qos::stream(50),
                                                       [&](const msg::DiagnosticArray& a) {
                                                         std::lock_guard lk(mu);
                                                         for (const auto& s : a.status) {
@@ -101,7 +102,7 @@ int main(int argc, char** argv) {
                                                       });
   if (d.ok()) subs.push_back(std::move(d.value()));
   auto f = p.value()->subscribe<msg::ScanFrame>(
-      "/pitsense/lidar/" + lidar + "/frame", bus::qos::stream(50), [&](const msg::ScanFrame& fr) {
+      bus::Names().topic(bus::Topic::kLidarFrame, lidar), bus::qos::stream(50), [&](const msg::ScanFrame& fr) {
         std::lock_guard lk(mu);
         ++frames;
         if (fr.flags & msg::ScanFrame::kFlagDiscontinuity) {

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 #include "pitsense/codec/cola.hpp"
 #include "pitsense/codec/sync.hpp"
 #include "pitsense/io/signals.hpp"
@@ -79,7 +80,7 @@ int record(int argc, char** argv, const bus::ParticipantOptions& bo) {
   frames << "lidar,scan_counter,stamp_ns,flags,beam_dt_s,recv_steady_ns\n";
   status << "recv_steady_ns,lidar,locked,frames_ok,lost,duplicate,crc,decode,residual_us,reason\n";
   std::vector<std::unique_ptr<bus::Subscription>> subs;
-  auto s1 = p.value()->subscribe<msg::Odometry>("/pitsense/pose", bus::qos::stream(200), [&](const msg::Odometry& o) {
+  auto s1 = p.value()->subscribe<msg::Odometry>(bus::Names().topic(bus::Topic::kPose), bus::qos::stream(200), [&](const msg::Odometry& o) {
     std::lock_guard lk(mu);
     pose << o.header.stamp.ns << "," << o.pose.pose.position.x << "," << o.pose.pose.position.y << ","
          << o.pose.pose.position.z << "," << yaw_of(o.pose.pose.orientation) << "," << o.pose.covariance[0]
@@ -87,7 +88,7 @@ int record(int argc, char** argv, const bus::ParticipantOptions& bo) {
   });
   if (s1.ok()) subs.push_back(std::move(s1.value()));
   for (const auto& id : lidars) {
-    auto s = p.value()->subscribe<msg::ScanFrame>("/pitsense/lidar/" + id + "/frame", bus::qos::stream(50),
+    auto s = p.value()->subscribe<msg::ScanFrame>(bus::Names().topic(bus::Topic::kLidarFrame, id), bus::qos::stream(50),
                                                   [&](const msg::ScanFrame& fr) {
                                                     std::lock_guard lk(mu);
                                                     frames << fr.lidar_id << "," << fr.scan_counter << ","
@@ -97,7 +98,7 @@ int record(int argc, char** argv, const bus::ParticipantOptions& bo) {
     if (s.ok()) subs.push_back(std::move(s.value()));
   }
   auto s3 = p.value()->subscribe<msg::TimeSyncStatus>(
-      "/pitsense/time/status", bus::qos::state(), [&](const msg::TimeSyncStatus& s) {
+      bus::Names().topic(bus::Topic::kTimeStatus), bus::qos::state(), [&](const msg::TimeSyncStatus& s) {
         std::lock_guard lk(mu);
         status << SteadyTime::now().ns << "," << s.lidar_id << "," << s.locked << "," << s.frames_ok << ","
                << s.frames_lost << "," << s.frames_duplicate << "," << s.crc_errors << "," << s.decode_errors
@@ -279,9 +280,9 @@ int gate(int argc, char** argv, const bus::ParticipantOptions& bo) {
   std::mutex mu;
   msg::TimeSyncStatus last;
   bool have_status = false;
-  auto s1 = p.value()->subscribe<msg::ScanFrame>("/pitsense/lidar/" + id + "/frame", bus::qos::stream(50),
+  auto s1 = p.value()->subscribe<msg::ScanFrame>(bus::Names().topic(bus::Topic::kLidarFrame, id), bus::qos::stream(50),
                                                  [&](const msg::ScanFrame&) { ++frames; });
-  auto s2 = p.value()->subscribe<msg::TimeSyncStatus>("/pitsense/lidar/" + id + "/time/status", bus::qos::state(),
+  auto s2 = p.value()->subscribe<msg::TimeSyncStatus>(bus::Names().topic(bus::Topic::kLidarTimeStatus, id), bus::qos::state(),
                                                       [&](const msg::TimeSyncStatus& s) {
                                                         if (s.lidar_id != id) return;
                                                         std::lock_guard lk(mu);

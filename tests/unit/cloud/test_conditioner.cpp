@@ -25,20 +25,14 @@ std::string value(const pitsense::msg::DiagnosticArray& a, const std::string& ke
 }
 }  // namespace
 
-TEST(CloudConditioner, ShippedConfigNamesTheContractTopics) {
-  const auto c = shipped();
-  EXPECT_EQ(c.input_topic, "/pitsense/cloud/assembled");
-  EXPECT_EQ(c.output_topic, "/pitsense/cloud/conditioned");
-  EXPECT_EQ(c.diagnostics_topic, "/pitsense/diagnostics");
-}
-
 TEST(CloudConditioner, BadConfigErrorsNameFileKeyAndReason) {
-  auto doc = pitsense::config::load_string("topics: {input: x, output: /o, diagnostics: /d}\n"
+  // Topic names come from the topic table (bus/topics.hpp), not from the file.
+  auto doc = pitsense::config::load_string("topics: {input: /i, output: /o, diagnostics: /d}\n"
                                            "diagnostics_period_s: 1\nqueue_depth: 0\n", "c.yaml");
   ASSERT_TRUE(doc.ok());
   auto r = cn::parse_config(doc.value());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("c.yaml:topics.input: must be an absolute"), std::string::npos);
+  EXPECT_NE(r.error().message.find("c.yaml:topics: unknown key"), std::string::npos) << r.error().message;
   EXPECT_NE(r.error().message.find("c.yaml:queue_depth"), std::string::npos);
   EXPECT_NE(r.error().message.find("c.yaml:chain: missing required key"), std::string::npos);
 }

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "gateway_node.hpp"
@@ -11,7 +13,6 @@ namespace config = pitsense::config;
 
 namespace {
 const char* kValid = R"(bind: 127.0.0.1:9000
-diagnostics_topic: /pitsense/diagnostics
 diagnostics_period_s: 1.0
 client: {queue_max_bytes: 1048576, queue_max_messages: 16, large_message_bytes: 65536,
          queue_max_control: 8, max_message_bytes: 4096, handshake_timeout_s: 2,
@@ -64,6 +65,29 @@ TEST(GatewayConfig, ParsesEveryKey) {
   EXPECT_EQ(c->channels[1].as, "/a/pose");
   EXPECT_EQ(c->channels[2].kind, gw::ChannelKind::kTransform);
   EXPECT_EQ(c->channels[2].as, "/tf");
+}
+
+TEST(GatewayConfig, MachinesServeEveryChannelOncePerMachineUnderItsName) {
+  auto c = parse(std::string(kValid) + "machines: [shovel_a, site_b/shovel_c]\n");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  ASSERT_EQ(c->channels.size(), 6u);
+  // /a/... is not a pitsense name: read as written; advertised under the machine
+  EXPECT_EQ(c->channels[0].topic, "/a/cloud");
+  EXPECT_EQ(c->channels[0].as, "/shovel_a/a/cloud");
+  EXPECT_EQ(c->channels[2].as, "/shovel_a/tf");
+  EXPECT_EQ(c->channels[3].machine, "site_b/shovel_c");
+  EXPECT_EQ(c->channels[5].as, "/site_b/shovel_c/tf");
+  std::ifstream in(std::string(PITSENSE_SOURCE_DIR) + "/deploy/config/gateway.yaml");
+  std::stringstream text;
+  text << in.rdbuf() << "machines: [shovel_07]\n";
+  auto fleet = parse(text.str());
+  ASSERT_TRUE(fleet.ok()) << fleet.error().message;
+  EXPECT_EQ(fleet->channels[0].topic, "/shovel_07/pitsense/cloud/conditioned");
+  EXPECT_EQ(fleet->channels[0].as, "/shovel_07/pitsense/cloud/conditioned");
+  auto bad = parse(std::string(kValid) + "machines: [shovel a]\n");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("gw.yaml:machines: machine name 'shovel a'"), std::string::npos)
+      << bad.error().message;
 }
 
 TEST(GatewayConfig, ErrorsNameFileKeyAndReason) {

@@ -65,12 +65,15 @@ struct ParticipantOptions {
   // <identity>/permissions.p7s). Empty = plain (unauthenticated, unencrypted) DDS.
   std::string security_dir;
   std::string identity;  // the <identity> folder; empty = security::default_identity(name)
+  // Machine namespace of this host (bus/topics.hpp): "" = today's names, "shovel_07" =
+  // /shovel_07/pitsense/... and frames shovel_07/base_link. Refused unless a valid ROS 2 name.
+  std::string machine;
 };
 
 /// Reads --dds cyclone|fastdds, --domain N, --dds-xml FILE, --dds-security DIR,
 /// --dds-identity NAME from argv (removing them) with the environment as fallback:
 /// PITSENSE_DDS, PITSENSE_DOMAIN (else ROS_DOMAIN_ID), PITSENSE_DDS_SECURITY,
-/// PITSENSE_DDS_IDENTITY, and the vendors' usual variables CYCLONEDDS_URI /
+/// PITSENSE_DDS_IDENTITY, --machine NAME / PITSENSE_MACHINE, and the vendors' usual variables CYCLONEDDS_URI /
 /// FASTRTPS_DEFAULT_PROFILES_FILE for the XML. Bad values are errors naming the value and what
 /// is allowed.
 Result<ParticipantOptions> parse_options(int& argc, char** argv);
@@ -98,6 +101,7 @@ std::string dds_topic_name(const std::string& ros_topic);
 template <class T>
 class Publisher;
 class Subscription;
+class Names;
 class WriterImpl;
 
 namespace detail {
@@ -136,6 +140,9 @@ class Participant : public std::enable_shared_from_this<Participant> {
 
   virtual Vendor vendor() const = 0;
   virtual int32_t domain_id() const = 0;
+  /// The names of this host's machine (ParticipantOptions::machine), from the topic table.
+  Names names() const;
+  const std::string& machine() const { return machine_; }
   /// Stops callbacks and deletes all entities; idempotent. Also done by the destructor.
   virtual void shutdown() = 0;
 
@@ -148,6 +155,9 @@ class Participant : public std::enable_shared_from_this<Participant> {
   virtual Result<std::unique_ptr<Subscription>> create_reader(
       detail::TypeId type, const std::string& dds_topic, const Qos& qos,
       detail::SampleCallback callback) = 0;
+
+ private:
+  std::string machine_;
 };
 
 /// Type-erased writer handle; the vendor backend implements it.

@@ -2,7 +2,7 @@
 // services with their own main): plain, or secure with --dds-security DIR (bus::parse_options).
 // A secure participant's start-up checks are printed (warnings) or refuse it (errors, the
 // caller exits 1); while it runs, a thread publishes the identity's state on
-// /pitsense/diagnostics ("<name>: dds_security", WARN from 30 days before any certificate or
+// the machine's diagnostics topic (bus/topics.hpp; /pitsense/diagnostics by default) ("<name>: dds_security", WARN from 30 days before any certificate or
 // the permissions grant expires, ERROR once one has), 2 s and 5 s after start and every 30 s.
 //
 //   auto sb = service::ServiceBus::open("pitsense-recorder", bus_opts.value());
@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "pitsense/bus/bus.hpp"
+#include "pitsense/bus/topics.hpp"
 
 namespace pitsense::service {
 
@@ -65,7 +66,9 @@ class ServiceBus {
     if (!opts.security_dir.empty()) {
       auto files = bus::security_files(opts);
       sb->identity_ = files.ok() ? files->identity : opts.identity;
-      auto pub = sb->participant_->advertise<msg::DiagnosticArray>("/pitsense/diagnostics", bus::qos::stream(50));
+      auto pub = sb->participant_->advertise<msg::DiagnosticArray>(
+          sb->participant_->names().topic(bus::Topic::kDiagnostics),
+          bus::topic_spec(bus::Topic::kDiagnostics).qos);
       if (!pub.ok()) return pub.error();
       sb->diag_ = std::move(pub.value());
       std::cout << name << ": DDS Security on (identity '" << sb->identity_ << "' from " << opts.security_dir

@@ -1,0 +1,222 @@
+#!/usr/bin/env bash
+# Fleet test: three shovels on one DDS domain, a control room that records all three over a
+# thin link, one shovel lost, one machine name used twice.
+#
+#   1. reference: each of three scenes (one site, three shovel positions, seeds and start
+#      times) through a whole pipeline alone in its own namespace, default machine (today's
+#      topic names), loopback DDS.
+#   2. fleet: hosts shovel_a, shovel_b, shovel_c (each sim + timesync + pose + assembler +
+#      conditioner, PITSENSE_MACHINE=<host>) and control (pitsense-recorder --machines) on one
+#      switch, Cyclone site profile (unicast peers), the switch port towards control a
+#      20 Mbit/s token bucket (tc tbf). Every conditioned cloud of every machine must arrive
+#      under /<machine>/pitsense/cloud/conditioned, byte-identical to its reference (same
+#      stamps, so no cloud of one machine is filed under another), every pose child frame
+#      <machine>/..., every cloud in `site`. Prints the bytes per topic class and the link's.
+#   3. lost + duplicate: a second pass of all three; shovel_c's whole host is killed 1.5 s in,
+#      and a pitsense-pose named shovel_a starts on shovel_b's host. The control room must
+#      report shovel_c lost (within --lost-after + 1.5 s), shovel_a duplicate, and keep getting
+#      shovel_a's and shovel_b's clouds after the kill, neither reported lost while it streams.
+#   test_fleet.sh BIN_DIR SOURCE_DIR WORK_DIR     (exit 77 = SKIP without root / ip netns)
+set -uo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/../multihost/netns.sh"
+# Three shovels at x2 on two cores (15 processes besides the simulators): the shovels' UDP and
+# DDS stay within their buffers; FLEET_SPEED overrides.
+# FLEET_DURATION: simulated seconds of the reference/fleet pass (deploy/bench.sh fleet: 30 s at x1).
+MH_SPEED="${FLEET_SPEED:-2}"
+FL_DUR="${FLEET_DURATION:-6}"
+mh_init "$1" "$2" "$3"
+FL_HERE="$MH_SRC/tests/integration/fleet"
+for b in pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler pitsense-conditioner pitsense-recorder; do
+  [[ -x "$MH_BIN/$b" ]] || { echo "FAIL: $MH_BIN/$b not built"; exit 1; }
+done
+command -v tc >/dev/null || mh_skip "no tc (iproute2)"
+LOST_AFTER=2
+SHOVELS=(shovel_a shovel_b shovel_c)
+MH_HOSTS=("${SHOVELS[@]}" control)
+MH_IP[shovel_a]=10.77.0.11; MH_IP[shovel_b]=10.77.0.12; MH_IP[shovel_c]=10.77.0.13
+declare -A SEED=([shovel_a]=7 [shovel_b]=8 [shovel_c]=9)
+declare -A START=([shovel_a]=00 [shovel_b]=20 [shovel_c]=40)
+declare -A POS=([shovel_a]="0.0, 0.0" [shovel_b]="3.0, -2.0" [shovel_c]="-2.0, 3.0")
+
+scene() {   # MACHINE PASS DURATION -> scene file: the multihost site from this shovel's place
+  local m="$1" pass="$2" dur="$3" out="$MH_WORK/scene-$1-$2.yaml" min=00
+  [[ $pass -eq 2 ]] && min=05
+  sed -e "s/^seed: .*/seed: ${SEED[$m]}/" -e "s/^duration_s: .*/duration_s: $dur/" \
+      -e "s/^start_utc: .*/start_utc: \"2026-06-01T00:$min:${START[$m]}Z\"/" \
+      -e "s/^  position_m: .*/  position_m: [${POS[$m]}]/" "$MH_HERE/multihost.yaml" > "$out"
+  grep -q "position_m: \[${POS[$m]}\]" "$out" || { echo "FAIL: scene $out"; exit 1; }
+  echo "$out"
+}
+
+# fleet_shovel_start TAG HOST MACHINE [DDS args]: the whole pipeline of one shovel on HOST
+fleet_shovel_start() {
+  local tag="$1" h="$2" m="$3"; shift 3
+  local e=(env "PITSENSE_MACHINE=$m")
+  mh_spawn "$tag-assembler" "$h" "${e[@]}" "$MH_BIN/pitsense-assembler" --config "$MH_SRC/deploy/config/assembler.yaml" "$@"
+  mh_spawn "$tag-conditioner" "$h" "${e[@]}" "$MH_BIN/pitsense-conditioner" --config "$MH_SRC/deploy/config/conditioner.yaml" "$@"
+  mh_spawn "$tag-timesync" "$h" "${e[@]}" "$MH_BIN/pitsense-timesync" --config "$MH_WORK/timesync.yaml" "$@"
+  mh_spawn "$tag-pose" "$h" "${e[@]}" "$MH_BIN/pitsense-pose" --config "$MH_WORK/pose.yaml" "$@"
+}
+fleet_sim() {   # NAME HOST SCENE: the simulator in the background (bounded)
+  mh_spawn "$1" "$2" timeout 200 "$MH_BIN/pitsense-sim" --scene "$3" --quiet --time sim --speed "$MH_SPEED"
+}
+fleet_topology_up() {   # like mh_topology_up, for the hosts of MH_HOSTS only
+  local sw; sw="$(mh_ns sw)"
+  _mh_ns_add sw || { echo "FAIL: cannot create namespaces"; exit 1; }
+  ip -n "$sw" link add br0 type bridge
+  ip -n "$sw" link set br0 up
+  for h in "${MH_HOSTS[@]}"; do
+    _mh_ns_add "$h"
+    ip -n "$sw" link add "p-$h" type veth peer name eth0 netns "$(mh_ns "$h")"
+    ip -n "$sw" link set "p-$h" master br0 up
+    ip -n "$(mh_ns "$h")" addr add "${MH_IP[$h]}/24" dev eth0
+    ip -n "$(mh_ns "$h")" link set eth0 up
+  done
+  ip netns exec "$sw" nft -f - <<'EOF'
+table bridge pitsense {
+  chain forward {
+    type filter hook forward priority 0; policy accept;
+    ether type ip6 drop
+    ip daddr 224.0.0.0/4 counter drop
+  }
+}
+EOF
+  local first="${MH_HOSTS[0]}"
+  for h in "${MH_HOSTS[@]}"; do
+    mh_exec "$h" timeout 5 python3 -c 'import socket,sys
+s=socket.socket(socket.AF_INET,socket.SOCK_DGRAM); s.bind((sys.argv[1],9999)); s.recv(16)' "${MH_IP[$h]}" &
+    local rx=$! ok=0
+    for _ in $(seq 1 25); do
+      mh_exec "$first" python3 -c 'import socket,sys
+socket.socket(socket.AF_INET,socket.SOCK_DGRAM).sendto(b"x",(sys.argv[1],9999))' "${MH_IP[$h]}" 2>/dev/null
+      sleep 0.2
+      kill -0 $rx 2>/dev/null || { ok=1; break; }
+    done
+    wait $rx 2>/dev/null
+    [[ $ok -eq 1 ]] || { echo "FAIL: ${MH_IP[$h]} ($h) unreachable"; exit 1; }
+  done
+  mh_log "topology up: ${MH_HOSTS[*]} (namespaces ${MH_PREFIX}-*)"
+}
+tx_bytes() {   # bytes the switch sent towards HOST
+  ip -n "$(mh_ns sw)" -s -j link show "p-$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)[0]["stats64"]["tx"]["bytes"])'
+}
+count_pcd() { ls "$1"/conditioned-*.pcd 2>/dev/null | wc -l; }
+
+T0=$(mh_now_ms)
+sed -e "s/^mode: .*/mode: hardware_sync/" "$MH_SRC/deploy/config/timesync.yaml" > "$MH_WORK/timesync.yaml"
+cp "$MH_SRC/deploy/config/pose.yaml" "$MH_WORK/pose.yaml"
+# the duplicate's pose: its own NMEA port (it shares shovel_b's host)
+sed -e 's/udp_bind: "127.0.0.1:5601"/udp_bind: "127.0.0.1:5611"/' "$MH_SRC/deploy/config/pose.yaml" > "$MH_WORK/pose-dup.yaml"
+for m in "${SHOVELS[@]}"; do scene "$m" 1 "$FL_DUR" >/dev/null; scene "$m" 2 12 >/dev/null; done
+
+# ---- 1. references: one shovel alone, default machine ---------------------------------------
+for m in "${SHOVELS[@]}"; do
+  mh_host_alone "ref_$m"
+  mkdir -p "$MH_WORK/ref_$m-rec"
+  mh_spawn "ref_$m-recorder" "ref_$m" "$MH_BIN/pitsense-recorder" --out "$MH_WORK/ref_$m-rec"
+  mh_spawn "ref_$m-assembler" "ref_$m" "$MH_BIN/pitsense-assembler" --config "$MH_SRC/deploy/config/assembler.yaml"
+  mh_spawn "ref_$m-conditioner" "ref_$m" "$MH_BIN/pitsense-conditioner" --config "$MH_SRC/deploy/config/conditioner.yaml"
+  mh_spawn "ref_$m-timesync" "ref_$m" "$MH_BIN/pitsense-timesync" --config "$MH_WORK/timesync.yaml"
+  mh_spawn "ref_$m-pose" "ref_$m" "$MH_BIN/pitsense-pose" --config "$MH_WORK/pose.yaml"
+done
+sleep 2
+for m in "${SHOVELS[@]}"; do fleet_sim "ref_$m-sim" "ref_$m" "$MH_WORK/scene-$m-1.yaml"; done
+for m in "${SHOVELS[@]}"; do mh_wait "ref_$m-sim" 200 || { echo "FAIL: simulator ref_$m"; tail -5 "$MH_WORK/ref_$m-sim.log"; exit 1; }; done
+for m in "${SHOVELS[@]}"; do mh_wait_clouds "ref_$m" conditioned 3 30 >/dev/null; done
+for m in "${SHOVELS[@]}"; do
+  for s in timesync pose assembler conditioner recorder; do mh_stop "ref_$m-$s"; done
+  mh_log "reference $m: $(count_pcd "$MH_WORK/ref_$m-rec") conditioned clouds"
+done
+T1=$(mh_now_ms)
+
+# ---- 2. the fleet over a thin link ----------------------------------------------------------
+fleet_topology_up
+mh_rate control 20mbit
+mh_cyclone_site_xml "$MH_WORK/cyclone-site.xml"
+DDS=(--dds cyclone --dds-xml "$MH_WORK/cyclone-site.xml")
+for m in "${SHOVELS[@]}"; do fleet_shovel_start "$m" "$m" "$m" "${DDS[@]}"; done
+mkdir -p "$MH_WORK/fleet-rec"
+mh_spawn fleet-recorder control "$MH_BIN/pitsense-recorder" --out "$MH_WORK/fleet-rec" \
+  --machines shovel_a,shovel_b,shovel_c --clouds conditioned --lost-after "$LOST_AFTER" "${DDS[@]}"
+sleep 3   # discovery (unicast SPDP to the peers at start)
+tx0=$(tx_bytes control); t2=$(mh_now_ms)
+for m in "${SHOVELS[@]}"; do fleet_sim "$m-sim" "$m" "$MH_WORK/scene-$m-1.yaml"; done
+for m in "${SHOVELS[@]}"; do mh_wait "$m-sim" 200 || { echo "FAIL: simulator $m"; tail -5 "$MH_WORK/$m-sim.log"; exit 1; }; done
+sim_done=$(mh_now_ms)
+for m in "${SHOVELS[@]}"; do
+  ln -sfn "$MH_WORK/fleet-rec/$m" "$MH_WORK/fleet_$m-rec"
+  mh_wait_match "fleet_$m" "ref_$m" conditioned 3 40 >/dev/null
+done
+tx1=$(tx_bytes control); t3=$(mh_now_ms)
+mh_stop fleet-recorder
+fail=0
+for m in "${SHOVELS[@]}"; do mh_compare "ref_$m" "fleet_$m" conditioned "fleet.$m" || fail=1; done
+grep -q '^recorder: stopped shovel_a;.*foreign frames 0$' "$MH_WORK/fleet-recorder.log" &&
+  grep -q '^recorder: stopped shovel_b;.*foreign frames 0$' "$MH_WORK/fleet-recorder.log" &&
+  grep -q '^recorder: stopped shovel_c;.*foreign frames 0$' "$MH_WORK/fleet-recorder.log" ||
+  { echo "FAIL: frames of another machine (or unprefixed) in the control room:"; grep '^recorder: stopped' "$MH_WORK/fleet-recorder.log"; fail=1; }
+for m in "${SHOVELS[@]}"; do
+  poses=$(grep "^recorder: stopped $m;" "$MH_WORK/fleet-recorder.log" | grep -o 'poses [0-9]*' | cut -d' ' -f2)
+  [[ "${poses:-0}" -gt 100 ]] || { echo "FAIL: $m: only ${poses:-0} poses in the control room"; fail=1; }
+done
+# bytes: per topic class from the recorder (CDR), the link's from the switch port counter
+dur_s=$(awk '/^duration_s:/ {print $2}' "$MH_WORK/scene-shovel_a-1.yaml")
+awk -v sim_s="$dur_s" '/^FLEET bytes/ {
+    for (i = 3; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
+    if (v["samples"] == 0) next
+    printf "FIGURE fleet.bytes.%s.%s: %d samples, %d B CDR, %.0f B per sample, %.0f B/s at real time (%.2f Mbit/s)\n",
+      v["machine"], v["class"], v["samples"], v["cdr_bytes"], v["cdr_bytes"] / v["samples"], v["cdr_bytes"] / sim_s, v["cdr_bytes"] * 8 / sim_s / 1e6
+  }' "$MH_WORK/fleet-recorder.log"
+sweeps=0; for m in "${SHOVELS[@]}"; do sweeps=$(( sweeps + $(count_pcd "$MH_WORK/ref_$m-rec") )); done
+link=$(( tx1 - tx0 ))
+awk -v b="$link" -v n="$sweeps" -v sim_s="$dur_s" -v wall_ms="$(( t3 - t2 ))" -v sims_ms="$(( sim_done - t2 ))" -v speed="$MH_SPEED" 'BEGIN {
+  printf "FIGURE fleet.link: %d B to the control room (IP, all topics and discovery) for %d conditioned sweeps of 3 shovels: %.0f B per sweep, %.2f Mbit/s at real time (%.2f Mbit/s at x%s on the 20 Mbit/s link); simulators %d ms, last cloud %d ms after the first simulator started\n",
+    b, n, b / n, b * 8 / sim_s / 1e6, b * 8 / sim_s / 1e6 * speed, speed, sims_ms, wall_ms }'
+T2=$(mh_now_ms)
+
+# ---- 3. a shovel dies; a machine name used twice --------------------------------------------
+mkdir -p "$MH_WORK/lost-rec"
+mh_spawn lost-recorder control "$MH_BIN/pitsense-recorder" --out "$MH_WORK/lost-rec" \
+  --machines shovel_a,shovel_b,shovel_c --clouds conditioned --lost-after "$LOST_AFTER" --no-pcd "${DDS[@]}"
+mh_spawn dup-pose shovel_b env PITSENSE_MACHINE=shovel_a "$MH_BIN/pitsense-pose" --config "$MH_WORK/pose-dup.yaml" "${DDS[@]}"
+sleep 2
+for m in "${SHOVELS[@]}"; do fleet_sim "$m-sim2" "$m" "$MH_WORK/scene-$m-2.yaml"; done
+sleep 1.5
+kill_ns=$(( $(date +%s%N) )); killed=0
+for p in $(ip netns pids "$(mh_ns shovel_c)"); do kill -KILL "$p" 2>/dev/null && killed=$(( killed + 1 )); done
+for s in timesync pose assembler conditioner sim2; do unset "MH_PID[shovel_c-$s]"; done
+mh_log "killed shovel_c: $killed processes"
+for m in shovel_a shovel_b; do mh_wait "$m-sim2" 60 || { echo "FAIL: simulator $m (pass 2)"; exit 1; }; done
+sim2_done_ns=$(date +%s%N)
+sleep "$(( LOST_AFTER + 1 ))"
+mh_stop dup-pose
+sleep 1
+mh_stop lost-recorder
+ev="$MH_WORK/lost-rec/fleet.csv"
+echo "--- control room events:"; cat "$ev"
+lost_c=$(awk -F, '$2 == "shovel_c" && $3 == "lost" {print $1; exit}' "$ev")
+if [[ -z "$lost_c" ]]; then
+  echo "FAIL: shovel_c not reported lost"; fail=1
+else
+  awk -v a="$lost_c" -v k="$kill_ns" -v lim="$LOST_AFTER" 'BEGIN {
+    d = (a - k) / 1e9
+    printf "FIGURE fleet.lost: shovel_c reported lost %.2f s after its host was killed (--lost-after %d s)\n", d, lim
+    exit !(d > 0 && d <= lim + 1.5) }' || { echo "FAIL: shovel_c lost too late or before the kill"; fail=1; }
+fi
+for m in shovel_a shovel_b; do
+  early=$(awk -F, -v m="$m" -v t="$sim2_done_ns" -v k="$kill_ns" '$2 == m && $3 == "lost" && $1 > k && $1 < t' "$ev" | wc -l)
+  [[ $early -eq 0 ]] || { echo "FAIL: $m reported lost while it streamed"; fail=1; }
+  after=$(awk -F, -v k="$kill_ns" 'NR > 1 && $1 == "conditioned" && $5 > k' "$MH_WORK/lost-rec/$m/clouds.csv" | wc -l)
+  echo "FIGURE fleet.after_kill.$m: $after conditioned clouds arrived after shovel_c died"
+  [[ $after -ge 1 ]] || { echo "FAIL: $m delivered nothing after shovel_c died"; fail=1; }
+done
+grep -q ',shovel_a,duplicate,2 publishers of /shovel_a/pitsense/pose' "$ev" ||
+  { echo "FAIL: the second shovel_a (on shovel_b's host) was not reported as a duplicate"; fail=1; }
+for m in shovel_a shovel_b; do
+  for s in timesync pose conditioner assembler; do mh_stop "$m-$s"; done
+  grep -c 'pitsense-assembler: sweep' "$MH_WORK/$m-assembler.log" | sed "s/^/NOTE: $m assembler sweeps (both passes): /"
+done
+T3=$(mh_now_ms)
+echo "FIGURE fleet.time: references $(( T1 - T0 )) ms, fleet $(( T2 - T1 )) ms, lost/duplicate $(( T3 - T2 )) ms"
+[[ $fail -eq 0 ]] || { for m in "${SHOVELS[@]}"; do echo "--- $m-assembler"; tail -4 "$MH_WORK/$m-assembler.log"; done; exit 1; }
+echo "PASS"
