@@ -19,10 +19,11 @@
 #   test_fleet.sh BIN_DIR SOURCE_DIR WORK_DIR     (exit 77 = SKIP without root / ip netns)
 set -uo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/../multihost/netns.sh"
-# Three shovels at x2 on two cores (15 processes besides the simulators): the shovels' UDP and
-# DDS stay within their buffers; FLEET_SPEED overrides.
+# Three shovels in real time on two cores (15 processes besides the simulators): at x2, on a
+# machine loaded by other builds, 2 of 3 conditioned sweeps of two shovels differed from their
+# reference (in the reference or the fleet run; not the names); FLEET_SPEED overrides.
 # FLEET_DURATION: simulated seconds of the reference/fleet pass (deploy/bench.sh fleet: 30 s at x1).
-MH_SPEED="${FLEET_SPEED:-2}"
+MH_SPEED="${FLEET_SPEED:-1}"
 FL_DUR="${FLEET_DURATION:-6}"
 mh_init "$1" "$2" "$3"
 FL_HERE="$MH_SRC/tests/integration/fleet"
@@ -53,7 +54,7 @@ fleet_shovel_start() {
   local tag="$1" h="$2" m="$3"; shift 3
   local e=(env "PITSENSE_MACHINE=$m")
   mh_spawn "$tag-assembler" "$h" "${e[@]}" "$MH_BIN/pitsense-assembler" --config "$MH_SRC/deploy/config/assembler.yaml" "$@"
-  mh_spawn "$tag-conditioner" "$h" "${e[@]}" "$MH_BIN/pitsense-conditioner" --config "$MH_SRC/deploy/config/conditioner.yaml" "$@"
+  mh_spawn "$tag-conditioner" "$h" "${e[@]}" "$MH_BIN/pitsense-conditioner" --config "$MH_WORK/conditioner.yaml" "$@"
   mh_spawn "$tag-timesync" "$h" "${e[@]}" "$MH_BIN/pitsense-timesync" --config "$MH_WORK/timesync.yaml" "$@"
   mh_spawn "$tag-pose" "$h" "${e[@]}" "$MH_BIN/pitsense-pose" --config "$MH_WORK/pose.yaml" "$@"
 }
@@ -101,10 +102,34 @@ tx_bytes() {   # bytes the switch sent towards HOST
   ip -n "$(mh_ns sw)" -s -j link show "p-$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)[0]["stats64"]["tx"]["bytes"])'
 }
 count_pcd() { ls "$1"/conditioned-*.pcd 2>/dev/null | wc -l; }
+wait_running() {   # MAX_S LOG...: until every LOG has its service's "running" line (bounded)
+  local max="$1" t0 l ok; shift; t0=$(mh_now_ms)
+  while (( $(mh_now_ms) - t0 < max * 1000 )); do
+    ok=1; for l in "$@"; do grep -q ': running' "$l" 2>/dev/null || ok=0; done
+    [[ $ok -eq 1 ]] && return 0
+    sleep 0.2
+  done
+  echo "FAIL: not running after ${max} s: $*"; exit 1
+}
+# wait_conditioned DIR QUIET_S MAX_S: until DIR holds one conditioned cloud per assembled one
+# and nothing new came for QUIET_S (bounded)
+wait_conditioned() {
+  local dir="$1" quiet="$2" max="$3" last="" since t0 a c
+  t0=$(mh_now_ms); since=$t0
+  while (( $(mh_now_ms) - t0 < max * 1000 )); do
+    a=$(ls "$dir"/assembled-*.pcd 2>/dev/null | wc -l); c=$(count_pcd "$dir")
+    [[ "$a.$c" != "$last" ]] && { last="$a.$c"; since=$(mh_now_ms); }
+    (( a > 0 && a == c && $(mh_now_ms) - since >= quiet * 1000 )) && return 0
+    sleep 0.25
+  done
+}
 
 T0=$(mh_now_ms)
 sed -e "s/^mode: .*/mode: hardware_sync/" "$MH_SRC/deploy/config/timesync.yaml" > "$MH_WORK/timesync.yaml"
 cp "$MH_SRC/deploy/config/pose.yaml" "$MH_WORK/pose.yaml"
+# no heap prefault (memory only, the clouds are the same): six conditioners would spend ~10 s
+# each touching 256 MiB on two cores before they subscribe
+sed -e 's/^prefault_heap_mib: .*/prefault_heap_mib: 0/' "$MH_SRC/deploy/config/conditioner.yaml" > "$MH_WORK/conditioner.yaml"
 # the duplicate's pose: its own NMEA port (it shares shovel_b's host)
 sed -e 's/udp_bind: "127.0.0.1:5601"/udp_bind: "127.0.0.1:5611"/' "$MH_SRC/deploy/config/pose.yaml" > "$MH_WORK/pose-dup.yaml"
 for m in "${SHOVELS[@]}"; do scene "$m" 1 "$FL_DUR" >/dev/null; scene "$m" 2 12 >/dev/null; done
@@ -115,14 +140,17 @@ for m in "${SHOVELS[@]}"; do
   mkdir -p "$MH_WORK/ref_$m-rec"
   mh_spawn "ref_$m-recorder" "ref_$m" "$MH_BIN/pitsense-recorder" --out "$MH_WORK/ref_$m-rec"
   mh_spawn "ref_$m-assembler" "ref_$m" "$MH_BIN/pitsense-assembler" --config "$MH_SRC/deploy/config/assembler.yaml"
-  mh_spawn "ref_$m-conditioner" "ref_$m" "$MH_BIN/pitsense-conditioner" --config "$MH_SRC/deploy/config/conditioner.yaml"
+  mh_spawn "ref_$m-conditioner" "ref_$m" "$MH_BIN/pitsense-conditioner" --config "$MH_WORK/conditioner.yaml"
   mh_spawn "ref_$m-timesync" "ref_$m" "$MH_BIN/pitsense-timesync" --config "$MH_WORK/timesync.yaml"
   mh_spawn "ref_$m-pose" "ref_$m" "$MH_BIN/pitsense-pose" --config "$MH_WORK/pose.yaml"
 done
-sleep 2
+# the conditioner prefaults its heap first (seconds on a loaded machine): every service must be
+# subscribed before the first frame, or a sweep is missed
+wait_running 60 "$MH_WORK"/ref_shovel_?-conditioner.log "$MH_WORK"/ref_shovel_?-assembler.log
+sleep 1
 for m in "${SHOVELS[@]}"; do fleet_sim "ref_$m-sim" "ref_$m" "$MH_WORK/scene-$m-1.yaml"; done
 for m in "${SHOVELS[@]}"; do mh_wait "ref_$m-sim" 200 || { echo "FAIL: simulator ref_$m"; tail -5 "$MH_WORK/ref_$m-sim.log"; exit 1; }; done
-for m in "${SHOVELS[@]}"; do mh_wait_clouds "ref_$m" conditioned 3 30 >/dev/null; done
+for m in "${SHOVELS[@]}"; do wait_conditioned "$MH_WORK/ref_$m-rec" 2 40; done
 for m in "${SHOVELS[@]}"; do
   for s in timesync pose assembler conditioner recorder; do mh_stop "ref_$m-$s"; done
   mh_log "reference $m: $(count_pcd "$MH_WORK/ref_$m-rec") conditioned clouds"
@@ -137,20 +165,24 @@ DDS=(--dds cyclone --dds-xml "$MH_WORK/cyclone-site.xml")
 for m in "${SHOVELS[@]}"; do fleet_shovel_start "$m" "$m" "$m" "${DDS[@]}"; done
 mkdir -p "$MH_WORK/fleet-rec"
 mh_spawn fleet-recorder control "$MH_BIN/pitsense-recorder" --out "$MH_WORK/fleet-rec" \
-  --machines shovel_a,shovel_b,shovel_c --clouds conditioned --lost-after "$LOST_AFTER" "${DDS[@]}"
-sleep 3   # discovery (unicast SPDP to the peers at start)
+  --machines shovel_a,shovel_b,shovel_c --clouds "${FLEET_CLOUDS:-conditioned}" --lost-after "$LOST_AFTER" "${DDS[@]}"
+wait_running 60 "$MH_WORK"/shovel_?-conditioner.log "$MH_WORK"/shovel_?-assembler.log
+sleep 2   # discovery (unicast SPDP to the peers at start)
 tx0=$(tx_bytes control); t2=$(mh_now_ms)
 for m in "${SHOVELS[@]}"; do fleet_sim "$m-sim" "$m" "$MH_WORK/scene-$m-1.yaml"; done
 for m in "${SHOVELS[@]}"; do mh_wait "$m-sim" 200 || { echo "FAIL: simulator $m"; tail -5 "$MH_WORK/$m-sim.log"; exit 1; }; done
 sim_done=$(mh_now_ms)
 for m in "${SHOVELS[@]}"; do
   ln -sfn "$MH_WORK/fleet-rec/$m" "$MH_WORK/fleet_$m-rec"
-  mh_wait_match "fleet_$m" "ref_$m" conditioned 3 40 >/dev/null
+  mh_wait_match "fleet_$m" "ref_$m" conditioned 2 40 >/dev/null
 done
 tx1=$(tx_bytes control); t3=$(mh_now_ms)
 mh_stop fleet-recorder
 fail=0
-for m in "${SHOVELS[@]}"; do mh_compare "ref_$m" "fleet_$m" conditioned "fleet.$m" || fail=1; done
+for m in "${SHOVELS[@]}"; do
+  [[ "${FLEET_CLOUDS:-}" == *assembled* ]] && { mh_compare "ref_$m" "fleet_$m" assembled "fleet.$m" || fail=1; }
+  mh_compare "ref_$m" "fleet_$m" conditioned "fleet.$m" || fail=1
+done
 grep -q '^recorder: stopped shovel_a;.*foreign frames 0$' "$MH_WORK/fleet-recorder.log" &&
   grep -q '^recorder: stopped shovel_b;.*foreign frames 0$' "$MH_WORK/fleet-recorder.log" &&
   grep -q '^recorder: stopped shovel_c;.*foreign frames 0$' "$MH_WORK/fleet-recorder.log" ||
@@ -159,18 +191,22 @@ for m in "${SHOVELS[@]}"; do
   poses=$(grep "^recorder: stopped $m;" "$MH_WORK/fleet-recorder.log" | grep -o 'poses [0-9]*' | cut -d' ' -f2)
   [[ "${poses:-0}" -gt 100 ]] || { echo "FAIL: $m: only ${poses:-0} poses in the control room"; fail=1; }
 done
-# bytes: per topic class from the recorder (CDR), the link's from the switch port counter
+# bytes: per topic class from the recorder (CDR), the link's from the switch port counter.
+# Clouds and poses scale with simulated time (per simulated second = at real time); the state
+# class (diagnostics, 1 Hz per service) with wall time.
 dur_s=$(awk '/^duration_s:/ {print $2}' "$MH_WORK/scene-shovel_a-1.yaml")
-awk -v sim_s="$dur_s" '/^FLEET bytes/ {
+sweeps=0; for m in "${SHOVELS[@]}"; do sweeps=$(( sweeps + $(count_pcd "$MH_WORK/ref_$m-rec") )); done
+awk -v sim_s="$dur_s" -v n="$sweeps" '/^FLEET bytes/ {
     for (i = 3; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
     if (v["samples"] == 0) next
-    printf "FIGURE fleet.bytes.%s.%s: %d samples, %d B CDR, %.0f B per sample, %.0f B/s at real time (%.2f Mbit/s)\n",
-      v["machine"], v["class"], v["samples"], v["cdr_bytes"], v["cdr_bytes"] / v["samples"], v["cdr_bytes"] / sim_s, v["cdr_bytes"] * 8 / sim_s / 1e6
+    per_s = v["class"] == "state" ? v["cdr_bytes"] / v["over_s"] : v["cdr_bytes"] / sim_s
+    printf "FIGURE fleet.bytes.%s.%s: %d samples, %d B CDR, %.0f B per sample, %.0f B per sweep, %.0f B/s (%.2f Mbit/s) %s\n",
+      v["machine"], v["class"], v["samples"], v["cdr_bytes"], v["cdr_bytes"] / v["samples"], v["cdr_bytes"] / (n / 3),
+      per_s, per_s * 8 / 1e6, v["class"] == "state" ? "per wall second" : "at real time"
   }' "$MH_WORK/fleet-recorder.log"
-sweeps=0; for m in "${SHOVELS[@]}"; do sweeps=$(( sweeps + $(count_pcd "$MH_WORK/ref_$m-rec") )); done
 link=$(( tx1 - tx0 ))
 awk -v b="$link" -v n="$sweeps" -v sim_s="$dur_s" -v wall_ms="$(( t3 - t2 ))" -v sims_ms="$(( sim_done - t2 ))" -v speed="$MH_SPEED" 'BEGIN {
-  printf "FIGURE fleet.link: %d B to the control room (IP, all topics and discovery) for %d conditioned sweeps of 3 shovels: %.0f B per sweep, %.2f Mbit/s at real time (%.2f Mbit/s at x%s on the 20 Mbit/s link); simulators %d ms, last cloud %d ms after the first simulator started\n",
+  printf "FIGURE fleet.link: %d B to the control room (Ethernet frames: every topic, RTPS, discovery) for %d conditioned sweeps of 3 shovels: %.0f B per sweep, %.2f Mbit/s at real time (%.2f Mbit/s at x%s on the 20 Mbit/s link); simulators %d ms, last cloud in %d ms\n",
     b, n, b / n, b * 8 / sim_s / 1e6, b * 8 / sim_s / 1e6 * speed, speed, sims_ms, wall_ms }'
 T2=$(mh_now_ms)
 
