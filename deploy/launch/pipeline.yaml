@@ -7,6 +7,9 @@
 # (deploy/launch/sim-pipeline.yaml).
 env:
   PITSENSE_DDS: cyclone
+  # PITSENSE_MACHINE: shovel_07   # this machine's namespace in a fleet: /shovel_07/pitsense/...,
+                                  # frames shovel_07/base_link (docs/deployment.md §11); unset:
+                                  # /pitsense/... (one machine on the domain)
 processes:
   # GPS-time synchronizer: LiDAR frames get GPS stamps; everything downstream needs it.
   # deploy/config/field/timesync.yaml: the sensor-network addresses, the LMS login password from

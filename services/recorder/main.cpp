@@ -40,7 +40,8 @@ int64_t utc_ns() {
 int run_fleet(bus::Participant& p, recorder::Options base, const std::vector<bus::Names>& machines,
               bool lidars_given, double lost_after_s) {
   if (!lidars_given) base.lidar_ids.clear();  // raw frames stay on the shovel
-  std::filesystem::create_directories(base.out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(base.out_dir, ec);
   std::FILE* events = std::fopen((base.out_dir + "/fleet.csv").c_str(), "w");
   if (!events) {
     std::cerr << "pitsense-recorder: cannot create " << base.out_dir << "/fleet.csv\n";

@@ -17,3 +17,10 @@ if(_fl_ok)
   set_tests_properties(integration.fleet.ThreeShovelsOverAThinLinkArriveByteIdenticalUnderTheirNamesAndALostShovelIsReported
     PROPERTIES LABELS "integration;multihost;fleet" TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
+if(_fl_ok AND TARGET pitsense-launch)
+  add_test(NAME integration.fleet.InvalidMachineNameIsRefusedAtStartWithItsSourceAndReason
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_machine.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/bad_machine)
+  set_tests_properties(integration.fleet.InvalidMachineNameIsRefusedAtStartWithItsSourceAndReason
+    PROPERTIES LABELS "integration;fleet" TIMEOUT 60)
+endif()

@@ -163,7 +163,10 @@ mh_rate control 20mbit
 mh_cyclone_site_xml "$MH_WORK/cyclone-site.xml"
 DDS=(--dds cyclone --dds-xml "$MH_WORK/cyclone-site.xml")
 for m in "${SHOVELS[@]}"; do fleet_shovel_start "$m" "$m" "$m" "${DDS[@]}"; done
-mkdir -p "$MH_WORK/fleet-rec"
+mkdir -p "$MH_WORK/fleet-rec" "$MH_WORK/local-rec"
+# a consumer on shovel_a itself: when its clouds arrive there, beside the control room
+mh_spawn local-recorder shovel_a env PITSENSE_MACHINE=shovel_a "$MH_BIN/pitsense-recorder" --out "$MH_WORK/local-rec" \
+  --no-pcd --clouds conditioned --lidars "" "${DDS[@]}"
 mh_spawn fleet-recorder control "$MH_BIN/pitsense-recorder" --out "$MH_WORK/fleet-rec" \
   --machines shovel_a,shovel_b,shovel_c --clouds "${FLEET_CLOUDS:-conditioned}" --lost-after "$LOST_AFTER" "${DDS[@]}"
 wait_running 60 "$MH_WORK"/shovel_?-conditioner.log "$MH_WORK"/shovel_?-assembler.log
@@ -178,6 +181,23 @@ for m in "${SHOVELS[@]}"; do
 done
 tx1=$(tx_bytes control); t3=$(mh_now_ms)
 mh_stop fleet-recorder
+mh_stop local-recorder
+# Latency: shovel_a's sweeps on the shovel (fleet run) against its reference run (spacing
+# from the first sweep), and the thin link's delay (control room - shovel, one steady clock)
+python3 - "$MH_WORK/ref_shovel_a-rec/clouds.csv" "$MH_WORK/local-rec/clouds.csv" "$MH_WORK/fleet-rec/shovel_a/clouds.csv" <<'PY'
+import csv, sys
+def arr(p):
+    return {int(r["stamp_ns"]): int(r["recv_steady_ns"]) for r in csv.DictReader(open(p)) if r["kind"] == "conditioned"}
+ref, loc, ctl = (arr(p) for p in sys.argv[1:4])
+st = sorted(set(ref) & set(loc) & set(ctl))
+if len(st) < 2:
+    print(f"NOTE: latency: only {len(st)} sweeps in all three recorders"); sys.exit(0)
+shift = [((loc[s] - loc[st[0]]) - (ref[s] - ref[st[0]])) / 1e6 for s in st[1:]]
+link = [(ctl[s] - loc[s]) / 1e6 for s in st]
+print("FIGURE fleet.latency.shovel_a: on the shovel, sweep arrival vs its reference run "
+      + ", ".join(f"{x:+.0f}" for x in shift) + " ms (sweeps 2..); thin link to the control room "
+      + ", ".join(f"{x:.0f}" for x in link) + f" ms (max {max(link):.0f} ms)")
+PY
 fail=0
 for m in "${SHOVELS[@]}"; do
   [[ "${FLEET_CLOUDS:-}" == *assembled* ]] && { mh_compare "ref_$m" "fleet_$m" assembled "fleet.$m" || fail=1; }
