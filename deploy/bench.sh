@@ -36,7 +36,7 @@ for w in "${which[@]}"; do
           "$root/tests/bench/soak/run.sh" "$build/bin" --secure --duration "${PITSENSE_SOAK_S:-600}" ;;
     fleet) cmake --build "$build" --target pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler \
              pitsense-conditioner pitsense-recorder -j "$(nproc)" && \
-           FLEET_SPEED=1 FLEET_DURATION="${PITSENSE_FLEET_S:-30}" \
+           PITSENSE_FLEET=1 FLEET_SPEED=1 FLEET_DURATION="${PITSENSE_FLEET_S:-30}" \
              bash "$root/tests/integration/fleet/test_fleet.sh" "$build/bin" "$root" "$build/fleet" ;;
     *) echo "unknown benchmark '$w' (codec sim assembly cloud bus accuracy gateway soak fleet)" >&2; exit 2 ;;
   esac
