@@ -20,7 +20,7 @@
 set -uo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/../multihost/netns.sh"
 # Opt-in (PITSENSE_FLEET=1; deploy/bench.sh fleet sets it): on this loaded two-core machine the
-# byte comparison of step 2 failed in 3 of 5 runs (same stamps, other point values; see
+# byte comparison of step 2 failed in 3 of 7 runs (same stamps, other point values; see
 # docs/deployment.md §11), so it is not yet a CI gate.
 [[ "${PITSENSE_FLEET:-}" == 1 ]] || mh_skip "the three-shovel fleet test runs with PITSENSE_FLEET=1 (its byte comparison is load-sensitive, docs/deployment.md §11)"
 # Three shovels in real time on two cores (15 processes besides the simulators): at x2, on a
@@ -163,14 +163,14 @@ T1=$(mh_now_ms)
 
 # ---- 2. the fleet over a thin link ----------------------------------------------------------
 fleet_topology_up
-mh_rate control 20mbit
+[[ "${FLEET_RATE:-20mbit}" == none ]] || mh_rate control "${FLEET_RATE:-20mbit}"
 mh_cyclone_site_xml "$MH_WORK/cyclone-site.xml"
 DDS=(--dds cyclone --dds-xml "$MH_WORK/cyclone-site.xml")
 for m in "${SHOVELS[@]}"; do fleet_shovel_start "$m" "$m" "$m" "${DDS[@]}"; done
 mkdir -p "$MH_WORK/fleet-rec" "$MH_WORK/local-rec"
 # a consumer on shovel_a itself: when its clouds arrive there, beside the control room
 mh_spawn local-recorder shovel_a env PITSENSE_MACHINE=shovel_a "$MH_BIN/pitsense-recorder" --out "$MH_WORK/local-rec" \
-  --no-pcd --clouds conditioned --lidars "" "${DDS[@]}"
+  --clouds assembled,conditioned --lidars "" "${DDS[@]}"
 mh_spawn fleet-recorder control "$MH_BIN/pitsense-recorder" --out "$MH_WORK/fleet-rec" \
   --machines shovel_a,shovel_b,shovel_c --clouds "${FLEET_CLOUDS:-conditioned}" --lost-after "$LOST_AFTER" "${DDS[@]}"
 wait_running 60 "$MH_WORK"/shovel_?-conditioner.log "$MH_WORK"/shovel_?-assembler.log
@@ -203,6 +203,9 @@ print("FIGURE fleet.latency.shovel_a: on the shovel, sweep arrival vs its refere
       + ", ".join(f"{x:.0f}" for x in link) + f" ms (max {max(link):.0f} ms)")
 PY
 fail=0
+# on shovel_a itself: which stage differs when the control room's copy does
+mh_compare ref_shovel_a local assembled "fleet.on_shovel_a" || fail=1
+mh_compare ref_shovel_a local conditioned "fleet.on_shovel_a" || fail=1
 for m in "${SHOVELS[@]}"; do
   [[ "${FLEET_CLOUDS:-}" == *assembled* ]] && { mh_compare "ref_$m" "fleet_$m" assembled "fleet.$m" || fail=1; }
   mh_compare "ref_$m" "fleet_$m" conditioned "fleet.$m" || fail=1
