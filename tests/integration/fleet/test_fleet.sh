@@ -20,7 +20,7 @@
 set -uo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/../multihost/netns.sh"
 # Opt-in (PITSENSE_FLEET=1; deploy/bench.sh fleet sets it): on this loaded two-core machine the
-# byte comparison of step 2 failed in 3 of 7 runs (same stamps, other point values; see
+# byte comparison of step 2 failed in 3 of 8 runs (same stamps, other point values; see
 # docs/deployment.md §11), so it is not yet a CI gate.
 [[ "${PITSENSE_FLEET:-}" == 1 ]] || mh_skip "the three-shovel fleet test runs with PITSENSE_FLEET=1 (its byte comparison is load-sensitive, docs/deployment.md §11)"
 # Three shovels in real time on two cores (15 processes besides the simulators): at x2, on a
