@@ -27,6 +27,19 @@ Result<RecordConfig> load_record_config(const std::string& file,
   auto root = reader.root();
   RecordConfig c;
   c.lidar_ids = root.get_string_list("lidars");
+  auto set_machines = [&](const std::string& list, const std::string& where) {
+    auto m = bus::parse_machine_list(list, where);
+    if (m.ok()) {
+      c.machines = std::move(m.value());
+    } else {
+      reader.add_error(where, m.error().message);
+    }
+  };
+  if (root.has("machines")) {
+    std::string list;
+    for (const auto& m : root.get_string_list("machines")) list += (list.empty() ? "" : ",") + m;
+    if (!list.empty()) set_machines(list, "machines");
+  }
   c.progress_period_s = root.get<double>("progress_period_s", {0.1, 3600});
   {
     auto m = root.child("mcap");
@@ -50,9 +63,11 @@ Result<RecordConfig> load_record_config(const std::string& file,
       if (c.encoding != "cdr" && c.encoding != "protobuf") {
         reader.add_error("--encoding", "'" + c.encoding + "' is not one of: cdr, protobuf");
       }
+    } else if (args[i] == "--machines" && i + 1 < args.size()) {
+      set_machines(args[++i], "--machines");
     } else {
       reader.add_error("(arguments)", "unknown argument '" + args[i] +
-                                          "' (allowed: --out FILE.mcap, --encoding cdr|protobuf)");
+                                          "' (allowed: --out FILE.mcap, --encoding cdr|protobuf, --machines a,b)");
     }
   }
   if (c.out.empty()) reader.add_error("(arguments)", "--out FILE.mcap is required");
@@ -72,7 +87,8 @@ RecordNode::RecordNode(RecordConfig cfg, std::shared_ptr<bus::Participant> bus)
 Status RecordNode::start() {
   file_.open(cfg_.out, std::ios::binary | std::ios::trunc);
   if (!file_) return make_error("record_open", "cannot create '" + cfg_.out + "'", cfg_.out);
-  topics_ = pitsense_topics(cfg_.lidar_ids);
+  topics_ = pitsense_topics(cfg_.machines.empty() ? std::vector<bus::Names>{bus_->names()} : cfg_.machines,
+                            cfg_.lidar_ids);
   const bool protobuf = cfg_.encoding == "protobuf";
   std::vector<Topic> recorded;
   for (const auto& t : topics_) {
