@@ -224,7 +224,8 @@ async function protobufFile(path, cdrPath, expectPath) {
   check(JSON.stringify(topics) === JSON.stringify(want), `channels: ${topics.length} topics = every pitsense topic but the scan frames`);
   check([...types.values()].every((t) => t.enc === "protobuf" && t.msgEnc === "protobuf"), "every channel: schema protobuf, messages protobuf");
   for (const t of types.values()) {
-    const w = schemaOf[t.topic] || (t.topic.endsWith("/scan") ? "foxglove.LaserScan" : "pitsense.Status");
+    const w = schemaOf[t.topic] || (t.topic.startsWith("/pitsense/cloud/") ? "foxglove.PointCloud"
+      : t.topic.endsWith("/scan") ? "foxglove.LaserScan" : "pitsense.Status");
     if (t.name !== w) check(false, `${t.topic}: schema ${t.name}, want ${w}`);
   }
   const byTopic = {};
