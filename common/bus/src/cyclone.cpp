@@ -27,6 +27,7 @@
 #include "geometry_msgs/msg/PoseWithCovarianceStamped.h"
 #include "geometry_msgs/msg/TransformStamped.h"
 #include "internal.hpp"
+#include "walk.hpp"
 #include "nav_msgs/msg/Odometry.h"
 #include "pitsense_msgs/msg/ScanFrame.h"
 #include "pitsense_msgs/msg/TimeSyncStatus.h"
@@ -43,359 +44,71 @@ namespace {
 // Conversions
 // ---------------------------------------------------------------------------------------------
 
-/// Owns the temporary arrays of one write (struct sequences); zero-initialised.
-class Arena {
+#define C_(pkg, name) pkg##_msg_dds__##name##_
+
+/// A Cyclone sequence type (dds_sequence_*): {_maximum, _length, _buffer, _release}.
+template <class S>
+concept CySequence = requires(S s) {
+  s._buffer;
+  s._length;
+  s._release;
+};
+
+/// Domain -> idlc C struct. Strings and primitive sequences point into the domain object (no
+/// copy; the C struct lives only for one dds_write); arrays of structs come from the arena.
+class ToC {
  public:
-  template <class U>
-  U* alloc(size_t n) {
-    if (n == 0) return nullptr;
-    blocks_.push_back(std::make_unique<std::byte[]>(n * sizeof(U)));
-    return reinterpret_cast<U*>(blocks_.back().get());
+  template <class A>
+    requires std::is_arithmetic_v<A>
+  void copy(const A& d, A& c) { c = d; }
+  void copy(const UtcTime& d, C_(builtin_interfaces, Time)& c) {
+    const auto t = to_ros_time(d);
+    c.sec = t.sec;
+    c.nanosec = t.nanosec;
+  }
+  void copy(const std::string& d, char*& c) { c = const_cast<char*>(d.c_str()); }
+  template <class E, size_t N>
+  void copy(const std::array<E, N>& d, E (&c)[N]) { std::memcpy(c, d.data(), sizeof(c)); }
+  template <class E, CySequence S>
+  void copy(const std::vector<E>& d, S& c) {
+    using CE = std::remove_pointer_t<decltype(c._buffer)>;
+    c._maximum = c._length = static_cast<uint32_t>(d.size());
+    c._release = false;
+    if constexpr (std::is_same_v<E, CE>) {
+      c._buffer = d.empty() ? nullptr : const_cast<E*>(d.data());
+    } else {
+      c._buffer = nullptr;
+      if (d.empty()) return;
+      blocks_.push_back(std::make_unique<std::byte[]>(d.size() * sizeof(CE)));  // zeroed
+      c._buffer = reinterpret_cast<CE*>(blocks_.back().get());
+      for (size_t i = 0; i < d.size(); ++i) copy_fields(*this, d[i], c._buffer[i]);
+    }
   }
 
  private:
   std::vector<std::unique_ptr<std::byte[]>> blocks_;
 };
 
-char* cstr(const std::string& s) { return const_cast<char*>(s.c_str()); }
-std::string str(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
-
-template <class S, class E>
-void view(S& s, const std::vector<E>& v) {
-  s._maximum = s._length = static_cast<uint32_t>(v.size());
-  s._buffer = v.empty() ? nullptr : const_cast<E*>(v.data());
-  s._release = false;
-}
-template <class E, class S>
-void copy_out(const S& s, std::vector<E>& v) {
-  if (s._length == 0 || s._buffer == nullptr) {
-    v.clear();
-    return;
-  }
-  v.assign(s._buffer, s._buffer + s._length);
-}
-template <class C, size_t N>
-void arr_in(C (&c)[N], const std::array<double, N>& d) {
-  std::memcpy(c, d.data(), sizeof(c));
-}
-template <class C, size_t N>
-void arr_out(const C (&c)[N], std::array<double, N>& d) {
-  std::memcpy(d.data(), c, sizeof(c));
-}
-
-#define C_(pkg, name) pkg##_msg_dds__##name##_
-
-void to_c(const msg::Header& d, C_(std_msgs, Header)& c, Arena&) {
-  auto t = to_ros_time(d.stamp);
-  c.stamp.sec = t.sec;
-  c.stamp.nanosec = t.nanosec;
-  c.frame_id = cstr(d.frame_id);
-}
-void from_c(const C_(std_msgs, Header)& c, msg::Header& d) {
-  d.stamp = from_ros_time(c.stamp.sec, c.stamp.nanosec);
-  d.frame_id = str(c.frame_id);
-}
-template <class C, class D>
-void xyz_in(C& c, const D& d) {
-  c.x = d.x;
-  c.y = d.y;
-  c.z = d.z;
-}
-template <class C, class D>
-void xyz_out(const C& c, D& d) {
-  d.x = c.x;
-  d.y = c.y;
-  d.z = c.z;
-}
-void to_c(const msg::Quaternion& d, C_(geometry_msgs, Quaternion)& c) {
-  xyz_in(c, d);
-  c.w = d.w;
-}
-void from_c(const C_(geometry_msgs, Quaternion)& c, msg::Quaternion& d) {
-  xyz_out(c, d);
-  d.w = c.w;
-}
-void to_c(const msg::PoseWithCovariance& d, C_(geometry_msgs, PoseWithCovariance)& c) {
-  xyz_in(c.pose.position, d.pose.position);
-  to_c(d.pose.orientation, c.pose.orientation);
-  arr_in(c.covariance, d.covariance);
-}
-void from_c(const C_(geometry_msgs, PoseWithCovariance)& c, msg::PoseWithCovariance& d) {
-  xyz_out(c.pose.position, d.pose.position);
-  from_c(c.pose.orientation, d.pose.orientation);
-  arr_out(c.covariance, d.covariance);
-}
-void to_c(const msg::TwistWithCovariance& d, C_(geometry_msgs, TwistWithCovariance)& c) {
-  xyz_in(c.twist.linear, d.twist.linear);
-  xyz_in(c.twist.angular, d.twist.angular);
-  arr_in(c.covariance, d.covariance);
-}
-void from_c(const C_(geometry_msgs, TwistWithCovariance)& c, msg::TwistWithCovariance& d) {
-  xyz_out(c.twist.linear, d.twist.linear);
-  xyz_out(c.twist.angular, d.twist.angular);
-  arr_out(c.covariance, d.covariance);
-}
-
-// --- topic types ---
-void to_c(const msg::Odometry& d, C_(nav_msgs, Odometry)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  c.child_frame_id = cstr(d.child_frame_id);
-  to_c(d.pose, c.pose);
-  to_c(d.twist, c.twist);
-}
-void from_c(const C_(nav_msgs, Odometry)& c, msg::Odometry& d) {
-  from_c(c.header, d.header);
-  d.child_frame_id = str(c.child_frame_id);
-  from_c(c.pose, d.pose);
-  from_c(c.twist, d.twist);
-}
-void to_c(const msg::PoseWithCovarianceStamped& d, C_(geometry_msgs, PoseWithCovarianceStamped)& c,
-          Arena& a) {
-  to_c(d.header, c.header, a);
-  to_c(d.pose, c.pose);
-}
-void from_c(const C_(geometry_msgs, PoseWithCovarianceStamped)& c, msg::PoseWithCovarianceStamped& d) {
-  from_c(c.header, d.header);
-  from_c(c.pose, d.pose);
-}
-void to_c(const msg::TransformStamped& d, C_(geometry_msgs, TransformStamped)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  c.child_frame_id = cstr(d.child_frame_id);
-  xyz_in(c.transform.translation, d.transform.translation);
-  to_c(d.transform.rotation, c.transform.rotation);
-}
-void from_c(const C_(geometry_msgs, TransformStamped)& c, msg::TransformStamped& d) {
-  from_c(c.header, d.header);
-  d.child_frame_id = str(c.child_frame_id);
-  xyz_out(c.transform.translation, d.transform.translation);
-  from_c(c.transform.rotation, d.transform.rotation);
-}
-void to_c(const msg::TFMessage& d, C_(tf2_msgs, TFMessage)& c, Arena& a) {
-  auto* t = a.alloc<C_(geometry_msgs, TransformStamped)>(d.transforms.size());
-  for (size_t i = 0; i < d.transforms.size(); ++i) to_c(d.transforms[i], t[i], a);
-  c.transforms._maximum = c.transforms._length = static_cast<uint32_t>(d.transforms.size());
-  c.transforms._buffer = t;
-  c.transforms._release = false;
-}
-void from_c(const C_(tf2_msgs, TFMessage)& c, msg::TFMessage& d) {
-  d.transforms.resize(c.transforms._length);
-  for (uint32_t i = 0; i < c.transforms._length; ++i) from_c(c.transforms._buffer[i], d.transforms[i]);
-}
-void to_c(const msg::Imu& d, C_(sensor_msgs, Imu)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  to_c(d.orientation, c.orientation);
-  arr_in(c.orientation_covariance, d.orientation_covariance);
-  xyz_in(c.angular_velocity, d.angular_velocity);
-  arr_in(c.angular_velocity_covariance, d.angular_velocity_covariance);
-  xyz_in(c.linear_acceleration, d.linear_acceleration);
-  arr_in(c.linear_acceleration_covariance, d.linear_acceleration_covariance);
-}
-void from_c(const C_(sensor_msgs, Imu)& c, msg::Imu& d) {
-  from_c(c.header, d.header);
-  from_c(c.orientation, d.orientation);
-  arr_out(c.orientation_covariance, d.orientation_covariance);
-  xyz_out(c.angular_velocity, d.angular_velocity);
-  arr_out(c.angular_velocity_covariance, d.angular_velocity_covariance);
-  xyz_out(c.linear_acceleration, d.linear_acceleration);
-  arr_out(c.linear_acceleration_covariance, d.linear_acceleration_covariance);
-}
-void to_c(const msg::NavSatFix& d, C_(sensor_msgs, NavSatFix)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  c.status.status = d.status.status;
-  c.status.service = d.status.service;
-  c.latitude = d.latitude;
-  c.longitude = d.longitude;
-  c.altitude = d.altitude;
-  arr_in(c.position_covariance, d.position_covariance);
-  c.position_covariance_type = d.position_covariance_type;
-}
-void from_c(const C_(sensor_msgs, NavSatFix)& c, msg::NavSatFix& d) {
-  from_c(c.header, d.header);
-  d.status.status = c.status.status;
-  d.status.service = c.status.service;
-  d.latitude = c.latitude;
-  d.longitude = c.longitude;
-  d.altitude = c.altitude;
-  arr_out(c.position_covariance, d.position_covariance);
-  d.position_covariance_type = c.position_covariance_type;
-}
-void to_c(const msg::LaserScan& d, C_(sensor_msgs, LaserScan)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  c.angle_min = d.angle_min;
-  c.angle_max = d.angle_max;
-  c.angle_increment = d.angle_increment;
-  c.time_increment = d.time_increment;
-  c.scan_time = d.scan_time;
-  c.range_min = d.range_min;
-  c.range_max = d.range_max;
-  view(c.ranges, d.ranges);
-  view(c.intensities, d.intensities);
-}
-void from_c(const C_(sensor_msgs, LaserScan)& c, msg::LaserScan& d) {
-  from_c(c.header, d.header);
-  d.angle_min = c.angle_min;
-  d.angle_max = c.angle_max;
-  d.angle_increment = c.angle_increment;
-  d.time_increment = c.time_increment;
-  d.scan_time = c.scan_time;
-  d.range_min = c.range_min;
-  d.range_max = c.range_max;
-  copy_out(c.ranges, d.ranges);
-  copy_out(c.intensities, d.intensities);
-}
-void to_c(const msg::PointCloud2& d, C_(sensor_msgs, PointCloud2)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  c.height = d.height;
-  c.width = d.width;
-  auto* f = a.alloc<C_(sensor_msgs, PointField)>(d.fields.size());
-  for (size_t i = 0; i < d.fields.size(); ++i) {
-    f[i].name = cstr(d.fields[i].name);
-    f[i].offset = d.fields[i].offset;
-    f[i].datatype = d.fields[i].datatype;
-    f[i].count = d.fields[i].count;
-  }
-  c.fields._maximum = c.fields._length = static_cast<uint32_t>(d.fields.size());
-  c.fields._buffer = f;
-  c.fields._release = false;
-  c.is_bigendian = d.is_bigendian;
-  c.point_step = d.point_step;
-  c.row_step = d.row_step;
-  view(c.data, d.data);
-  c.is_dense = d.is_dense;
-}
-void from_c(const C_(sensor_msgs, PointCloud2)& c, msg::PointCloud2& d) {
-  from_c(c.header, d.header);
-  d.height = c.height;
-  d.width = c.width;
-  d.fields.resize(c.fields._length);
-  for (uint32_t i = 0; i < c.fields._length; ++i) {
-    d.fields[i].name = str(c.fields._buffer[i].name);
-    d.fields[i].offset = c.fields._buffer[i].offset;
-    d.fields[i].datatype = c.fields._buffer[i].datatype;
-    d.fields[i].count = c.fields._buffer[i].count;
-  }
-  d.is_bigendian = c.is_bigendian;
-  d.point_step = c.point_step;
-  d.row_step = c.row_step;
-  copy_out(c.data, d.data);
-  d.is_dense = c.is_dense;
-}
-void to_c(const msg::DiagnosticArray& d, C_(diagnostic_msgs, DiagnosticArray)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  auto* s = a.alloc<C_(diagnostic_msgs, DiagnosticStatus)>(d.status.size());
-  for (size_t i = 0; i < d.status.size(); ++i) {
-    const auto& ds = d.status[i];
-    s[i].level = ds.level;
-    s[i].name = cstr(ds.name);
-    s[i].message = cstr(ds.message);
-    s[i].hardware_id = cstr(ds.hardware_id);
-    auto* kv = a.alloc<C_(diagnostic_msgs, KeyValue)>(ds.values.size());
-    for (size_t k = 0; k < ds.values.size(); ++k) {
-      kv[k].key = cstr(ds.values[k].key);
-      kv[k].value = cstr(ds.values[k].value);
-    }
-    s[i].values._maximum = s[i].values._length = static_cast<uint32_t>(ds.values.size());
-    s[i].values._buffer = kv;
-    s[i].values._release = false;
-  }
-  c.status._maximum = c.status._length = static_cast<uint32_t>(d.status.size());
-  c.status._buffer = s;
-  c.status._release = false;
-}
-void from_c(const C_(diagnostic_msgs, DiagnosticArray)& c, msg::DiagnosticArray& d) {
-  from_c(c.header, d.header);
-  d.status.resize(c.status._length);
-  for (uint32_t i = 0; i < c.status._length; ++i) {
-    const auto& cs = c.status._buffer[i];
-    auto& ds = d.status[i];
-    ds.level = cs.level;
-    ds.name = str(cs.name);
-    ds.message = str(cs.message);
-    ds.hardware_id = str(cs.hardware_id);
-    ds.values.resize(cs.values._length);
-    for (uint32_t k = 0; k < cs.values._length; ++k) {
-      ds.values[k].key = str(cs.values._buffer[k].key);
-      ds.values[k].value = str(cs.values._buffer[k].value);
+/// idlc C struct (a loaned or read sample) -> domain.
+struct FromC {
+  template <class A>
+    requires std::is_arithmetic_v<A>
+  void copy(const A& c, A& d) { d = c; }
+  void copy(const C_(builtin_interfaces, Time)& c, UtcTime& d) { d = from_ros_time(c.sec, c.nanosec); }
+  void copy(const char* c, std::string& d) { d = c != nullptr ? std::string(c) : std::string(); }
+  template <class E, size_t N>
+  void copy(const E (&c)[N], std::array<E, N>& d) { std::memcpy(d.data(), c, sizeof(c)); }
+  template <CySequence S, class E>
+  void copy(const S& c, std::vector<E>& d) {
+    const uint32_t n = c._buffer != nullptr ? c._length : 0;
+    if constexpr (std::is_same_v<E, std::remove_cv_t<std::remove_pointer_t<decltype(c._buffer)>>>) {
+      d.assign(c._buffer, c._buffer + n);
+    } else {
+      d.resize(n);
+      for (uint32_t i = 0; i < n; ++i) copy_fields(*this, c._buffer[i], d[i]);
     }
   }
-}
-void to_c(const msg::ScanFrame& d, C_(pitsense_msgs, ScanFrame)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  c.lidar_id = cstr(d.lidar_id);
-  c.scan_counter = d.scan_counter;
-  c.telegram_counter = d.telegram_counter;
-  c.start_angle_rad = d.start_angle_rad;
-  c.angle_increment_rad = d.angle_increment_rad;
-  c.beam_dt_s = d.beam_dt_s;
-  c.scan_period_s = d.scan_period_s;
-  c.range_min_m = d.range_min_m;
-  c.range_max_m = d.range_max_m;
-  auto* e = a.alloc<C_(pitsense_msgs, EchoChannel)>(d.echoes.size());
-  for (size_t i = 0; i < d.echoes.size(); ++i) {
-    view(e[i].ranges, d.echoes[i].ranges);
-    view(e[i].intensities, d.echoes[i].intensities);
-  }
-  c.echoes._maximum = c.echoes._length = static_cast<uint32_t>(d.echoes.size());
-  c.echoes._buffer = e;
-  c.echoes._release = false;
-  c.device_ticks_start_us = d.device_ticks_start_us;
-  c.device_ticks_tx_us = d.device_ticks_tx_us;
-  c.flags = d.flags;
-}
-void from_c(const C_(pitsense_msgs, ScanFrame)& c, msg::ScanFrame& d) {
-  from_c(c.header, d.header);
-  d.lidar_id = str(c.lidar_id);
-  d.scan_counter = c.scan_counter;
-  d.telegram_counter = c.telegram_counter;
-  d.start_angle_rad = c.start_angle_rad;
-  d.angle_increment_rad = c.angle_increment_rad;
-  d.beam_dt_s = c.beam_dt_s;
-  d.scan_period_s = c.scan_period_s;
-  d.range_min_m = c.range_min_m;
-  d.range_max_m = c.range_max_m;
-  d.echoes.resize(c.echoes._length);
-  for (uint32_t i = 0; i < c.echoes._length; ++i) {
-    copy_out(c.echoes._buffer[i].ranges, d.echoes[i].ranges);
-    copy_out(c.echoes._buffer[i].intensities, d.echoes[i].intensities);
-  }
-  d.device_ticks_start_us = c.device_ticks_start_us;
-  d.device_ticks_tx_us = c.device_ticks_tx_us;
-  d.flags = c.flags;
-}
-void to_c(const msg::TimeSyncStatus& d, C_(pitsense_msgs, TimeSyncStatus)& c, Arena& a) {
-  to_c(d.header, c.header, a);
-  c.locked = d.locked;
-  c.source = d.source;
-  c.reason = cstr(d.reason);
-  c.lidar_id = cstr(d.lidar_id);
-  c.offset_s = d.offset_s;
-  c.drift_ppm = d.drift_ppm;
-  c.residual_rms_us = d.residual_rms_us;
-  c.frames_ok = d.frames_ok;
-  c.frames_lost = d.frames_lost;
-  c.frames_duplicate = d.frames_duplicate;
-  c.frames_out_of_order = d.frames_out_of_order;
-  c.time_jumps = d.time_jumps;
-  c.crc_errors = d.crc_errors;
-  c.decode_errors = d.decode_errors;
-}
-void from_c(const C_(pitsense_msgs, TimeSyncStatus)& c, msg::TimeSyncStatus& d) {
-  from_c(c.header, d.header);
-  d.locked = c.locked;
-  d.source = c.source;
-  d.reason = str(c.reason);
-  d.lidar_id = str(c.lidar_id);
-  d.offset_s = c.offset_s;
-  d.drift_ppm = c.drift_ppm;
-  d.residual_rms_us = c.residual_rms_us;
-  d.frames_ok = c.frames_ok;
-  d.frames_lost = c.frames_lost;
-  d.frames_duplicate = c.frames_duplicate;
-  d.frames_out_of_order = c.frames_out_of_order;
-  d.time_jumps = c.time_jumps;
-  d.crc_errors = c.crc_errors;
-  d.decode_errors = c.decode_errors;
-}
+};
 
 template <class D>
 struct Cy;
@@ -405,17 +118,7 @@ struct Cy;
     using C = C_(pkg, name);                                                      \
     static const dds_topic_descriptor_t* desc() { return &pkg##_msg_dds__##name##__desc; } \
   };
-CY_TYPE(ScanFrame, pitsense_msgs, ScanFrame)
-CY_TYPE(TimeSyncStatus, pitsense_msgs, TimeSyncStatus)
-CY_TYPE(LaserScan, sensor_msgs, LaserScan)
-CY_TYPE(PointCloud2, sensor_msgs, PointCloud2)
-CY_TYPE(NavSatFix, sensor_msgs, NavSatFix)
-CY_TYPE(Imu, sensor_msgs, Imu)
-CY_TYPE(Odometry, nav_msgs, Odometry)
-CY_TYPE(PoseWithCovarianceStamped, geometry_msgs, PoseWithCovarianceStamped)
-CY_TYPE(TransformStamped, geometry_msgs, TransformStamped)
-CY_TYPE(TFMessage, tf2_msgs, TFMessage)
-CY_TYPE(DiagnosticArray, diagnostic_msgs, DiagnosticArray)
+PITSENSE_BUS_TYPES(CY_TYPE)
 #undef CY_TYPE
 
 const dds_topic_descriptor_t* descriptor(TypeId id) {
@@ -603,8 +306,8 @@ class CyWriter final : public WriterImpl {
     dds_return_t rc = with_type(type_, [&](auto tag) {
       using D = typename decltype(tag)::type;
       typename Cy<D>::C c{};
-      Arena arena;
-      to_c(*static_cast<const D*>(sample), c, arena);
+      ToC to;
+      copy_fields(to, *static_cast<const D*>(sample), c);
       return dds_write(writer_, &c);
     });
     if (rc != DDS_RETCODE_OK) {
@@ -662,26 +365,13 @@ class CyParticipant final : public Participant {
   int32_t domain_id() const override { return domain_; }
 
   void shutdown() override {
-    std::vector<CySubscription*> subs;
-    {
-      std::lock_guard lk(mu_);
-      if (down_) return;
-      down_ = true;
-      subs = subs_;
-    }
-    for (auto* s : subs) s->stop();
+    if (!subs_.close()) return;
     dds_delete(participant_);
     DomainRegistry::get().release(domain_);
   }
 
-  void add(CySubscription* s) {
-    std::lock_guard lk(mu_);
-    subs_.push_back(s);
-  }
-  void remove(CySubscription* s) {
-    std::lock_guard lk(mu_);
-    std::erase(subs_, s);
-  }
+  void add(CySubscription* s) { subs_.add(s); }
+  void remove(CySubscription* s) { subs_.remove(s); }
 
  protected:
   Result<dds_entity_t> topic(TypeId type, const std::string& name) {
@@ -720,15 +410,10 @@ class CyParticipant final : public Participant {
   }
 
  private:
-  bool is_down() {
-    std::lock_guard lk(mu_);
-    return down_;
-  }
+  bool is_down() const { return subs_.closed(); }
   int32_t domain_;
   dds_entity_t participant_;
-  std::mutex mu_;
-  bool down_ = false;
-  std::vector<CySubscription*> subs_;
+  Subscriptions<CySubscription> subs_;
 };
 
 CySubscription::CySubscription(std::shared_ptr<CyParticipant> keep, TypeId type,
@@ -784,7 +469,8 @@ void CySubscription::drain() {
       for (int i = 0; i < n; ++i) {
         if (!infos[i].valid_data) continue;
         D d{};
-        from_c(*static_cast<const C*>(samples[i]), d);
+        FromC from;
+        copy_fields(from, *static_cast<const C*>(samples[i]), d);
         received_.fetch_add(1);
         try {
           cb_(&d);
@@ -836,8 +522,8 @@ Result<std::vector<uint8_t>> cyclone_serialize(TypeId type, const void* sample) 
   return with_type(type, [&](auto tag) -> Result<std::vector<uint8_t>> {
     using D = typename decltype(tag)::type;
     typename Cy<D>::C c{};
-    Arena arena;
-    to_c(*static_cast<const D*>(sample), c, arena);
+    ToC to;
+    copy_fields(to, *static_cast<const D*>(sample), c);
     dds_ostream_t os;
     dds_ostream_init(&os, 0, CDR_ENC_VERSION_1);
     dds_stream_write(&os, reinterpret_cast<const char*>(&c), Cy<D>::desc()->m_ops);
@@ -885,7 +571,8 @@ Status cyclone_deserialize(TypeId type, std::span<const uint8_t> cdr, void* samp
     dds_istream_init(&is, size, body.data(), CDR_ENC_VERSION_1);
     C c{};
     dds_stream_read(&is, reinterpret_cast<char*>(&c), ops);
-    from_c(c, *static_cast<D*>(sample));
+    FromC from;
+    copy_fields(from, c, *static_cast<D*>(sample));
     dds_stream_free_sample(&c, ops);
     dds_istream_fini(&is);
     return Ok{};

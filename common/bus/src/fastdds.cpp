@@ -32,6 +32,7 @@
 #include "geometry_msgs/msg/PoseWithCovarianceStampedPubSubTypes.h"
 #include "geometry_msgs/msg/TransformStampedPubSubTypes.h"
 #include "internal.hpp"
+#include "walk.hpp"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "pitsense_msgs/msg/ScanFramePubSubTypes.h"
 #include "pitsense_msgs/msg/TimeSyncStatusPubSubTypes.h"
@@ -47,333 +48,40 @@ namespace {
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 namespace bi = builtin_interfaces::msg::dds_;
-namespace sm = std_msgs::msg::dds_;
-namespace gm = geometry_msgs::msg::dds_;
-namespace nm = nav_msgs::msg::dds_;
-namespace sen = sensor_msgs::msg::dds_;
-namespace dm = diagnostic_msgs::msg::dds_;
-namespace pm = pitsense_msgs::msg::dds_;
-namespace tm2 = tf2_msgs::msg::dds_;
 
 // ---------------------------------------------------------------------------------------------
 // Conversions
 // ---------------------------------------------------------------------------------------------
 
-void to_f(const msg::Header& d, sm::Header_& f) {
-  auto t = to_ros_time(d.stamp);
-  f.stamp().sec(t.sec);
-  f.stamp().nanosec(t.nanosec);
-  f.frame_id(d.frame_id);
-}
-void from_f(const sm::Header_& f, msg::Header& d) {
-  d.stamp = from_ros_time(f.stamp().sec(), f.stamp().nanosec());
-  d.frame_id = f.frame_id();
-}
-template <class F, class D>
-void xyz_in(F& f, const D& d) {
-  f.x(d.x);
-  f.y(d.y);
-  f.z(d.z);
-}
-template <class F, class D>
-void xyz_out(const F& f, D& d) {
-  d.x = f.x();
-  d.y = f.y();
-  d.z = f.z();
-}
-void to_f(const msg::Quaternion& d, gm::Quaternion_& f) {
-  xyz_in(f, d);
-  f.w(d.w);
-}
-void from_f(const gm::Quaternion_& f, msg::Quaternion& d) {
-  xyz_out(f, d);
-  d.w = f.w();
-}
-void to_f(const msg::PoseWithCovariance& d, gm::PoseWithCovariance_& f) {
-  xyz_in(f.pose().position(), d.pose.position);
-  to_f(d.pose.orientation, f.pose().orientation());
-  f.covariance(d.covariance);
-}
-void from_f(const gm::PoseWithCovariance_& f, msg::PoseWithCovariance& d) {
-  xyz_out(f.pose().position(), d.pose.position);
-  from_f(f.pose().orientation(), d.pose.orientation);
-  d.covariance = f.covariance();
-}
-void to_f(const msg::TwistWithCovariance& d, gm::TwistWithCovariance_& f) {
-  xyz_in(f.twist().linear(), d.twist.linear);
-  xyz_in(f.twist().angular(), d.twist.angular);
-  f.covariance(d.covariance);
-}
-void from_f(const gm::TwistWithCovariance_& f, msg::TwistWithCovariance& d) {
-  xyz_out(f.twist().linear(), d.twist.linear);
-  xyz_out(f.twist().angular(), d.twist.angular);
-  d.covariance = f.covariance();
-}
-
-void to_f(const msg::Odometry& d, nm::Odometry_& f) {
-  to_f(d.header, f.header());
-  f.child_frame_id(d.child_frame_id);
-  to_f(d.pose, f.pose());
-  to_f(d.twist, f.twist());
-}
-void from_f(const nm::Odometry_& f, msg::Odometry& d) {
-  from_f(f.header(), d.header);
-  d.child_frame_id = f.child_frame_id();
-  from_f(f.pose(), d.pose);
-  from_f(f.twist(), d.twist);
-}
-void to_f(const msg::PoseWithCovarianceStamped& d, gm::PoseWithCovarianceStamped_& f) {
-  to_f(d.header, f.header());
-  to_f(d.pose, f.pose());
-}
-void from_f(const gm::PoseWithCovarianceStamped_& f, msg::PoseWithCovarianceStamped& d) {
-  from_f(f.header(), d.header);
-  from_f(f.pose(), d.pose);
-}
-void to_f(const msg::TransformStamped& d, gm::TransformStamped_& f) {
-  to_f(d.header, f.header());
-  f.child_frame_id(d.child_frame_id);
-  xyz_in(f.transform().translation(), d.transform.translation);
-  to_f(d.transform.rotation, f.transform().rotation());
-}
-void from_f(const gm::TransformStamped_& f, msg::TransformStamped& d) {
-  from_f(f.header(), d.header);
-  d.child_frame_id = f.child_frame_id();
-  xyz_out(f.transform().translation(), d.transform.translation);
-  from_f(f.transform().rotation(), d.transform.rotation);
-}
-void to_f(const msg::TFMessage& d, tm2::TFMessage_& f) {
-  f.transforms().resize(d.transforms.size());
-  for (size_t i = 0; i < d.transforms.size(); ++i) to_f(d.transforms[i], f.transforms()[i]);
-}
-void from_f(const tm2::TFMessage_& f, msg::TFMessage& d) {
-  d.transforms.resize(f.transforms().size());
-  for (size_t i = 0; i < d.transforms.size(); ++i) from_f(f.transforms()[i], d.transforms[i]);
-}
-void to_f(const msg::Imu& d, sen::Imu_& f) {
-  to_f(d.header, f.header());
-  to_f(d.orientation, f.orientation());
-  f.orientation_covariance(d.orientation_covariance);
-  xyz_in(f.angular_velocity(), d.angular_velocity);
-  f.angular_velocity_covariance(d.angular_velocity_covariance);
-  xyz_in(f.linear_acceleration(), d.linear_acceleration);
-  f.linear_acceleration_covariance(d.linear_acceleration_covariance);
-}
-void from_f(const sen::Imu_& f, msg::Imu& d) {
-  from_f(f.header(), d.header);
-  from_f(f.orientation(), d.orientation);
-  d.orientation_covariance = f.orientation_covariance();
-  xyz_out(f.angular_velocity(), d.angular_velocity);
-  d.angular_velocity_covariance = f.angular_velocity_covariance();
-  xyz_out(f.linear_acceleration(), d.linear_acceleration);
-  d.linear_acceleration_covariance = f.linear_acceleration_covariance();
-}
-void to_f(const msg::NavSatFix& d, sen::NavSatFix_& f) {
-  to_f(d.header, f.header());
-  f.status().status(d.status.status);
-  f.status().service(d.status.service);
-  f.latitude(d.latitude);
-  f.longitude(d.longitude);
-  f.altitude(d.altitude);
-  f.position_covariance(d.position_covariance);
-  f.position_covariance_type(d.position_covariance_type);
-}
-void from_f(const sen::NavSatFix_& f, msg::NavSatFix& d) {
-  from_f(f.header(), d.header);
-  d.status.status = f.status().status();
-  d.status.service = f.status().service();
-  d.latitude = f.latitude();
-  d.longitude = f.longitude();
-  d.altitude = f.altitude();
-  d.position_covariance = f.position_covariance();
-  d.position_covariance_type = f.position_covariance_type();
-}
-void to_f(const msg::LaserScan& d, sen::LaserScan_& f) {
-  to_f(d.header, f.header());
-  f.angle_min(d.angle_min);
-  f.angle_max(d.angle_max);
-  f.angle_increment(d.angle_increment);
-  f.time_increment(d.time_increment);
-  f.scan_time(d.scan_time);
-  f.range_min(d.range_min);
-  f.range_max(d.range_max);
-  f.ranges(d.ranges);
-  f.intensities(d.intensities);
-}
-void from_f(const sen::LaserScan_& f, msg::LaserScan& d) {
-  from_f(f.header(), d.header);
-  d.angle_min = f.angle_min();
-  d.angle_max = f.angle_max();
-  d.angle_increment = f.angle_increment();
-  d.time_increment = f.time_increment();
-  d.scan_time = f.scan_time();
-  d.range_min = f.range_min();
-  d.range_max = f.range_max();
-  d.ranges = f.ranges();
-  d.intensities = f.intensities();
-}
-void to_f(const msg::PointCloud2& d, sen::PointCloud2_& f) {
-  to_f(d.header, f.header());
-  f.height(d.height);
-  f.width(d.width);
-  f.fields().resize(d.fields.size());
-  for (size_t i = 0; i < d.fields.size(); ++i) {
-    f.fields()[i].name(d.fields[i].name);
-    f.fields()[i].offset(d.fields[i].offset);
-    f.fields()[i].datatype(d.fields[i].datatype);
-    f.fields()[i].count(d.fields[i].count);
+/// Domain <-> fastddsgen class, both ways: fastddsgen's members are std::string, std::array and
+/// std::vector of the same element types, so a plain assignment copies all but a stamp and a
+/// sequence of structs.
+struct Copy {
+  template <class A, class B>
+  void copy(const A& from, B& to) { to = from; }
+  void copy(const UtcTime& d, bi::Time_& f) {
+    const auto t = to_ros_time(d);
+    f.sec(t.sec);
+    f.nanosec(t.nanosec);
   }
-  f.is_bigendian(d.is_bigendian);
-  f.point_step(d.point_step);
-  f.row_step(d.row_step);
-  f.data(d.data);
-  f.is_dense(d.is_dense);
-}
-void from_f(const sen::PointCloud2_& f, msg::PointCloud2& d) {
-  from_f(f.header(), d.header);
-  d.height = f.height();
-  d.width = f.width();
-  d.fields.resize(f.fields().size());
-  for (size_t i = 0; i < d.fields.size(); ++i) {
-    d.fields[i].name = f.fields()[i].name();
-    d.fields[i].offset = f.fields()[i].offset();
-    d.fields[i].datatype = f.fields()[i].datatype();
-    d.fields[i].count = f.fields()[i].count();
+  void copy(const bi::Time_& f, UtcTime& d) { d = from_ros_time(f.sec(), f.nanosec()); }
+  template <class A, class B>
+    requires(msg::Mapped<A> || msg::Mapped<B>)
+  void copy(const std::vector<A>& from, std::vector<B>& to) {
+    to.resize(from.size());
+    for (size_t i = 0; i < from.size(); ++i) copy_fields(*this, from[i], to[i]);
   }
-  d.is_bigendian = f.is_bigendian();
-  d.point_step = f.point_step();
-  d.row_step = f.row_step();
-  d.data = f.data();
-  d.is_dense = f.is_dense();
-}
-void to_f(const msg::DiagnosticArray& d, dm::DiagnosticArray_& f) {
-  to_f(d.header, f.header());
-  f.status().resize(d.status.size());
-  for (size_t i = 0; i < d.status.size(); ++i) {
-    auto& fs = f.status()[i];
-    const auto& ds = d.status[i];
-    fs.level(ds.level);
-    fs.name(ds.name);
-    fs.message(ds.message);
-    fs.hardware_id(ds.hardware_id);
-    fs.values().resize(ds.values.size());
-    for (size_t k = 0; k < ds.values.size(); ++k) {
-      fs.values()[k].key(ds.values[k].key);
-      fs.values()[k].value(ds.values[k].value);
-    }
-  }
-}
-void from_f(const dm::DiagnosticArray_& f, msg::DiagnosticArray& d) {
-  from_f(f.header(), d.header);
-  d.status.resize(f.status().size());
-  for (size_t i = 0; i < d.status.size(); ++i) {
-    const auto& fs = f.status()[i];
-    auto& ds = d.status[i];
-    ds.level = fs.level();
-    ds.name = fs.name();
-    ds.message = fs.message();
-    ds.hardware_id = fs.hardware_id();
-    ds.values.resize(fs.values().size());
-    for (size_t k = 0; k < ds.values.size(); ++k) {
-      ds.values[k].key = fs.values()[k].key();
-      ds.values[k].value = fs.values()[k].value();
-    }
-  }
-}
-void to_f(const msg::ScanFrame& d, pm::ScanFrame_& f) {
-  to_f(d.header, f.header());
-  f.lidar_id(d.lidar_id);
-  f.scan_counter(d.scan_counter);
-  f.telegram_counter(d.telegram_counter);
-  f.start_angle_rad(d.start_angle_rad);
-  f.angle_increment_rad(d.angle_increment_rad);
-  f.beam_dt_s(d.beam_dt_s);
-  f.scan_period_s(d.scan_period_s);
-  f.range_min_m(d.range_min_m);
-  f.range_max_m(d.range_max_m);
-  f.echoes().resize(d.echoes.size());
-  for (size_t i = 0; i < d.echoes.size(); ++i) {
-    f.echoes()[i].ranges(d.echoes[i].ranges);
-    f.echoes()[i].intensities(d.echoes[i].intensities);
-  }
-  f.device_ticks_start_us(d.device_ticks_start_us);
-  f.device_ticks_tx_us(d.device_ticks_tx_us);
-  f.flags(d.flags);
-}
-void from_f(const pm::ScanFrame_& f, msg::ScanFrame& d) {
-  from_f(f.header(), d.header);
-  d.lidar_id = f.lidar_id();
-  d.scan_counter = f.scan_counter();
-  d.telegram_counter = f.telegram_counter();
-  d.start_angle_rad = f.start_angle_rad();
-  d.angle_increment_rad = f.angle_increment_rad();
-  d.beam_dt_s = f.beam_dt_s();
-  d.scan_period_s = f.scan_period_s();
-  d.range_min_m = f.range_min_m();
-  d.range_max_m = f.range_max_m();
-  d.echoes.resize(f.echoes().size());
-  for (size_t i = 0; i < d.echoes.size(); ++i) {
-    d.echoes[i].ranges = f.echoes()[i].ranges();
-    d.echoes[i].intensities = f.echoes()[i].intensities();
-  }
-  d.device_ticks_start_us = f.device_ticks_start_us();
-  d.device_ticks_tx_us = f.device_ticks_tx_us();
-  d.flags = f.flags();
-}
-void to_f(const msg::TimeSyncStatus& d, pm::TimeSyncStatus_& f) {
-  to_f(d.header, f.header());
-  f.locked(d.locked);
-  f.source(d.source);
-  f.reason(d.reason);
-  f.lidar_id(d.lidar_id);
-  f.offset_s(d.offset_s);
-  f.drift_ppm(d.drift_ppm);
-  f.residual_rms_us(d.residual_rms_us);
-  f.frames_ok(d.frames_ok);
-  f.frames_lost(d.frames_lost);
-  f.frames_duplicate(d.frames_duplicate);
-  f.frames_out_of_order(d.frames_out_of_order);
-  f.time_jumps(d.time_jumps);
-  f.crc_errors(d.crc_errors);
-  f.decode_errors(d.decode_errors);
-}
-void from_f(const pm::TimeSyncStatus_& f, msg::TimeSyncStatus& d) {
-  from_f(f.header(), d.header);
-  d.locked = f.locked();
-  d.source = f.source();
-  d.reason = f.reason();
-  d.lidar_id = f.lidar_id();
-  d.offset_s = f.offset_s();
-  d.drift_ppm = f.drift_ppm();
-  d.residual_rms_us = f.residual_rms_us();
-  d.frames_ok = f.frames_ok();
-  d.frames_lost = f.frames_lost();
-  d.frames_duplicate = f.frames_duplicate();
-  d.frames_out_of_order = f.frames_out_of_order();
-  d.time_jumps = f.time_jumps();
-  d.crc_errors = f.crc_errors();
-  d.decode_errors = f.decode_errors();
-}
+};
 
 template <class D>
 struct Fa;
-#define FA_TYPE(D, ns, name)                \
-  template <>                               \
-  struct Fa<msg::D> {                       \
-    using F = ns::name##_;                  \
-    using PubSub = ns::name##_PubSubType;   \
+#define FA_TYPE(D, pkg, name)                       \
+  template <>                                       \
+  struct Fa<msg::D> {                               \
+    using F = ::pkg::msg::dds_::name##_;            \
+    using PubSub = ::pkg::msg::dds_::name##_PubSubType; \
   };
-FA_TYPE(ScanFrame, pm, ScanFrame)
-FA_TYPE(TimeSyncStatus, pm, TimeSyncStatus)
-FA_TYPE(LaserScan, sen, LaserScan)
-FA_TYPE(PointCloud2, sen, PointCloud2)
-FA_TYPE(NavSatFix, sen, NavSatFix)
-FA_TYPE(Imu, sen, Imu)
-FA_TYPE(Odometry, nm, Odometry)
-FA_TYPE(PoseWithCovarianceStamped, gm, PoseWithCovarianceStamped)
-FA_TYPE(TransformStamped, gm, TransformStamped)
-FA_TYPE(TFMessage, tm2, TFMessage)
-FA_TYPE(DiagnosticArray, dm, DiagnosticArray)
+PITSENSE_BUS_TYPES(FA_TYPE)
 #undef FA_TYPE
 
 dds::TopicDataType* make_pubsub(TypeId id) {
@@ -452,7 +160,8 @@ class FaWriter final : public WriterImpl {
     bool ok = with_type(type_, [&](auto tag) {
       using D = typename decltype(tag)::type;
       typename Fa<D>::F f;
-      to_f(*static_cast<const D*>(sample), f);
+      Copy c;
+      copy_fields(c, *static_cast<const D*>(sample), f);
       return writer_->write(&f);
     });
     if (!ok) return make_error("write_failed", "Fast DDS DataWriter::write failed");
@@ -521,7 +230,8 @@ class FaSubscription final : public Subscription, public dds::DataReaderListener
         while (!stopping() && reader_->take_next_sample(&f, &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data) continue;
           D d{};
-          from_f(f, d);
+          Copy c;
+          copy_fields(c, f, d);
           received_.fetch_add(1);
           try {
             cb_(&d);
@@ -557,14 +267,7 @@ class FaParticipant final : public Participant {
   int32_t domain_id() const override { return domain_; }
 
   void shutdown() override {
-    std::vector<FaSubscription*> subs;
-    {
-      std::lock_guard lk(mu_);
-      if (down_) return;
-      down_ = true;
-      subs = subs_;
-    }
-    for (auto* s : subs) s->stop();
+    if (!subs_.close()) return;
     std::unique_lock life(life_mu_);
     entities_gone_ = true;
     std::lock_guard lk(mu_);
@@ -582,14 +285,14 @@ class FaParticipant final : public Participant {
   }
   void delete_writer(dds::DataWriter* w) {
     std::lock_guard lk(mu_);
-    if (down_) return;
+    if (subs_.closed()) return;
     publisher_->delete_datawriter(w);
   }
   void delete_reader(FaSubscription* s) {
     s->stop();
+    subs_.remove(s);
     std::lock_guard lk(mu_);
-    std::erase(subs_, s);
-    if (down_ || s->reader() == nullptr) return;
+    if (subs_.closed() || s->reader() == nullptr) return;
     subscriber_->delete_datareader(s->reader());
   }
 
@@ -623,7 +326,7 @@ class FaParticipant final : public Participant {
   Result<std::unique_ptr<WriterImpl>> create_writer(TypeId type, const std::string& name,
                                                     const Qos& q) override {
     std::lock_guard lk(mu_);
-    if (down_) return make_error("shut_down", "participant is shut down");
+    if (subs_.closed()) return make_error("shut_down", "participant is shut down");
     if (auto st = ensure_pubsub(); !st.ok()) return st.error();
     auto t = topic(type, name);
     if (!t.ok()) return t.error();
@@ -640,8 +343,8 @@ class FaParticipant final : public Participant {
   Result<std::unique_ptr<Subscription>> create_reader(TypeId type, const std::string& name,
                                                       const Qos& q,
                                                       detail::SampleCallback cb) override {
-    std::lock_guard lk(mu_);
-    if (down_) return make_error("shut_down", "participant is shut down");
+    std::unique_lock lk(mu_);
+    if (subs_.closed()) return make_error("shut_down", "participant is shut down");
     if (auto st = ensure_pubsub(); !st.ok()) return st.error();
     auto t = topic(type, name);
     if (!t.ok()) return t.error();
@@ -651,8 +354,15 @@ class FaParticipant final : public Participant {
     auto sub = std::make_unique<FaSubscription>(self, type, std::move(cb));
     dds::DataReader* r = subscriber_->create_datareader(t.value(), rq, sub.get(),
                                                         dds::StatusMask::data_available());
-    if (r == nullptr) return make_error("reader_failed", "cannot create reader on '" + name + "'");
-    subs_.push_back(sub.get());
+    if (r == nullptr) {  // ~FaSubscription (delete_reader) takes mu_
+      lk.unlock();
+      return make_error("reader_failed", "cannot create reader on '" + name + "'");
+    }
+    if (!subs_.add(sub.get())) {  // shut down meanwhile: ~FaSubscription needs mu_
+      subscriber_->delete_datareader(r);
+      lk.unlock();
+      return make_error("shut_down", "participant is shut down");
+    }
     sub->start(r);
     return std::unique_ptr<Subscription>(std::move(sub));
   }
@@ -664,11 +374,10 @@ class FaParticipant final : public Participant {
   dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, dds::Topic*> topics_;
   std::map<std::string, dds::TypeSupport> registered_;
-  std::mutex mu_;
-  bool down_ = false;
+  std::mutex mu_;  // entities, publisher_, subscriber_, topics_
   std::shared_mutex life_mu_;
   bool entities_gone_ = false;
-  std::vector<FaSubscription*> subs_;
+  Subscriptions<FaSubscription> subs_;
 };
 
 FaWriter::~FaWriter() { keep_->delete_writer(writer_); }
@@ -728,7 +437,8 @@ Result<std::vector<uint8_t>> fastdds_serialize(TypeId type, const void* sample) 
   return with_type(type, [&](auto tag) -> Result<std::vector<uint8_t>> {
     using D = typename decltype(tag)::type;
     typename Fa<D>::F f;
-    to_f(*static_cast<const D*>(sample), f);
+    Copy c;
+    copy_fields(c, *static_cast<const D*>(sample), f);
     typename Fa<D>::PubSub ps;
     rtps::SerializedPayload_t payload(ps.getSerializedSizeProvider(&f)());
     if (!ps.serialize(&f, &payload)) return make_error("serialize_failed", "fastcdr serialize failed");
@@ -757,7 +467,8 @@ Status fastdds_deserialize(TypeId type, std::span<const uint8_t> cdr, void* samp
       ok = false;
     }
     if (!ok) return make_error("bad_cdr", "malformed CDR for " + std::string(ps.getName()));
-    from_f(f, *static_cast<D*>(sample));
+    Copy c;
+    copy_fields(c, f, *static_cast<D*>(sample));
     return Ok{};
   });
 }

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <utility>
@@ -20,41 +21,40 @@ struct Tag {
   using type = T;
 };
 
+/// The topic types of the bus, once: X(domain type, IDL package, IDL struct without the '_').
+/// Each backend derives its generated type from the last two (Cyclone `pkg_msg_dds__Name_`,
+/// Fast DDS `pkg::msg::dds_::Name_`); the TypeId is `k` + the domain type.
+#define PITSENSE_BUS_TYPES(X)                                \
+  X(ScanFrame, pitsense_msgs, ScanFrame)                     \
+  X(TimeSyncStatus, pitsense_msgs, TimeSyncStatus)           \
+  X(LaserScan, sensor_msgs, LaserScan)                       \
+  X(PointCloud2, sensor_msgs, PointCloud2)                   \
+  X(NavSatFix, sensor_msgs, NavSatFix)                       \
+  X(Imu, sensor_msgs, Imu)                                   \
+  X(Odometry, nav_msgs, Odometry)                            \
+  X(PoseWithCovarianceStamped, geometry_msgs, PoseWithCovarianceStamped) \
+  X(TransformStamped, geometry_msgs, TransformStamped)       \
+  X(TFMessage, tf2_msgs, TFMessage)                          \
+  X(DiagnosticArray, diagnostic_msgs, DiagnosticArray)
+
 template <class T>
 constexpr TypeId type_id_of();
-#define PITSENSE_BUS_TYPE(T, ID) \
-  template <>                    \
-  constexpr TypeId type_id_of<msg::T>() { return TypeId::ID; }
-PITSENSE_BUS_TYPE(ScanFrame, kScanFrame)
-PITSENSE_BUS_TYPE(TimeSyncStatus, kTimeSyncStatus)
-PITSENSE_BUS_TYPE(LaserScan, kLaserScan)
-PITSENSE_BUS_TYPE(PointCloud2, kPointCloud2)
-PITSENSE_BUS_TYPE(NavSatFix, kNavSatFix)
-PITSENSE_BUS_TYPE(Imu, kImu)
-PITSENSE_BUS_TYPE(Odometry, kOdometry)
-PITSENSE_BUS_TYPE(PoseWithCovarianceStamped, kPoseWithCovarianceStamped)
-PITSENSE_BUS_TYPE(TransformStamped, kTransformStamped)
-PITSENSE_BUS_TYPE(TFMessage, kTFMessage)
-PITSENSE_BUS_TYPE(DiagnosticArray, kDiagnosticArray)
-#undef PITSENSE_BUS_TYPE
+#define PITSENSE_BUS_TYPE_ID(D, pkg, name) \
+  template <>                              \
+  constexpr TypeId type_id_of<msg::D>() { return TypeId::k##D; }
+PITSENSE_BUS_TYPES(PITSENSE_BUS_TYPE_ID)
+#undef PITSENSE_BUS_TYPE_ID
 
 /// Calls f(Tag<DomainType>{}) for the domain type of `id`.
 template <class F>
 decltype(auto) with_type(TypeId id, F&& f) {
   switch (id) {
-    case TypeId::kScanFrame: return f(Tag<msg::ScanFrame>{});
-    case TypeId::kTimeSyncStatus: return f(Tag<msg::TimeSyncStatus>{});
-    case TypeId::kLaserScan: return f(Tag<msg::LaserScan>{});
-    case TypeId::kPointCloud2: return f(Tag<msg::PointCloud2>{});
-    case TypeId::kNavSatFix: return f(Tag<msg::NavSatFix>{});
-    case TypeId::kImu: return f(Tag<msg::Imu>{});
-    case TypeId::kOdometry: return f(Tag<msg::Odometry>{});
-    case TypeId::kPoseWithCovarianceStamped: return f(Tag<msg::PoseWithCovarianceStamped>{});
-    case TypeId::kTransformStamped: return f(Tag<msg::TransformStamped>{});
-    case TypeId::kTFMessage: return f(Tag<msg::TFMessage>{});
-    case TypeId::kDiagnosticArray: break;
+#define PITSENSE_BUS_TYPE_CASE(D, pkg, name) \
+  case TypeId::k##D: return f(Tag<msg::D>{});
+    PITSENSE_BUS_TYPES(PITSENSE_BUS_TYPE_CASE)
+#undef PITSENSE_BUS_TYPE_CASE
   }
-  return f(Tag<msg::DiagnosticArray>{});
+  __builtin_unreachable();  // every TypeId is in PITSENSE_BUS_TYPES (-Wswitch checks it)
 }
 
 /// UtcTime [ns since epoch] <-> builtin_interfaces/Time {int32 sec, uint32 nanosec}
@@ -75,6 +75,44 @@ inline RosTime to_ros_time(UtcTime t) {
 inline UtcTime from_ros_time(int32_t sec, uint32_t nanosec) {
   return UtcTime{static_cast<int64_t>(sec) * 1'000'000'000 + static_cast<int64_t>(nanosec)};
 }
+
+/// The subscriptions of a participant and whether it is shut down (both backends). S has stop().
+template <class S>
+class Subscriptions {
+ public:
+  /// False (and not added) once closed.
+  bool add(S* s) {
+    std::lock_guard lk(mu_);
+    if (closed_) return false;
+    list_.push_back(s);
+    return true;
+  }
+  void remove(S* s) {
+    std::lock_guard lk(mu_);
+    std::erase(list_, s);
+  }
+  bool closed() const {
+    std::lock_guard lk(mu_);
+    return closed_;
+  }
+  /// Closes the set and stops its subscriptions (outside the lock); false if already closed.
+  bool close() {
+    std::vector<S*> subs;
+    {
+      std::lock_guard lk(mu_);
+      if (closed_) return false;
+      closed_ = true;
+      subs = list_;
+    }
+    for (auto* s : subs) s->stop();
+    return true;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  bool closed_ = false;
+  std::vector<S*> list_;
+};
 
 Result<std::shared_ptr<Participant>> create_cyclone(const ParticipantOptions& options);
 Result<std::shared_ptr<Participant>> create_fastdds(const ParticipantOptions& options);
