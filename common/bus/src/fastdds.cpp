@@ -152,11 +152,12 @@ class FaParticipant;
 
 class FaWriter final : public WriterImpl {
  public:
-  FaWriter(std::shared_ptr<FaParticipant> keep, TypeId type, dds::DataWriter* w)
-      : keep_(std::move(keep)), type_(type), writer_(w) {}
+  FaWriter(std::shared_ptr<FaParticipant> keep, TypeId type, dds::DataWriter* w, bool reliable)
+      : keep_(std::move(keep)), type_(type), writer_(w), reliable_(reliable) {}
   ~FaWriter() override;
   Status write(const void* sample) override;
   Status write_now(const void* sample) {
+    if (reliable_) heartbeat_new_readers();
     bool ok = with_type(type_, [&](auto tag) {
       using D = typename decltype(tag)::type;
       typename Fa<D>::F f;
@@ -175,9 +176,32 @@ class FaWriter final : public WriterImpl {
   }
 
  private:
+  /// A Cyclone volatile reader takes the first HEARTBEAT it processes from a non-Cyclone writer
+  /// as the start of the session: every sample up to that heartbeat's last sequence number
+  /// that it has not completely received is dropped (a GAP), and it acknowledges them. Fast
+  /// DDS sends its one initial heartbeat on matching, often before the Cyclone side has
+  /// discovered the writer (ignored), and then piggybacks the next one on the first sample's
+  /// fragments: the first large sample after matching was lost (README, "Interop facts").
+  /// So for kNewReaderWindow after a reader matched, every write is preceded by an explicit
+  /// heartbeat (assert_liveliness sends one to all readers of a MANUAL_BY_TOPIC writer), and
+  /// the first heartbeat a new Cyclone reader sees never covers a sample still in flight.
+  void heartbeat_new_readers() {
+    dds::PublicationMatchedStatus st;
+    if (writer_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return;
+    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+    if (st.total_count != seen_matches_.exchange(st.total_count)) {
+      heartbeat_until_ = now + std::chrono::steady_clock::duration(kNewReaderWindow).count();
+    }
+    if (now < heartbeat_until_.load()) writer_->assert_liveliness();
+  }
+  static constexpr std::chrono::seconds kNewReaderWindow{1};
+
   std::shared_ptr<FaParticipant> keep_;
   TypeId type_;
   dds::DataWriter* writer_;
+  bool reliable_;
+  std::atomic<int32_t> seen_matches_{0};
+  std::atomic<std::chrono::steady_clock::rep> heartbeat_until_{0};
 };
 
 class FaSubscription final : public Subscription, public dds::DataReaderListener {
@@ -334,10 +358,14 @@ class FaParticipant final : public Participant {
     apply_common(wq, q);
     // A Cyclone reader acks a Fast writer only on its heartbeat: 3 s default is far too slow.
     wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+    // MANUAL_BY_TOPIC (infinite lease, so never "lost"): assert_liveliness() then sends a
+    // heartbeat, which FaWriter uses right after a reader matched (see heartbeat_new_readers).
+    wq.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     dds::DataWriter* w = publisher_->create_datawriter(t.value(), wq);
     if (w == nullptr) return make_error("writer_failed", "cannot create writer on '" + name + "'");
     auto self = std::static_pointer_cast<FaParticipant>(shared_from_this());
-    return std::unique_ptr<WriterImpl>(std::make_unique<FaWriter>(self, type, w));
+    return std::unique_ptr<WriterImpl>(
+        std::make_unique<FaWriter>(self, type, w, q.reliability == Qos::Reliability::kReliable));
   }
 
   Result<std::unique_ptr<Subscription>> create_reader(TypeId type, const std::string& name,

@@ -1,8 +1,11 @@
 // pitsense-bus-probe: one side of a cross-process bus test (and the bench).
 //
 //   pitsense-bus-probe pub|sub --kind small|cloud|state|bench [--count N] [--bytes B]
-//                      [--topic T] [--timeout-s S] [--dds cyclone|fastdds] [--domain N]
+//                      [--topic T] [--timeout-s S] [--rounds R] [--dds cyclone|fastdds] [--domain N]
 //
+// --rounds R: R sessions one after the other in the same participant, each with a new writer
+// (pub) or reader (sub) on topic T/<round>, so every round starts a new match: what happens
+// to the first samples after matching is tried R times.
 // small: Odometry, seq in the stamp, values derived from seq (checked field by field).
 // cloud: PointCloud2 of --bytes data (default 20 MB), pseudo-random from seq, FNV-1a checksum
 //        in frame_id. state: TimeSyncStatus on a transient-local depth-1 topic (pub writes
@@ -40,7 +43,7 @@ namespace {
 
 struct Args {
   std::string mode, kind = "small", topic = "/pitsense/test/probe", type = "cloud";
-  int count = 1000;
+  int count = 1000, rounds = 1;
   size_t bytes = 20'000'000;
   double timeout_s = 60;
 };
@@ -271,6 +274,27 @@ int run_hostile(bus::Participant& p, const Args& a) {
   return 0;
 }
 
+/// One session: a writer (pub) or a reader (sub) on a.topic, from matching to the last sample.
+int run_round(bus::Participant& p, const Args& a) {
+  const bool pub = a.mode == "pub";
+  int rc = 0;
+  if (a.kind == "small") {
+    auto q = bus::qos::stream(a.count);
+    rc = pub ? run_pub<msg::Odometry>(p, a, q) : run_sub<msg::Odometry>(p, a, q);
+  } else if (a.kind == "cloud" || a.kind == "bench") {
+    auto q = a.kind == "cloud" ? bus::qos::cloud(a.count) : bus::qos::stream(a.count);
+    rc = pub ? run_pub<msg::PointCloud2>(p, a, q) : run_sub<msg::PointCloud2>(p, a, q);
+  } else if (a.kind == "state") {
+    auto q = bus::qos::state();
+    rc = pub ? run_pub<msg::TimeSyncStatus>(p, a, q) : run_sub<msg::TimeSyncStatus>(p, a, q);
+  } else {
+    std::fprintf(stderr, "pitsense-bus-probe: unknown --kind '%s' (allowed: small, cloud, state, bench)\n",
+                 a.kind.c_str());
+    return 2;
+  }
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -290,6 +314,7 @@ int main(int argc, char** argv) {
     else if (s == "--bytes") a.bytes = std::stoull(val());
     else if (s == "--topic") a.topic = val();
     else if (s == "--timeout-s") a.timeout_s = std::stod(val());
+    else if (s == "--rounds") a.rounds = std::stoi(val());
     else {
       std::fprintf(stderr, "pitsense-bus-probe: unknown argument '%s'\n", s.c_str());
       return 2;
@@ -317,20 +342,11 @@ int main(int argc, char** argv) {
   }
   auto& p = *part.value();
   int rc = 0;
-  const bool pub = a.mode == "pub";
-  if (a.kind == "small") {
-    auto q = bus::qos::stream(a.count);
-    rc = pub ? run_pub<msg::Odometry>(p, a, q) : run_sub<msg::Odometry>(p, a, q);
-  } else if (a.kind == "cloud" || a.kind == "bench") {
-    auto q = a.kind == "cloud" ? bus::qos::cloud(a.count) : bus::qos::stream(a.count);
-    rc = pub ? run_pub<msg::PointCloud2>(p, a, q) : run_sub<msg::PointCloud2>(p, a, q);
-  } else if (a.kind == "state") {
-    auto q = bus::qos::state();
-    rc = pub ? run_pub<msg::TimeSyncStatus>(p, a, q) : run_sub<msg::TimeSyncStatus>(p, a, q);
-  } else {
-    std::fprintf(stderr, "pitsense-bus-probe: unknown --kind '%s' (allowed: small, cloud, state, bench)\n",
-                 a.kind.c_str());
-    return 2;
+  for (int r = 0; r < a.rounds && rc == 0; ++r) {
+    Args round = a;
+    if (a.rounds > 1) round.topic = a.topic + "/" + std::to_string(r);
+    rc = run_round(p, round);
+    if (rc != 0 && a.rounds > 1) std::printf("FAIL in round %d of %d\n", r + 1, a.rounds);
   }
   p.shutdown();
   return rc;

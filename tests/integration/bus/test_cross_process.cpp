@@ -116,7 +116,7 @@ class BusCrossProcess : public ::testing::TestWithParam<Pair> {
     int rs = sub.wait(timeout);
     int rp = pub.wait(10s);
     EXPECT_EQ(rs, 0) << "sub:\n" << sub.output() << "\npub:\n" << pub.output();
-    EXPECT_NE(sub.output().find("OK received="), std::string::npos) << sub.output();
+    EXPECT_NE(sub.output().find("OK "), std::string::npos) << sub.output();
     EXPECT_EQ(rp, 0) << pub.output();
   }
 };
@@ -127,6 +127,17 @@ TEST_P(BusCrossProcess, ThousandSmallMessagesArriveIntactInOrder) {
 
 TEST_P(BusCrossProcess, TenTwentyMegabyteCloudsArriveIntactInOrder) {
   run_pair({"--kind", "cloud", "--count", "10", "--bytes", "20000000", "--timeout-s", "80"}, 85s);
+}
+
+// A volatile stream of 2 MiB samples, 12 sessions in a row (each a new match): every sample
+// arrives, from the first one written after the reader said it had matched. A Cyclone reader
+// used to drop the first sample from a Fast DDS writer whenever the first heartbeat it
+// processed covered that sample still in flight (common/bus/README.md, "Interop facts"); the
+// bench then waited for it forever.
+TEST_P(BusCrossProcess, FirstTwoMegabyteSamplesAfterEveryMatchArrive) {
+  run_pair({"--kind", "bench", "--count", "3", "--bytes", "2097152", "--rounds", "12",
+            "--timeout-s", "8"},
+           25s);
 }
 
 TEST_P(BusCrossProcess, LateJoinerOfStateTopicGetsTheLastSample) {
