@@ -2,10 +2,14 @@
 // front end (advertise/subscribe/serialize) instantiated for every supported domain type.
 #include "pitsense/bus/bus.hpp"
 
+#include <malloc.h>
+
 #include <charconv>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <mutex>
 
 #include "internal.hpp"
 
@@ -32,6 +36,24 @@ const char* getenv_or_null(const char* name) {
   const char* v = std::getenv(name);
   return (v != nullptr && *v != '\0') ? v : nullptr;
 }
+
+/// Both vendors serialise every written sample into a fresh buffer and deserialise every
+/// received one into another, freed soon after. With glibc's defaults a MiB-sized buffer is
+/// mmap'd and unmapped (or the heap top trimmed) each time, so every sample lands on fresh
+/// pages: ~500 page faults per 2 MiB sample, which dominated the bus's CPU time and latency
+/// (docs/bench/2026-12-22-bus.md: 2 MiB p50 28 ms -> 1.3 ms, 16 KiB 131 -> 335 MB/s). So the
+/// first participant of a process keeps freed memory for reuse: buffers up to 64 MiB come from
+/// the heap, and up to 256 MiB of free heap top are kept. GLIBC_TUNABLES naming either
+/// setting wins (then this does nothing).
+void keep_freed_memory_for_reuse() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* t = std::getenv("GLIBC_TUNABLES");
+    if (t != nullptr && (std::strstr(t, "mmap_threshold") || std::strstr(t, "trim_threshold"))) return;
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  });
+}
 }  // namespace
 
 Result<Vendor> parse_vendor(const std::string& name) {
@@ -47,6 +69,9 @@ namespace qos {
 Qos state() { return {Qos::Reliability::kReliable, Qos::Durability::kTransientLocal, 1}; }
 Qos stream(int32_t depth) { return {Qos::Reliability::kReliable, Qos::Durability::kVolatile, depth}; }
 Qos sensor() { return {Qos::Reliability::kBestEffort, Qos::Durability::kVolatile, 10}; }
+Qos lossless() {
+  return {Qos::Reliability::kReliable, Qos::Durability::kVolatile, 0, Qos::History::kKeepAll};
+}
 Qos cloud(int32_t depth) {
   return {Qos::Reliability::kReliable, Qos::Durability::kTransientLocal, depth};
 }
@@ -197,6 +222,7 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
   }
   auto st = internal::check_xml_file(options.xml_file);
   if (!st.ok()) return st.error();
+  keep_freed_memory_for_reuse();
   if (!options.security_dir.empty()) {
     // Refused here, whoever creates the participant: a service that asked for security never
     // runs without it, and never with an identity that fails the start-up checks.

@@ -283,7 +283,11 @@ dds_qos_t* make_qos(const Qos& q) {
   dds_qset_durability(qos, q.durability == Qos::Durability::kTransientLocal
                                ? DDS_DURABILITY_TRANSIENT_LOCAL
                                : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth > 0 ? q.depth : 1);
+  if (q.history == Qos::History::kKeepAll) {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  } else {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth > 0 ? q.depth : 1);
+  }
   // XCDR1 only: Fast DDS 2.9 does not read XCDR2 (one-sided match, no data).
   dds_data_representation_id_t rep[] = {DDS_DATA_REPRESENTATION_XCDR1};
   dds_qset_data_representation(qos, 1, rep);

@@ -105,7 +105,8 @@ void apply_common(EndpointQos& q, const Qos& p) {
   q.durability().kind = p.durability == Qos::Durability::kTransientLocal
                             ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
                             : dds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().kind = p.history == Qos::History::kKeepAll ? dds::KEEP_ALL_HISTORY_QOS
+                                                          : dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = p.depth > 0 ? p.depth : 1;
   q.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   if constexpr (requires { q.representation(); }) {

@@ -3,7 +3,8 @@
 //   pitsense-bus-bench sub --bytes B --count N [--timeout-s S] [--dds V] [--domain D]
 //   pitsense-bus-bench pub --bytes B --count N [--rate HZ] [--dds V] [--domain D]
 //
-// PointCloud2 samples of B data bytes, reliable, keep-last N (nothing dropped). The stamp
+// PointCloud2 samples of B data bytes, reliable keep-all (nothing dropped; --depth N for
+// keep-last N instead). The stamp
 // carries the publisher's wall clock, so the subscriber computes one-way latency (same host).
 // --rate 0 (default) publishes back to back: use it for throughput; a low rate for latency.
 // sub prints: RESULT bytes=B count=N MBps=… p50_ms=… p99_ms=…
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   }
   std::string mode, topic = "/pitsense/bench/cloud";
   size_t bytes = 16384;
-  int count = 1000;
+  int count = 1000, depth = 0;
   double rate = 0, timeout_s = 60;
   for (int i = 1; i < argc; ++i) {
     std::string s = argv[i];
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
     else if (s == "--rate") rate = std::stod(val());
     else if (s == "--topic") topic = val();
     else if (s == "--timeout-s") timeout_s = std::stod(val());
+    else if (s == "--depth") depth = std::stoi(val());
     else {
       std::fprintf(stderr, "pitsense-bus-bench: unknown argument '%s'\n", s.c_str());
       return 2;
@@ -68,7 +70,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   auto& p = *part.value();
-  const auto q = bus::qos::stream(count);
+  // Keep-all (flow control, nothing dropped, as ddsperf -k all); --depth N: keep-last N.
+  const auto q = depth > 0 ? bus::qos::stream(depth) : bus::qos::lossless();
   int rc = 0;
   if (mode == "pub") {
     auto pub = p.advertise<msg::PointCloud2>(topic, q);

@@ -46,6 +46,7 @@ for size in 16384 2097152; do
     read -r mbps _ _ <<<"$(run_pair "$1" "$2" $size $tcount 0)"
     read -r _ p50 p99 <<<"$(run_pair "$1" "$2" $size $lcount $lrate)"
     printf '%-22s %10s %12s %12s %12s\n' "$1->$2" "$size" "${mbps:-FAIL}" "${p50:-FAIL}" "${p99:-FAIL}"
+    if [[ $1 == cyclone && $2 == cyclone ]]; then eval "cc_mbps_$size=\${mbps:-} cc_p50_$size=\${p50:-}"; fi
   done
 done
 
@@ -69,21 +70,67 @@ done
 rm -rf "$pki"
 [[ $secure_only == 1 ]] && exit 0
 
+# ddsperf (Debian cyclonedds-tools) in the same run, same loopback config: throughput = sub's
+# per-second "delta" samples x size over the whole seconds between its first and last report
+# (keep-all, pub flat out); latency = ping/pong round trip at 50 Hz (20 Hz for 2 MiB) halved
+# (one-way, as the pitsense rows): p50 = median of the per-second medians, p99 = the largest
+# per-second 99th percentile. Prints FAIL and ddsperf's last words when it printed no figures.
+ddsperf_throughput() {  # size(bytes) -> "MBps"
+  local out; out=$(mktemp)
+  ddsperf -i "$dp_domain" -D 7 -k all sub >"$out" 2>&1 &
+  local s=$!
+  sleep 0.5
+  ddsperf -i "$dp_domain" -D 6 -k all pub size "$1" >/dev/null 2>&1
+  wait $s
+  awk -v size="$1" '/ size [0-9]+ total / && / delta / {
+      for (i = 1; i <= NF; i++) { if ($i == "delta") d = $(i + 1) }
+      n++; t[n] = $2; dl[n] = d }
+    END { if (n < 3) exit 1; sum = 0; for (i = 2; i <= n; i++) sum += dl[i];
+          span = t[n] - t[1]; if (span <= 0) exit 1; printf "%.1f\n", sum * size / span / 1e6 }' "$out" \
+    || { echo "FAIL ($(tail -n 2 "$out" | tr '\n' ' '))" >&2; echo FAIL; }
+  rm -f "$out"
+}
+ddsperf_latency() {  # size(bytes) rate -> "p50_ms p99_ms" (one-way = round trip / 2)
+  local out; out=$(mktemp)
+  ddsperf -i "$dp_domain" -D 7 pong >/dev/null 2>&1 &
+  local s=$!
+  sleep 0.5
+  ddsperf -i "$dp_domain" -D 6 ping "$2"Hz size "$1" >"$out" 2>&1
+  wait $s
+  awk '/ 50% / && / 99% / {
+      for (i = 1; i <= NF; i++) { if ($i == "50%") m = $(i + 1); if ($i == "99%") q = $(i + 1) }
+      sub(/us$/, "", m); sub(/us$/, "", q); n++; med[n] = m + 0; if (q + 0 > p99) p99 = q + 0 }
+    END { if (n < 2) exit 1;
+          # the first second includes discovery; sort the rest
+          k = 0; for (i = 2; i <= n; i++) v[++k] = med[i];
+          for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) if (v[j] < v[i]) { x = v[i]; v[i] = v[j]; v[j] = x }
+          printf "%.3f %.3f\n", v[int((k + 1) / 2)] / 2000, p99 / 2000 }' "$out" \
+    || { echo "FAIL ($(tail -n 2 "$out" | tr '\n' ' '))" >&2; echo "FAIL FAIL"; }
+  rm -f "$out"
+}
+
 echo
-echo "ddsperf (Cyclone DDS $(dpkg-query -W -f='${Version}' cyclonedds-tools 2>/dev/null), same loopback config, domain $((domain + 1)))"
-for size in 16k 2MiB; do
-  echo "--- ddsperf throughput, size $size (pub flat out, reliable keep-all) ---"
-  ddsperf -i $((domain + 1)) -D 6 -k all sub >/tmp/ddsperf_sub.$$ 2>&1 &
-  s=$!
-  sleep 0.5
-  ddsperf -i $((domain + 1)) -D 5 -k all pub size $size >/dev/null 2>&1
-  wait $s
-  grep -E "size [0-9]+ " /tmp/ddsperf_sub.$$ | tail -3
-  echo "--- ddsperf round-trip latency, size $size (ping/pong, 50 Hz; one-way ~ half) ---"
-  ddsperf -i $((domain + 1)) -D 6 pong >/dev/null 2>&1 &
-  s=$!
-  sleep 0.5
-  ddsperf -i $((domain + 1)) -D 5 ping 50Hz size $size 2>&1 | grep -E "min|mean|%" | tail -3
-  wait $s
+dp_domain=$((domain + 1))
+if ! command -v ddsperf >/dev/null; then
+  echo "ddsperf: not installed (Debian package cyclonedds-tools, deploy/install-deps.sh)"
+  exit 1
+fi
+echo "ddsperf (Cyclone DDS $(dpkg-query -W -f='${Version}' cyclonedds-tools 2>/dev/null), same loopback config, domain $dp_domain)"
+printf '%-22s %10s %12s %12s %12s\n' "ddsperf" "size" "MB/s" "p50 ms" "p99 ms"
+for size in 16384 2097152; do
+  if [[ $size == 16384 ]]; then lrate=50; else lrate=20; fi
+  dmbps=$(ddsperf_throughput $size)
+  read -r dp50 dp99 <<<"$(ddsperf_latency $size $lrate)"
+  printf '%-22s %10s %12s %12s %12s\n' "ddsperf" "$size" "$dmbps" "$dp50" "$dp99"
+  eval "dp_mbps_$size=\$dmbps dp_p50_$size=\$dp50"
 done
-rm -f /tmp/ddsperf_sub.$$
+
+echo
+echo "pitsense cyclone->cyclone / ddsperf (same run; target MB/s ratio >= 0.9)"
+printf '%-22s %10s %12s %14s\n' "ratio" "size" "MB/s ratio" "p50 ms ratio"
+for size in 16384 2097152; do
+  eval "pm=\${cc_mbps_$size:-} pp=\${cc_p50_$size:-} dm=\${dp_mbps_$size:-} dp=\${dp_p50_$size:-}"
+  r=$(awk -v a="$pm" -v b="$dm" 'BEGIN { if (a + 0 > 0 && b + 0 > 0) printf "%.2f", a / b; else print "FAIL" }')
+  l=$(awk -v a="$pp" -v b="$dp" 'BEGIN { if (a + 0 > 0 && b + 0 > 0) printf "%.2f", a / b; else print "FAIL" }')
+  printf '%-22s %10s %12s %14s\n' "cyclone/ddsperf" "$size" "$r" "$l"
+done

@@ -197,6 +197,11 @@ TEST_F(BusOptions, QosProfilesMatchTheDesignTable) {
   EXPECT_EQ(qos::sensor().reliability, Qos::Reliability::kBestEffort);
   EXPECT_EQ(qos::cloud().durability, Qos::Durability::kTransientLocal);
   EXPECT_EQ(qos::cloud(3).depth, 3);
+  EXPECT_EQ(qos::stream(200).history, Qos::History::kKeepLast);
+  EXPECT_EQ(qos::cloud(3).history, Qos::History::kKeepLast);
+  EXPECT_EQ(qos::lossless().history, Qos::History::kKeepAll);
+  EXPECT_EQ(qos::lossless().reliability, Qos::Reliability::kReliable);
+  EXPECT_EQ(qos::lossless().durability, Qos::Durability::kVolatile);
 }
 
 }  // namespace

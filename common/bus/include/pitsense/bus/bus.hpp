@@ -39,9 +39,11 @@ std::string to_string(Vendor v);
 struct Qos {
   enum class Reliability { kReliable, kBestEffort };
   enum class Durability { kVolatile, kTransientLocal };
+  enum class History { kKeepLast, kKeepAll };
   Reliability reliability = Reliability::kReliable;
   Durability durability = Durability::kVolatile;
-  int32_t depth = 10;  // keep-last history depth
+  int32_t depth = 10;  // keep-last history depth (ignored for keep-all)
+  History history = History::kKeepLast;
 };
 
 namespace qos {
@@ -53,6 +55,9 @@ Qos stream(int32_t depth);
 Qos sensor();
 /// reliable, transient-local, keep-last `depth`: clouds (a late joiner gets the last sweep).
 Qos cloud(int32_t depth = 1);
+/// reliable, volatile, keep-all: nothing is overwritten; a writer whose readers fall behind
+/// blocks (flow control, up to 10 s) instead of dropping. For back-to-back bulk transfer (bench).
+Qos lossless();
 }  // namespace qos
 
 struct ParticipantOptions {
