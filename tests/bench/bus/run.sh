@@ -2,10 +2,12 @@
 # Bus benchmark: publish -> receive across processes, 16 KiB and 2 MiB PointCloud2 payloads,
 # every vendor pair; Cyclone with DDS Security beside plain (16 KiB, 1 MiB, 2 MiB; target:
 # secure p50 latency <= 1.5x plain for 1 MiB clouds); ddsperf (cyclonedds-tools) on the same
-# sizes for reference. PITSENSE_BENCH_SECURE_ONLY=1 runs the secure comparison only.
+# sizes for reference (stock, and with the malloc settings the bus sets for itself), and the
+# ratio pitsense cyclone->cyclone / stock ddsperf. PITSENSE_BENCH_SECURE_ONLY=1 runs the secure
+# comparison only.
 # Usage: tests/bench/bus/run.sh [BIN_DIR]   (BIN_DIR defaults to build/bin; configure with
 #        -DPITSENSE_BUILD_BENCH=ON and build pitsense-bus-bench first)
-# Throughput = back-to-back publishing (reliable, nothing dropped); latency p50/p99 = one-way,
+# Throughput = back-to-back publishing (reliable keep-all, nothing dropped); latency p50/p99 = one-way,
 # at a low rate (50 Hz for 16 KiB, 20 Hz for 2 MiB), publisher wall clock in the stamp.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -111,6 +113,7 @@ ddsperf_latency() {  # size(bytes) rate -> "p50_ms p99_ms" (one-way = round trip
 
 echo
 dp_domain=$((domain + 1))
+bus_malloc=glibc.malloc.mmap_threshold=67108864:glibc.malloc.trim_threshold=268435456
 if ! command -v ddsperf >/dev/null; then
   echo "ddsperf: not installed (Debian package cyclonedds-tools, deploy/install-deps.sh)"
   exit 1
@@ -123,6 +126,10 @@ for size in 16384 2097152; do
   read -r dp50 dp99 <<<"$(ddsperf_latency $size $lrate)"
   printf '%-22s %10s %12s %12s %12s\n' "ddsperf" "$size" "$dmbps" "$dp50" "$dp99"
   eval "dp_mbps_$size=\$dmbps dp_p50_$size=\$dp50"
+  # The same malloc settings as the bus sets for itself (common/bus/README.md, "Memory").
+  tmbps=$(GLIBC_TUNABLES=$bus_malloc ddsperf_throughput $size)
+  read -r tp50 tp99 <<<"$(GLIBC_TUNABLES=$bus_malloc ddsperf_latency $size $lrate)"
+  printf '%-22s %10s %12s %12s %12s\n' "ddsperf, bus malloc" "$size" "$tmbps" "$tp50" "$tp99"
 done
 
 echo
