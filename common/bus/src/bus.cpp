@@ -49,7 +49,9 @@ void keep_freed_memory_for_reuse() {
   static std::once_flag once;
   std::call_once(once, [] {
     const char* t = std::getenv("GLIBC_TUNABLES");
-    if (t != nullptr && (std::strstr(t, "mmap_threshold") || std::strstr(t, "trim_threshold"))) return;
+    if (t != nullptr && (std::strstr(t, "mmap_threshold") || std::strstr(t, "trim_threshold"))) {
+      return;
+    }
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
   });

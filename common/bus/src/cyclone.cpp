@@ -94,7 +94,9 @@ struct FromC {
   template <class A>
     requires std::is_arithmetic_v<A>
   void copy(const A& c, A& d) { d = c; }
-  void copy(const C_(builtin_interfaces, Time)& c, UtcTime& d) { d = from_ros_time(c.sec, c.nanosec); }
+  void copy(const C_(builtin_interfaces, Time)& c, UtcTime& d) {
+    d = from_ros_time(c.sec, c.nanosec);
+  }
   void copy(const char* c, std::string& d) { d = c != nullptr ? std::string(c) : std::string(); }
   template <class E, size_t N>
   void copy(const E (&c)[N], std::array<E, N>& d) { std::memcpy(d.data(), c, sizeof(c)); }

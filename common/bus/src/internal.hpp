@@ -24,17 +24,17 @@ struct Tag {
 /// The topic types of the bus, once: X(domain type, IDL package, IDL struct without the '_').
 /// Each backend derives its generated type from the last two (Cyclone `pkg_msg_dds__Name_`,
 /// Fast DDS `pkg::msg::dds_::Name_`); the TypeId is `k` + the domain type.
-#define PITSENSE_BUS_TYPES(X)                                \
-  X(ScanFrame, pitsense_msgs, ScanFrame)                     \
-  X(TimeSyncStatus, pitsense_msgs, TimeSyncStatus)           \
-  X(LaserScan, sensor_msgs, LaserScan)                       \
-  X(PointCloud2, sensor_msgs, PointCloud2)                   \
-  X(NavSatFix, sensor_msgs, NavSatFix)                       \
-  X(Imu, sensor_msgs, Imu)                                   \
-  X(Odometry, nav_msgs, Odometry)                            \
+#define PITSENSE_BUS_TYPES(X)                                            \
+  X(ScanFrame, pitsense_msgs, ScanFrame)                                 \
+  X(TimeSyncStatus, pitsense_msgs, TimeSyncStatus)                       \
+  X(LaserScan, sensor_msgs, LaserScan)                                   \
+  X(PointCloud2, sensor_msgs, PointCloud2)                               \
+  X(NavSatFix, sensor_msgs, NavSatFix)                                   \
+  X(Imu, sensor_msgs, Imu)                                               \
+  X(Odometry, nav_msgs, Odometry)                                        \
   X(PoseWithCovarianceStamped, geometry_msgs, PoseWithCovarianceStamped) \
-  X(TransformStamped, geometry_msgs, TransformStamped)       \
-  X(TFMessage, tf2_msgs, TFMessage)                          \
+  X(TransformStamped, geometry_msgs, TransformStamped)                   \
+  X(TFMessage, tf2_msgs, TFMessage)                                      \
   X(DiagnosticArray, diagnostic_msgs, DiagnosticArray)
 
 template <class T>

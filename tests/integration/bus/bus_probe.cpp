@@ -1,7 +1,8 @@
 // pitsense-bus-probe: one side of a cross-process bus test (and the bench).
 //
 //   pitsense-bus-probe pub|sub --kind small|cloud|state|bench [--count N] [--bytes B]
-//                      [--topic T] [--timeout-s S] [--rounds R] [--dds cyclone|fastdds] [--domain N]
+//                      [--topic T] [--timeout-s S] [--rounds R] [--dds cyclone|fastdds]
+//                      [--domain N]
 //
 // --rounds R: R sessions one after the other in the same participant, each with a new writer
 // (pub) or reader (sub) on topic T/<round>, so every round starts a new match: what happens

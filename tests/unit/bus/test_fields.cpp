@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 #include <tuple>
+#include <typeinfo>
 #include <vector>
 
 #include "pitsense/msgs/fields.hpp"
@@ -83,17 +84,16 @@ void expect_each_field_once_in_order(const char* name) {
   }
 }
 
+template <class... T>
+void expect_all() {
+  (expect_each_field_once_in_order<T>(typeid(T).name()), ...);
+}
+
 TEST(BusFields, EveryMessageListsEachFieldOnceInDeclarationOrder) {
-#define CHECK_TYPE(T) expect_each_field_once_in_order<T>(#T);
-  CHECK_TYPE(Header) CHECK_TYPE(Vector3) CHECK_TYPE(Point) CHECK_TYPE(Quaternion)
-  CHECK_TYPE(Pose) CHECK_TYPE(PoseWithCovariance) CHECK_TYPE(PoseWithCovarianceStamped)
-  CHECK_TYPE(Twist) CHECK_TYPE(TwistWithCovariance) CHECK_TYPE(Transform)
-  CHECK_TYPE(TransformStamped) CHECK_TYPE(TFMessage) CHECK_TYPE(Odometry)
-  CHECK_TYPE(NavSatStatus) CHECK_TYPE(NavSatFix) CHECK_TYPE(Imu) CHECK_TYPE(LaserScan)
-  CHECK_TYPE(PointField) CHECK_TYPE(PointCloud2) CHECK_TYPE(KeyValue)
-  CHECK_TYPE(DiagnosticStatus) CHECK_TYPE(DiagnosticArray) CHECK_TYPE(EchoChannel)
-  CHECK_TYPE(ScanFrame) CHECK_TYPE(TimeSyncStatus)
-#undef CHECK_TYPE
+  expect_all<Header, Vector3, Point, Quaternion, Pose, PoseWithCovariance,
+             PoseWithCovarianceStamped, Twist, TwistWithCovariance, Transform, TransformStamped,
+             TFMessage, Odometry, NavSatStatus, NavSatFix, Imu, LaserScan, PointField, PointCloud2,
+             KeyValue, DiagnosticStatus, DiagnosticArray, EchoChannel, ScanFrame, TimeSyncStatus>();
 }
 
 }  // namespace

@@ -43,15 +43,17 @@ constexpr size_t field_count() {
 }
 
 /// Accessor of the field `name`: a data member, or a member function `name()` (getter).
-#define PITSENSE_FIELD(name)                                 \
-  [](auto& s) -> decltype(auto) {                            \
-    if constexpr (requires { s.name(); }) return (s.name()); \
-    else return (s.name);                                    \
+#define PITSENSE_FIELD(name)              \
+  [](auto& s) -> decltype(auto) {         \
+    if constexpr (requires { s.name(); }) \
+      return (s.name());                  \
+    else                                  \
+      return (s.name);                    \
   }
 
 /// The field list of T, checked against the struct's field count.
-#define PITSENSE_FIELDS(T, ...)                                                             \
-  constexpr auto fields(std::type_identity<T>) { return std::tuple{__VA_ARGS__}; }          \
+#define PITSENSE_FIELDS(T, ...)                                                                   \
+  constexpr auto fields(std::type_identity<T>) { return std::tuple{__VA_ARGS__}; }                \
   static_assert(field_count<T>() == std::tuple_size_v<decltype(fields(std::type_identity<T>{}))>, \
                 "msgs.hpp: " #T " has a field that fields.hpp does not list");
 #define F_ PITSENSE_FIELD
@@ -72,8 +74,8 @@ PITSENSE_FIELDS(Odometry, F_(header), F_(child_frame_id), F_(pose), F_(twist))
 PITSENSE_FIELDS(NavSatStatus, F_(status), F_(service))
 PITSENSE_FIELDS(NavSatFix, F_(header), F_(status), F_(latitude), F_(longitude), F_(altitude),
                 F_(position_covariance), F_(position_covariance_type))
-PITSENSE_FIELDS(Imu, F_(header), F_(orientation), F_(orientation_covariance),
-                F_(angular_velocity), F_(angular_velocity_covariance), F_(linear_acceleration),
+PITSENSE_FIELDS(Imu, F_(header), F_(orientation), F_(orientation_covariance), F_(angular_velocity),
+                F_(angular_velocity_covariance), F_(linear_acceleration),
                 F_(linear_acceleration_covariance))
 PITSENSE_FIELDS(LaserScan, F_(header), F_(angle_min), F_(angle_max), F_(angle_increment),
                 F_(time_increment), F_(scan_time), F_(range_min), F_(range_max), F_(ranges),
@@ -99,7 +101,9 @@ PITSENSE_FIELDS(TimeSyncStatus, F_(header), F_(locked), F_(source), F_(reason), 
 
 /// T has a field list above.
 template <class T>
-concept Mapped = requires { fields(std::type_identity<T>{}); };
+concept Mapped = requires {
+  fields(std::type_identity<T>{});
+};
 
 template <Mapped T>
 constexpr size_t mapped_count() {
