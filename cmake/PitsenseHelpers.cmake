@@ -54,3 +54,28 @@ function(pitsense_gtest)
   gtest_discover_tests(${A_NAME} DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${labels}")
 endfunction()
+
+# pitsense_require(WHO TARGETS t... | DIRS d...): stops the configure step when a target WHO
+# needs was not defined (TARGETS: defined earlier, i.e. common/ for services, services/ for
+# tests) or a component folder is absent (DIRS: for libraries defined later in common/). A
+# component is never dropped silently: every library calls find_package(... REQUIRED), so a
+# missing Debian package fails there by name; this names what is missing inside the tree.
+function(pitsense_require who)
+  cmake_parse_arguments(A "" "" "TARGETS;DIRS" ${ARGN})
+  set(missing)
+  foreach(t IN LISTS A_TARGETS)
+    if(NOT TARGET ${t})
+      list(APPEND missing "target ${t}")
+    endif()
+  endforeach()
+  foreach(d IN LISTS A_DIRS)
+    if(NOT EXISTS ${CMAKE_SOURCE_DIR}/${d}/CMakeLists.txt)
+      list(APPEND missing "component ${d}")
+    endif()
+  endforeach()
+  if(missing)
+    list(JOIN missing ", " text)
+    message(FATAL_ERROR "${who} needs ${text}, which this build does not define; run "
+      "deploy/install-deps.sh and check the configure output above for the package that is missing")
+  endif()
+endfunction()

@@ -5,10 +5,6 @@ pitsense_library(NAME assembly
   SOURCES src/pose.cpp src/geometry.cpp src/edge.cpp src/sweep_assembler.cpp
   PUBLIC_LIBS pitsense::core pitsense::msgs Eigen3::Eigen)
 # common/cloud is added after this folder (alphabetical); a target name resolves at generate
-# time, so linking pitsense::cloud is fine once common/cloud has a CMakeLists.txt. Until then
-# use its header-only type directly.
-if(EXISTS ${CMAKE_SOURCE_DIR}/common/cloud/CMakeLists.txt)
-  target_link_libraries(pitsense_assembly PUBLIC pitsense::cloud)
-else()
-  target_include_directories(pitsense_assembly PUBLIC ${CMAKE_SOURCE_DIR}/common/cloud/include)
-endif()
+# time, so it is required as a folder here and linked by name.
+pitsense_require(pitsense::assembly DIRS common/cloud)
+target_link_libraries(pitsense_assembly PUBLIC pitsense::cloud)

@@ -15,6 +15,5 @@ target_compile_options(pitsense_sim PRIVATE -O2)
 
 # The wire-format layer (LidarFrame -> CoLa, GnssSample -> NMEA, sync frames, the LMS511 CoLa
 # emulator), separate so the models build without the codecs.
-if(TARGET pitsense::codec)
-  pitsense_library(NAME sim_emit SOURCES src/emit.cpp src/lms_emulator.cpp PUBLIC_LIBS pitsense::sim pitsense::codec)
-endif()
+pitsense_require(pitsense::sim_emit TARGETS pitsense::codec)
+pitsense_library(NAME sim_emit SOURCES src/emit.cpp src/lms_emulator.cpp PUBLIC_LIBS pitsense::sim pitsense::codec)

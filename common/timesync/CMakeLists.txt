@@ -6,8 +6,7 @@ pitsense_library(NAME timesync
   PUBLIC_LIBS pitsense::core pitsense::msgs)
 
 # The CoLa adapter is the only part that sees codec types.
-if(TARGET pitsense::codec)
-  pitsense_library(NAME timesync_cola
-    SOURCES src/scanframe_from_cola.cpp src/lms_session.cpp src/sopas_hash.cpp src/status_report.cpp
-    PUBLIC_LIBS pitsense::timesync pitsense::codec)
-endif()
+pitsense_require(pitsense::timesync_cola TARGETS pitsense::codec)
+pitsense_library(NAME timesync_cola
+  SOURCES src/scanframe_from_cola.cpp src/lms_session.cpp src/sopas_hash.cpp src/status_report.cpp
+  PUBLIC_LIBS pitsense::timesync pitsense::codec)

@@ -1,8 +1,6 @@
 # pitsense-record / pitsense-replay: the pitsense topics <-> MCAP (common/mcap), thin tools on
 # service::run.
-if(NOT TARGET pitsense::bus OR NOT TARGET pitsense::mcap)
-  return()
-endif()
+pitsense_require(pitsense-record TARGETS pitsense::bus pitsense::mcap)
 add_library(pitsense_record_nodes STATIC topics.cpp record_node.cpp replay_node.cpp)
 target_include_directories(pitsense_record_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pitsense_record_nodes PUBLIC pitsense::bus pitsense::mcap pitsense::io pitsense::config)

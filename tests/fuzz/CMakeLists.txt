@@ -26,20 +26,18 @@ foreach(target fuzz_pcd fuzz_pointcloud2 fuzz_cdr fuzz_mcap)
 endforeach()
 
 # What a WebSocket client may send the gateway (common/gateway).
-if(TARGET pitsense::gateway)
-  add_executable(fuzz_ws_client fuzz_ws_client.cpp)
-  target_link_libraries(fuzz_ws_client PRIVATE pitsense::gateway)
-  target_compile_options(fuzz_ws_client PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
-  target_link_options(fuzz_ws_client PRIVATE -fsanitize=fuzzer,address,undefined)
-endif()
+pitsense_require(fuzz_ws_client TARGETS pitsense::gateway)
+add_executable(fuzz_ws_client fuzz_ws_client.cpp)
+target_link_libraries(fuzz_ws_client PRIVATE pitsense::gateway)
+target_compile_options(fuzz_ws_client PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+target_link_options(fuzz_ws_client PRIVATE -fsanitize=fuzzer,address,undefined)
 
 # The LMS5xx session state machine, driven against the simulator's emulator.
-if(TARGET pitsense::timesync_cola AND TARGET pitsense::sim_emit)
-  add_executable(fuzz_lms_session fuzz_lms_session.cpp)
-  target_link_libraries(fuzz_lms_session PRIVATE pitsense::timesync_cola pitsense::sim_emit)
-  target_compile_options(fuzz_lms_session PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
-  target_link_options(fuzz_lms_session PRIVATE -fsanitize=fuzzer,address,undefined)
-endif()
+pitsense_require(fuzz_lms_session TARGETS pitsense::timesync_cola pitsense::sim_emit)
+add_executable(fuzz_lms_session fuzz_lms_session.cpp)
+target_link_libraries(fuzz_lms_session PRIVATE pitsense::timesync_cola pitsense::sim_emit)
+target_compile_options(fuzz_lms_session PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+target_link_options(fuzz_lms_session PRIVATE -fsanitize=fuzzer,address,undefined)
 
 # Splits the fixtures into one seed file per telegram / line / frame (not a fuzz target).
 add_executable(fuzz_seed_split seed_split.cpp)

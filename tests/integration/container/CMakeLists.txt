@@ -5,13 +5,8 @@
 # The images test comes first (fixture) so that its time is the image build's alone; a cold build
 # (mmdebstrap, ~230 libraries installed) took 5.5-7.3 min at load 8-10 on 2 cores, hence its 900 s.
 set(_ct_dir ${CMAKE_CURRENT_SOURCE_DIR})
-set(_ct_ok TRUE)
-foreach(t IN ITEMS pitsense pitsense-sim pitsense-timesync pitsense-pose pitsense-assembler
-        pitsense-conditioner pitsense-recorder)
-  if(NOT TARGET ${t})
-    set(_ct_ok FALSE)
-  endif()
-endforeach()
+pitsense_require(integration.container TARGETS pitsense pitsense-sim pitsense-timesync pitsense-pose
+  pitsense-assembler pitsense-conditioner pitsense-recorder)
 
 # pitsense_container_test(NAME script TIMEOUT s)
 function(pitsense_container_test name script timeout)
@@ -27,10 +22,8 @@ function(pitsense_container_test name script timeout)
   endif()
 endfunction()
 
-if(_ct_ok)
-  pitsense_container_test(ImagesBuildFromDebianPackagesAndComeFromTheCacheTheSecondTime test_images.sh 900)
-  pitsense_container_test(EveryServiceInItsOwnContainerCloudsByteIdenticalToOneHost test_identity.sh 180)
-  pitsense_container_test(AssemblerContainerKilledAndRestartedLossReportedLaterSweepsComplete test_restart.sh 180)
-  pitsense_container_test(ReadOnlyRootNoCapabilitiesNonRootEveryServiceRuns test_hardened.sh 180)
-  pitsense_container_test(MissingConfigWrongXmlUnresolvablePeerFailFastWithClearError test_bad_input.sh 120)
-endif()
+pitsense_container_test(ImagesBuildFromDebianPackagesAndComeFromTheCacheTheSecondTime test_images.sh 900)
+pitsense_container_test(EveryServiceInItsOwnContainerCloudsByteIdenticalToOneHost test_identity.sh 180)
+pitsense_container_test(AssemblerContainerKilledAndRestartedLossReportedLaterSweepsComplete test_restart.sh 180)
+pitsense_container_test(ReadOnlyRootNoCapabilitiesNonRootEveryServiceRuns test_hardened.sh 180)
+pitsense_container_test(MissingConfigWrongXmlUnresolvablePeerFailFastWithClearError test_bad_input.sh 120)

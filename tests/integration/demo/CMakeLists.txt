@@ -1,7 +1,5 @@
 # The main job as a test: a short demo of the paper scene (one sweep, simulated time).
-if(NOT TARGET pitsense-demo)
-  return()
-endif()
+pitsense_require(integration.demo TARGETS pitsense-demo)
 add_test(NAME integration.demo.ShortPaperSceneMeetsThePaperBound
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/tests/demo-run)

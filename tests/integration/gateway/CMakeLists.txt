@@ -1,8 +1,6 @@
 # Gateway integration tests: pitsense-gateway + a DDS publisher (pitsense-gateway-feed) as
 # separate processes on an isolated domain, loopback only, clients on real sockets.
-if(NOT TARGET pitsense-gateway)
-  return()
-endif()
+pitsense_require(integration.gateway TARGETS pitsense-gateway pitsense::bus)
 add_executable(pitsense-gateway-feed gateway_feed.cpp)
 target_link_libraries(pitsense-gateway-feed PRIVATE pitsense::bus)
 

@@ -1,11 +1,10 @@
 # pitsense-pose end to end over a pty (serial mode) and a TCP server (TCP client mode), and the
 # INS path (GPFPD, GPCHC, #INSPVAA) at service level: a real pitsense-pose process, DDS on an
 # isolated domain, loopback only.
-if(TARGET pitsense-pose)
-  pitsense_gtest(NAME gnss_link_test
-    SOURCES gnss_link_test.cpp
-    LIBS pitsense::bus pitsense::io pitsense::codec pitsense::geo pitsense::config
-    LABELS integration gnss
-    TIMEOUT 120)
-  add_dependencies(gnss_link_test pitsense-pose)
-endif()
+pitsense_require(tests/integration/gnss TARGETS pitsense-pose)
+pitsense_gtest(NAME gnss_link_test
+  SOURCES gnss_link_test.cpp
+  LIBS pitsense::bus pitsense::io pitsense::codec pitsense::geo pitsense::config
+  LABELS integration gnss
+  TIMEOUT 120)
+add_dependencies(gnss_link_test pitsense-pose)

@@ -15,7 +15,7 @@ target_include_directories(cloud_fingerprint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 target_compile_definitions(cloud_fingerprint PRIVATE PITSENSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_target_properties(cloud_fingerprint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-if(TARGET pitsense_cloud_portable)  # x86-64: the SIMD kernels and their portable twins
+if(TARGET pitsense_cloud_portable)  # optional: x86-64 only (common/cloud), the SIMD kernels and their portable twins
   # The window k-NN (rank kernel, range-image gather), compact(), the bilateral filter and the cell
   # grid's bounds and keys (voxel and grid stages) have AVX2 variants chosen at run time; run their
   # tests on the SSE2 baseline too (on a CPU without AVX2 both entries test the baseline).
@@ -44,7 +44,7 @@ endif()
 # Reference test against CGAL's bilateral_smooth_point_set: CGAL only in this file (slow to
 # compile, header-only).
 find_package(CGAL QUIET)
-if(CGAL_FOUND)
+if(CGAL_FOUND)  # optional: CGAL is a benchmark peer (install-deps.sh --bench), not a build dependency
   pitsense_gtest(NAME cloud_cgal_reference_tests
     SOURCES test_bilateral_cgal.cpp
     LIBS pitsense::cloud CGAL::CGAL
@@ -54,8 +54,9 @@ else()
   message(STATUS "CGAL not found: cloud_cgal_reference_tests skipped")
 endif()
 
-# The conditioner node's core (needs the bus target, i.e. a DDS vendor, to exist).
-if(TARGET pitsense::conditioner_node)
+# The conditioner node's core.
+if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) has no services
+  pitsense_require(cloud_conditioner_tests TARGETS pitsense::conditioner_node)
   pitsense_gtest(NAME cloud_conditioner_tests
     SOURCES test_conditioner.cpp
     LIBS pitsense::conditioner_node
@@ -65,7 +66,8 @@ endif()
 
 # Measurement tool (not a test): ground-cell retention per 5 m range bin and outlier removal of
 # chain configurations on assembled sweep PCDs (README "Range-aware outlier rules").
-if(TARGET pitsense::io)
+if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) has no pitsense::io (PCL)
+  pitsense_require(cloud_retention TARGETS pitsense::io)
   add_executable(cloud_retention cloud_retention.cpp)
   target_link_libraries(cloud_retention PRIVATE pitsense::cloud pitsense::io pitsense::config)
   set_target_properties(cloud_retention PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -5,7 +5,8 @@ pitsense_gtest(NAME codec_unit_tests
   LABELS unit codec)
 
 # Runs the pitsense-decode binary on the fixtures.
-if(TARGET pitsense-decode)  # the service tool (not in the PITSENSE_PURE_ONLY cross build)
+if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) has no services (pitsense-decode)
+  pitsense_require(codec_decode_tool_tests TARGETS pitsense-decode)
   pitsense_gtest(NAME codec_decode_tool_tests
     SOURCES test_decode_tool.cpp
     LIBS pitsense::codec nlohmann_json::nlohmann_json

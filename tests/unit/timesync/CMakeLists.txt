@@ -4,14 +4,13 @@ pitsense_gtest(NAME timesync_test
           scan_frame_test.cpp direct_stamper_test.cpp
   LIBS pitsense::timesync nlohmann_json::nlohmann_json
   LABELS unit timesync)
-if(TARGET pitsense::timesync_cola)
-  pitsense_gtest(NAME timesync_cola_test
-    SOURCES scanframe_from_cola_test.cpp status_report_test.cpp
-    LIBS pitsense::timesync_cola
-    LABELS unit timesync)
-endif()
+pitsense_gtest(NAME timesync_cola_test
+  SOURCES scanframe_from_cola_test.cpp status_report_test.cpp
+  LIBS pitsense::timesync_cola
+  LABELS unit timesync)
 # The LMS5xx session against the simulator's emulator and the real recordings (no sockets).
-if(TARGET pitsense::timesync_cola AND TARGET pitsense::sim_emit)
+if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) has no pitsense::sim_emit
+  pitsense_require(timesync_lms_test TARGETS pitsense::sim_emit)
   pitsense_gtest(NAME timesync_lms_test
     SOURCES lms_session_test.cpp
     LIBS pitsense::timesync_cola pitsense::sim_emit nlohmann_json::nlohmann_json
