@@ -15,7 +15,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "pitsense/launch/supervisor.hpp"
+#include "pitsense/supervisor/supervisor.hpp"
 #include "pitsense/sim/scene.hpp"
 #include "scene_settings.hpp"
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "pitsense/launch/launch_file.hpp"
-#include "pitsense/launch/supervisor.hpp"
+#include "pitsense/supervisor/supervisor.hpp"
 
 using namespace pitsense;
 using namespace pitsense::launch;

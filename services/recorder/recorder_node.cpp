@@ -5,8 +5,10 @@
 #include <cinttypes>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "pitsense/io/pcd.hpp"
+#include "pitsense/io/signals.hpp"
 
 namespace pitsense::recorder {
 
@@ -42,14 +44,13 @@ double yaw_of(const msg::Quaternion& q) {
 }
 }  // namespace
 
-RecorderNode::RecorderNode(std::shared_ptr<bus::Participant> bus, Options options)
+RecorderNode::RecorderNode(Options options, std::shared_ptr<bus::Participant> bus)
     : bus_(std::move(bus)), options_(std::move(options)) {}
 
-Result<std::unique_ptr<RecorderNode>> RecorderNode::create(std::shared_ptr<bus::Participant> bus,
-                                                           const Options& options) {
-  std::unique_ptr<RecorderNode> node(new RecorderNode(std::move(bus), options));
-  if (auto s = node->open_files(); !s.ok()) return s.error();
-  RecorderNode* self = node.get();
+Status RecorderNode::start() {
+  if (auto s = open_files(); !s.ok()) return s;
+  const Options& options = options_;
+  RecorderNode* self = this;
   auto add = [&](Result<std::unique_ptr<bus::Subscription>> sub) -> Status {
     if (!sub.ok()) return sub.error();
     self->subs_.push_back(std::move(sub.value()));
@@ -83,7 +84,13 @@ Result<std::unique_ptr<RecorderNode>> RecorderNode::create(std::shared_ptr<bus::
       !s.ok()) {
     return s.error();
   }
-  return node;
+  std::cout << "recorder: writing to " << options_.out_dir << std::endl;
+  return Ok{};
+}
+
+void RecorderNode::run() {
+  while (!io::wait_for_shutdown(5000)) std::cout << "recorder: " << progress() << std::endl;
+  stop();
 }
 
 RecorderNode::~RecorderNode() { stop(); }
@@ -199,6 +206,34 @@ std::string RecorderNode::progress() const {
   return "assembled " + std::to_string(assembled_) + ", conditioned " +
          std::to_string(conditioned_) + ", frames " + std::to_string(frames_) + ", poses " +
          std::to_string(poses_) + (write_errors_ ? ", write errors " + std::to_string(write_errors_) : "");
+}
+
+}  // namespace pitsense::recorder
+
+namespace pitsense::recorder {
+
+Result<Options> parse_args(const std::string& config_file, const std::vector<std::string>& args) {
+  const std::string allowed = "--out DIR, --lidars a,b, --no-pcd";
+  if (!config_file.empty()) {
+    return make_error("usage", "pitsense-recorder has no config file (allowed: " + allowed + ")");
+  }
+  Options o;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--out" && i + 1 < args.size()) {
+      o.out_dir = args[++i];
+    } else if (a == "--lidars" && i + 1 < args.size()) {
+      o.lidar_ids.clear();
+      std::stringstream ss(args[++i]);
+      for (std::string id; std::getline(ss, id, ',');) o.lidar_ids.push_back(id);
+    } else if (a == "--no-pcd") {
+      o.write_pcd = false;
+    } else {
+      return make_error("usage", "unknown argument '" + a + "' (allowed: " + allowed + ")");
+    }
+  }
+  if (o.out_dir.empty()) return make_error("usage", "--out DIR is required");
+  return o;
 }
 
 }  // namespace pitsense::recorder

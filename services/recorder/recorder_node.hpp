@@ -24,17 +24,25 @@
 
 namespace pitsense::recorder {
 
+/// From the command line (pitsense-recorder has no config file).
 struct Options {
   std::string out_dir;
   std::vector<std::string> lidar_ids{"left", "right"};
   bool write_pcd = true;
 };
 
+/// `--out DIR [--lidars a,b] [--no-pcd]`; `config_file` must be empty (there is none).
+Result<Options> parse_args(const std::string& config_file, const std::vector<std::string>& args);
+
 class RecorderNode {
  public:
-  static Result<std::unique_ptr<RecorderNode>> create(std::shared_ptr<bus::Participant> bus,
-                                                      const Options& options);
+  RecorderNode(Options options, std::shared_ptr<bus::Participant> bus);
   ~RecorderNode();
+  /// Creates the output folder and files, subscribes.
+  Status start();
+  /// Prints a progress line every 5 s until io::shutdown_requested(), then stop().
+  void run();
+  /// Unsubscribes and closes (flushes) every file; idempotent.
   void stop();
   /// Counts so far (for progress lines): assembled, conditioned, frames, poses.
   std::string progress() const;
@@ -42,7 +50,6 @@ class RecorderNode {
   uint64_t assembled_count() const;
 
  private:
-  RecorderNode(std::shared_ptr<bus::Participant> bus, Options options);
   Status open_files();
   void on_cloud(const std::string& kind, const msg::PointCloud2& cloud);
   void on_frame(const msg::ScanFrame& frame);

@@ -178,6 +178,7 @@ Result<TimesyncConfig> load_config(const std::string& file) {
 
 TimesyncNode::TimesyncNode(TimesyncConfig cfg, std::shared_ptr<bus::Participant> bus)
     : cfg_(std::move(cfg)), bus_(std::move(bus)), gate_(cfg_.gate) {
+  capture_dir_ = io::capture_dir(cfg_.capture_dir);  // the flag, else PITSENSE_CAPTURE_DIR
   for (const auto& lc : cfg_.lidars) {
     timesync::FrameSequenceConfig s;
     s.max_gap = lc.max_gap;
@@ -264,6 +265,17 @@ Status TimesyncNode::start() {
     for (size_t i = 0; i < lidars_.size(); ++i) workers_.emplace_back(&TimesyncNode::cola_worker, this, i);
   }
   return Ok{};
+}
+
+void TimesyncNode::run() {
+  publish_status();
+  int ticks = 0;
+  while (!io::wait_for_shutdown(static_cast<int>(cfg_.status_period_s * 1000))) {
+    publish_status();
+    if (++ticks % 10 == 0) std::cout << "timesync: " << summary() << std::endl;
+  }
+  stop();
+  publish_status();
 }
 
 void TimesyncNode::stop() {

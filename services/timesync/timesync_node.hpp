@@ -64,6 +64,7 @@ struct TimesyncConfig {
   timesync::TickToUtcConfig estimator;
   std::vector<LidarConfig> lidars;
   double status_period_s = 1.0;
+  std::optional<std::string> capture_dir;  // --capture DIR (not in the YAML; docs/capture.md)
 };
 
 /// Reads and validates deploy/config/timesync.yaml ("file:key: reason" lines).
@@ -73,9 +74,10 @@ class TimesyncNode {
  public:
   TimesyncNode(TimesyncConfig cfg, std::shared_ptr<bus::Participant> bus);
   ~TimesyncNode();
-  /// Raw capture of every device stream into DIR (docs/capture.md); before start().
-  void set_capture_dir(std::optional<std::string> dir) { capture_dir_ = std::move(dir); }
   Status start();   // advertise, bind, spawn workers
+  /// Publishes the status every status_period_s (a summary line every 10th time) until
+  /// io::shutdown_requested(), then stops the workers and publishes the status once more.
+  void run();
   void stop();      // joins workers (they poll io::shutdown_requested() and stop_)
   void publish_status();
   [[nodiscard]] std::string summary() const;

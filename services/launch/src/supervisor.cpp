@@ -2,7 +2,7 @@
 // timers); public methods post requests to it and wait on a condition variable. Children are
 // forked from that long-lived thread because PR_SET_PDEATHSIG fires when the *forking thread*
 // exits, not only the process.
-#include "pitsense/launch/supervisor.hpp"
+#include "pitsense/supervisor/supervisor.hpp"
 
 #include <fcntl.h>
 #include <poll.h>

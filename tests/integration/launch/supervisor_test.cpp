@@ -9,7 +9,7 @@
 #include <chrono>
 #include <mutex>
 
-#include "pitsense/launch/supervisor.hpp"
+#include "pitsense/supervisor/supervisor.hpp"
 #include "test_util.hpp"
 
 using namespace pitsense;

@@ -74,8 +74,11 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec,
   bool validate_only = false;
   std::vector<std::pair<const Option<Config>*, std::string>> given;
   std::vector<std::string> extra;
-  std::string usage = (tool.usage.empty() ? "" : " " + tool.usage) + " [--config FILE] [--validate]";
-  std::string allowed = "--config FILE, --validate";
+  // A tool without a config file (default_config empty) does not offer --config.
+  const bool has_config = !spec.default_config.empty();
+  std::string usage = (tool.usage.empty() ? "" : " " + tool.usage) +
+                      (has_config ? " [--config FILE]" : "") + " [--validate]";
+  std::string allowed = has_config ? "--config FILE, --validate" : "--validate";
   for (const auto& o : spec.options) {
     usage += " [" + o.flag + " " + o.value_name + "]";
     allowed += ", " + o.flag + " " + o.value_name;
@@ -88,7 +91,7 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec,
     for (const auto& o : spec.options) {
       if (a == o.flag) own = &o;
     }
-    if (a == "--config" && i + 1 < argc) {
+    if (a == "--config" && i + 1 < argc && has_config) {
       config_file = argv[++i];
     } else if (a == "--validate") {
       validate_only = true;
@@ -112,7 +115,8 @@ int run(int argc, char** argv, const Spec<Config, Node>& spec,
   }
   for (const auto& [o, v] : given) o->apply(cfg.value(), v);
   if (validate_only) {
-    std::cout << config_file << ": valid (" << spec.describe_valid(cfg.value()) << ")\n";
+    std::cout << (config_file.empty() ? spec.name : config_file) << ": valid ("
+              << spec.describe_valid(cfg.value()) << ")\n";
     return 0;
   }
   auto sbus = ServiceBus::open(spec.name, bus_opts.value());
