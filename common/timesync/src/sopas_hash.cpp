@@ -2,7 +2,7 @@
 // scan-mode table. MD5 is written out here rather than taken from OpenSSL: common/timesync is
 // one of the pure libraries built without third-party code for the aarch64 cross build
 // (tests/cross), and a login hash needs no more than RFC 1321's 64 rounds. Tested against the
-// RFC's own test suite (lms_session_test.cpp).
+// RFC's own test suite (test_lms_session.cpp).
 #include <array>
 #include <cmath>
 #include <vector>

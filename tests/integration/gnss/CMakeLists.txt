@@ -3,7 +3,7 @@
 # isolated domain, loopback only.
 pitsense_require(tests/integration/gnss TARGETS pitsense-pose)
 pitsense_gtest(NAME gnss_link_test
-  SOURCES gnss_link_test.cpp
+  SOURCES test_gnss_link.cpp
   LIBS pitsense::bus pitsense::io pitsense::codec pitsense::geo pitsense::config
   LABELS integration gnss
   TIMEOUT 120)

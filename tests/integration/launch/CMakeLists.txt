@@ -4,7 +4,7 @@ add_executable(launch_test_child test_child.cpp)
 set_target_properties(launch_test_child PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 pitsense_gtest(NAME launch_integration_test
-  SOURCES supervisor_test.cpp launch_cli_test.cpp
+  SOURCES test_supervisor.cpp test_launch_cli.cpp
   LIBS pitsense::supervisor pitsense::launch
   LABELS integration
   TIMEOUT 60)

@@ -1,6 +1,6 @@
 pitsense_gtest(NAME assembly_unit_test
-  SOURCES pose_test.cpp local_fit_test.cpp geometry_test.cpp edge_test.cpp sweep_test.cpp
-    interpolation_study_test.cpp
+  SOURCES test_pose.cpp test_local_fit.cpp test_geometry.cpp test_edge.cpp test_sweep.cpp
+    test_interpolation_study.cpp
   LIBS pitsense::assembly
   LABELS unit)
 # The interpolation study also runs on common/sim's Trajectory when that library is built.
@@ -12,11 +12,11 @@ endif()
 # The shipped service config (services/assembler) against the default scene.
 if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) has no services
   pitsense_require(assembler_config_test TARGETS pitsense::assembler_node pitsense::sim)
-  pitsense_gtest(NAME assembler_config_test SOURCES config_test.cpp
+  pitsense_gtest(NAME assembler_config_test SOURCES test_config.cpp
     LIBS pitsense::assembler_node pitsense::sim LABELS unit)
 endif()
 # /tf_static (mounts) and /tf (pose) contents.
 if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) has no pitsense::geo (GeographicLib)
   pitsense_require(tf_unit_test TARGETS pitsense::geo)
-  pitsense_gtest(NAME tf_unit_test SOURCES tf_test.cpp LIBS pitsense::assembly pitsense::geo LABELS unit)
+  pitsense_gtest(NAME tf_unit_test SOURCES test_tf.cpp LIBS pitsense::assembly pitsense::geo LABELS unit)
 endif()

@@ -1,1 +1,1 @@
-pitsense_gtest(NAME config_test SOURCES config_test.cpp LIBS pitsense::config LABELS unit)
+pitsense_gtest(NAME config_test SOURCES test_config.cpp LIBS pitsense::config LABELS unit)

@@ -1,1 +1,1 @@
-pitsense_gtest(NAME core_test SOURCES core_test.cpp memory_test.cpp LIBS pitsense::core LABELS unit)
+pitsense_gtest(NAME core_test SOURCES test_core.cpp test_memory.cpp LIBS pitsense::core LABELS unit)

@@ -1,7 +1,7 @@
 find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/Geodesic.hpp REQUIRED)
 find_library(GEOGRAPHICLIB_LIBRARY NAMES GeographicLib REQUIRED)
 pitsense_gtest(NAME geo_test
-  SOURCES site_frame_test.cpp attitude_test.cpp pose_solver_test.cpp epoch_assembler_test.cpp
-          nmea_mapper_test.cpp
+  SOURCES test_site_frame.cpp test_attitude.cpp test_pose_solver.cpp test_epoch_assembler.cpp
+          test_nmea_mapper.cpp
   LIBS pitsense::geo ${GEOGRAPHICLIB_LIBRARY}
   LABELS unit geo)

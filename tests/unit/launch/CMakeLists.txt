@@ -1,4 +1,4 @@
 pitsense_gtest(NAME launch_unit_test
-  SOURCES launch_file_test.cpp restart_test.cpp
+  SOURCES test_launch_file.cpp test_restart.cpp
   LIBS pitsense::launch
   LABELS unit)

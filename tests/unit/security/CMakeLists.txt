@@ -1,1 +1,1 @@
-pitsense_gtest(NAME security_test SOURCES checks_test.cpp LIBS pitsense::security LABELS unit security TIMEOUT 30)
+pitsense_gtest(NAME security_test SOURCES test_checks.cpp LIBS pitsense::security LABELS unit security TIMEOUT 30)
