@@ -28,5 +28,5 @@ int main(int argc, char** argv) {
              return "LiDARs " + join(c.lidar_ids) + " -> " + c.out_dir + (c.write_pcd ? "" : ", no PCD");
            },
        .describe_stopped = [](Node& n) { return n.progress(); }},
-      {.load = &recorder::parse_args, .usage = "--out DIR [--lidars a,b] [--no-pcd]"});
+      {.load = &recorder::parse_args, .usage = "--out DIR [--lidars a,b] [--no-pcd]", .exit_code = {}});
 }
