@@ -8,9 +8,9 @@ lidars:                                   # must match deploy/scenes/paper.yaml 
   - {id: right, xyz_m: [0.0, 0.0, 2.0], rpy_deg: [90.0, 0.0, -45.0], min_range_m: 0.05, max_range_m: 80.0}
 interpolation:
   method: local_fit               # nearest | linear (lerp + slerp) | lagrange (paper eq. 1-5) | local_fit
-  lagrange_n: 3                   # lagrange: samples nearest the beam time, 1..8 (also local_fit's fallback)
+  lagrange_n: 3                   # lagrange: samples nearest the beam time (also local_fit's fallback); ranges: common/assembly/README.md
   fit_window_s: 0.2               # local_fit: least-squares window [T - this, T + this]; frames wait this long
-  fit_degree: 2                   # local_fit: polynomial degree, 1..3
+  fit_degree: 2                   # local_fit: polynomial degree
   max_extrapolation_s: 0.02       # beyond the pose history: allowed up to this, then refused
   history_samples: 2000           # pose samples kept (20 s at 100 Hz)
 deskew:

@@ -36,18 +36,18 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   }
   {
     config::Node n = root.child("interpolation");
-    const std::string method = n.get_enum("method", {"nearest", "linear", "lagrange", "local_fit"});
+    auto key = [](std::string_view k) -> const KeySpec& { return key_spec(assembly::kInterpolationKeys, k); };
+    const std::string method = n.get_enum(key("method"));
     core.interpolation.method = method == "nearest"     ? InterpolationMethod::kNearest
                                 : method == "linear"    ? InterpolationMethod::kLinear
                                 : method == "local_fit" ? InterpolationMethod::kLocalFit
                                                         : InterpolationMethod::kLagrange;
-    core.interpolation.lagrange_n = n.get<int>("lagrange_n", {1, 8});
-    core.interpolation.fit_window =
-        Duration::from_seconds(n.get<double>("fit_window_s", {1e-3, 2}));
-    core.interpolation.fit_degree = n.get<int>("fit_degree", {1, 3});
+    core.interpolation.lagrange_n = n.get<int>(key("lagrange_n"));
+    core.interpolation.fit_window = Duration::from_seconds(n.get<double>(key("fit_window_s")));
+    core.interpolation.fit_degree = n.get<int>(key("fit_degree"));
     core.interpolation.max_extrapolation =
-        Duration::from_seconds(n.get<double>("max_extrapolation_s", {0, 1}));
-    core.interpolation.capacity = n.get<unsigned>("history_samples", {8, 1e6});
+        Duration::from_seconds(n.get<double>(key("max_extrapolation_s")));
+    core.interpolation.capacity = n.get<unsigned>(key("history_samples"));
     n.finish();
   }
   {
@@ -126,16 +126,8 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
   }
   root.finish();
   if (r.ok()) {
-    // Cross-field checks of the core (duplicate ids, ...), reported against the file.
-    auto probe = assembly::SweepAssembler::create(core);
-    if (!probe.ok()) {
-      std::istringstream lines(probe.error().message);
-      for (std::string line; std::getline(lines, line);) {
-        const auto colon = line.find(':');
-        r.add_error(line.substr(0, colon),
-                    colon == std::string::npos ? line : line.substr(colon + 2));
-      }
-    }
+    // The core's own checks (duplicate ids, cross-field rules), each at its key in the file.
+    for (const FieldError& e : assembly::SweepAssembler::check(core)) r.add_error(e.key, e.reason);
   }
   if (!r.ok()) return r.as_error();
   return c;

@@ -9,8 +9,6 @@
 namespace pitsense::assembly {
 
 namespace {
-constexpr int kMaxWindow = 8;
-constexpr int kMaxFitDegree = 3;
 constexpr double kPi = 3.14159265358979323846;
 
 // Kernel of the local fit on u = (tau - T) / h, |u| <= 1 (biweight; 0 at the window's edges,
@@ -167,22 +165,26 @@ bool local_fit_weights(std::span<const double> tau, double T, double half_window
   });
 }
 
-std::string validate(const InterpolationConfig& c) {
-  std::string err;
-  auto bad = [&](const std::string& what) { err += (err.empty() ? "" : "\n") + what; };
-  if (c.lagrange_n < 1 || c.lagrange_n > kMaxWindow) {
-    bad("interpolation.lagrange_n: must be in 1..8");
-  }
+std::vector<FieldError> check(const InterpolationConfig& c) {
+  std::vector<FieldError> err;
+  auto out_of = [&](std::string_view name, double v) {
+    const KeySpec& k = key_spec(kInterpolationKeys, name);
+    if (v < k.min || v > k.max) err.push_back({"interpolation." + std::string(name), "must be in " + range_text(k)});
+  };
+  out_of("lagrange_n", c.lagrange_n);
   if (c.method == InterpolationMethod::kLocalFit) {
-    if (c.fit_window.ns <= 0) bad("interpolation.fit_window: must be > 0");
-    if (c.fit_degree < 1 || c.fit_degree > kMaxFitDegree) {
-      bad("interpolation.fit_degree: must be in 1..3");
-    }
+    if (c.fit_window.ns <= 0) err.push_back({"interpolation.fit_window_s", "must be > 0"});
+    out_of("fit_degree", c.fit_degree);
   }
-  if (c.max_extrapolation.ns < 0) bad("interpolation.max_extrapolation: negative");
-  if (c.capacity < 8) bad("interpolation.capacity: must be >= 8");
+  if (c.max_extrapolation.ns < 0) err.push_back({"interpolation.max_extrapolation_s", "negative"});
+  if (const double min = key_spec(kInterpolationKeys, "history_samples").min;
+      static_cast<double>(c.capacity) < min) {
+    err.push_back({"interpolation.history_samples", "must be >= " + number_text(min)});
+  }
   return err;
 }
+
+std::string validate(const InterpolationConfig& c) { return to_lines(check(c)); }
 
 PoseHistory::PoseHistory(InterpolationConfig config) : config_(config) {
   config_.lagrange_n = std::clamp(config_.lagrange_n, 1, kMaxWindow);

@@ -29,40 +29,45 @@ const char* to_string(SweepEnd e) {
   return "?";
 }
 
-Result<SweepAssembler> SweepAssembler::create(AssemblerConfig c) {
-  std::string err;
-  auto bad = [&](const std::string& what) { err += (err.empty() ? "" : "\n") + what; };
-  if (c.lidars.empty()) bad("lidars: at least one LiDAR is required");
-  if (c.lidars.size() > 255) bad("lidars: at most 255 LiDARs");
+std::vector<FieldError> SweepAssembler::check(const AssemblerConfig& c) {
+  std::vector<FieldError> err;
+  auto bad = [&](std::string key, std::string reason) { err.push_back({std::move(key), std::move(reason)}); };
+  if (c.lidars.empty()) bad("lidars", "at least one LiDAR is required");
+  if (c.lidars.size() > 255) bad("lidars", "at most 255 LiDARs");
   std::set<std::string> ids;
   for (size_t i = 0; i < c.lidars.size(); ++i) {
     const auto& l = c.lidars[i];
     const std::string where = "lidars[" + std::to_string(i) + "]";
-    if (l.id.empty()) bad(where + ".id: empty");
-    if (!ids.insert(l.id).second) bad(where + ".id: duplicate id '" + l.id + "'");
+    if (l.id.empty()) bad(where + ".id", "empty");
+    if (!ids.insert(l.id).second) bad(where + ".id", "duplicate id '" + l.id + "'");
     if (!(l.min_range_m >= 0) || !(l.max_range_m > l.min_range_m)) {
-      bad(where + ": need 0 <= min_range_m < max_range_m");
+      bad(where, "need 0 <= min_range_m < max_range_m");
     }
   }
-  if (const std::string e = validate(c.interpolation); !e.empty()) bad(e);
-  if (c.deskew.knot_spacing_beams < 1) bad("deskew.knot_spacing_beams: must be >= 1");
-  if (!(c.sweep.reversal_hysteresis_deg > 0)) bad("sweep.reversal_hysteresis_deg: must be > 0");
-  if (!(c.sweep.dwell_band_deg > 0)) bad("sweep.dwell_band_deg: must be > 0");
-  if (c.sweep.dwell_min.ns <= 0) bad("sweep.dwell_min: must be > 0");
-  if (c.sweep.min_duration.ns < 0) bad("sweep.min_duration: negative");
-  if (c.sweep.max_duration.ns <= 0) bad("sweep.max_duration: must be > 0");
-  if (!(c.sweep.max_yaw_span_deg > 0)) bad("sweep.max_yaw_span_deg: must be > 0");
-  if (c.sweep.idle_timeout.ns <= 0) bad("sweep.idle_timeout: must be > 0");
-  if (c.max_pose_wait.ns < 0) bad("max_pose_wait: negative");
+  for (auto& e : assembly::check(c.interpolation)) err.push_back(std::move(e));
+  if (c.deskew.knot_spacing_beams < 1) bad("deskew.knot_spacing_beams", "must be >= 1");
+  if (!(c.sweep.reversal_hysteresis_deg > 0)) bad("sweep.reversal_hysteresis_deg", "must be > 0");
+  if (!(c.sweep.dwell_band_deg > 0)) bad("sweep.dwell_band_deg", "must be > 0");
+  if (c.sweep.dwell_min.ns <= 0) bad("sweep.dwell_min_s", "must be > 0");
+  if (c.sweep.min_duration.ns < 0) bad("sweep.min_duration_s", "negative");
+  if (c.sweep.max_duration.ns <= 0) bad("sweep.max_duration_s", "must be > 0");
+  if (!(c.sweep.max_yaw_span_deg > 0)) bad("sweep.max_yaw_span_deg", "must be > 0");
+  if (c.sweep.idle_timeout.ns <= 0) bad("sweep.idle_timeout_s", "must be > 0");
+  if (c.max_pose_wait.ns < 0) bad("queues.max_pose_wait_s", "negative");
   if (c.interpolation.method == InterpolationMethod::kLocalFit &&
       c.max_pose_wait <= c.interpolation.fit_window) {
-    bad("max_pose_wait: must exceed interpolation.fit_window (a frame's poses are final only "
-        "once a sample later than its last beam + fit_window has arrived)");
+    bad("queues.max_pose_wait_s",
+        "must exceed interpolation.fit_window_s (a frame's poses are final only once a sample "
+        "later than its last beam + fit_window_s has arrived)");
   }
   if (c.max_waiting_frames < 1 || c.max_pending_frames < 1 || c.max_output_sweeps < 1) {
-    bad("queue bounds must be >= 1");
+    bad("queues", "bounds must be >= 1");
   }
-  if (!err.empty()) return make_error("config", err);
+  return err;
+}
+
+Result<SweepAssembler> SweepAssembler::create(AssemblerConfig c) {
+  if (const auto err = check(c); !err.empty()) return make_error("config", to_lines(err));
   return SweepAssembler(std::move(c));
 }
 

@@ -92,11 +92,12 @@ ChainConfig parse_chain_config(config::Node node) {
   }
   {
     auto v = node.child("voxel");
-    const std::string mode = v.get_enum("mode", {"fixed", "adaptive"});
+    auto key = [](std::string_view k) -> const KeySpec& { return key_spec(kVoxelKeys, k); };
+    const std::string mode = v.get_enum(key("mode"));
     c.voxel.mode = mode == "adaptive" ? VoxelParams::Mode::kAdaptive : VoxelParams::Mode::kFixed;
-    c.voxel.leaf_m = v.get<double>("leaf_m", Range{1e-3, 1e3}, 0.05);
-    c.voxel.max_points = static_cast<size_t>(v.get<int64_t>("max_points", Range{1, 1e9}, 8));
-    c.voxel.min_leaf_m = v.get<double>("min_leaf_m", Range{1e-3, 1e3}, 0.01);
+    c.voxel.leaf_m = v.get<double>(key("leaf_m"));
+    c.voxel.max_points = static_cast<size_t>(v.get<int64_t>(key("max_points")));
+    c.voxel.min_leaf_m = v.get<double>(key("min_leaf_m"));
     if (c.voxel.min_leaf_m > c.voxel.leaf_m) v.error("min_leaf_m", "must be <= leaf_m");
     v.finish();
   }

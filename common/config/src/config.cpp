@@ -260,4 +260,17 @@ template std::optional<double> Node::get_optional<double>(const std::string&, Ra
 template std::optional<bool> Node::get_optional<bool>(const std::string&, Range);
 template std::optional<std::string> Node::get_optional<std::string>(const std::string&, Range);
 
+std::string key_table_markdown(const std::string& section, std::span<const KeySpec> keys,
+                               const YAML::Node& shipped_section) {
+  std::string t = "| key | unit | default | range | meaning |\n|---|---|---|---|---|\n";
+  for (const KeySpec& k : keys) {
+    const YAML::Node& cn = shipped_section;  // const access never inserts the key
+    const YAML::Node v = cn.IsMap() ? cn[std::string(k.name)] : YAML::Node();
+    const std::string shipped = v.IsDefined() && v.IsScalar() ? v.Scalar() : "(missing)";
+    t += "| `" + section + "." + std::string(k.name) + "` | " + std::string(k.unit) + " | " +
+         shipped + " | " + range_text(k) + " | " + std::string(k.meaning) + " |\n";
+  }
+  return t;
+}
+
 }  // namespace pitsense::config

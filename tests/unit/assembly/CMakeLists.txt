@@ -12,7 +12,7 @@ endif()
 # The shipped service config (services/assembler) against the default scene.
 if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) has no services
   pitsense_require(assembler_config_test TARGETS pitsense::assembler_node pitsense::sim)
-  pitsense_gtest(NAME assembler_config_test SOURCES test_config.cpp
+  pitsense_gtest(NAME assembler_config_test SOURCES test_config.cpp test_keys.cpp
     LIBS pitsense::assembler_node pitsense::sim LABELS unit)
 endif()
 # /tf_static (mounts) and /tf (pose) contents.

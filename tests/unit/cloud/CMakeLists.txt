@@ -72,3 +72,6 @@ if(NOT PITSENSE_PURE_ONLY)  # optional: the aarch64 cross build (tests/cross) ha
   target_link_libraries(cloud_retention PRIVATE pitsense::cloud pitsense::io pitsense::config)
   set_target_properties(cloud_retention PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 endif()
+
+# The chain.voxel key table against the conditioner README and the shipped config.
+pitsense_gtest(NAME cloud_keys_test SOURCES test_keys.cpp LIBS pitsense::cloud LABELS unit cloud)

@@ -42,6 +42,7 @@
 #include <string>
 #include <vector>
 
+#include "pitsense/core/keys.hpp"
 #include "pitsense/core/time.hpp"
 #include "pitsense/msgs/msgs.hpp"
 
@@ -90,19 +91,38 @@ void lagrange_weights(std::span<const double> tau, double T, std::span<double> w
 [[nodiscard]] bool local_fit_weights(std::span<const double> tau, double T, double half_window_s,
                                      int degree, std::span<double> w);
 
+/// The largest Lagrange window and local-fit degree the evaluator supports.
+inline constexpr int kMaxWindow = 8;
+inline constexpr int kMaxFitDegree = 3;
+
+/// The `interpolation:` keys of deploy/config/assembler.yaml (pitsense/core/keys.hpp): the
+/// assembler's reader reads through it, validate() checks lagrange_n, fit_degree and
+/// history_samples against it, and the README table is checked against it
+/// (tests/unit/assembly/test_keys.cpp).
+inline constexpr KeySpec kInterpolationKeys[] = {
+    {"method", "—", 0, 0, false, "nearest|linear|lagrange|local_fit", "pose at a beam's time (see above)"},
+    {"lagrange_n", "samples", 1, kMaxWindow, true, "", "lagrange: samples nearest the beam time; also the local fit's fallback"},
+    {"fit_window_s", "s", 1e-3, 2, false, "", "local fit half-width h: samples in [T − h, T + h]; frames wait this long"},
+    {"fit_degree", "—", 1, kMaxFitDegree, true, "", "local fit polynomial degree"},
+    {"max_extrapolation_s", "s", 0, 1, false, "", "beyond the pose history: allowed up to this, then refused"},
+    {"history_samples", "samples", 8, 1e6, true, "", "pose samples kept"},
+};
+
 /// Members without a default here take theirs from deploy/config/assembler.yaml (stated once);
-/// set them when building a config in code.
+/// set them when building a config in code. Ranges: kInterpolationKeys.
 struct InterpolationConfig {
   InterpolationMethod method = InterpolationMethod::kLagrange;
-  int lagrange_n = 3;     // samples in the window, 1..8
+  int lagrange_n = 3;     // samples in the window
   Duration fit_window{};  // local fit: half-width h of the window [T − h, T + h], > 0
-  int fit_degree = 0;     // local fit: polynomial degree, 1..3
+  int fit_degree = 0;     // local fit: polynomial degree
   Duration max_extrapolation =
       Duration::from_ms(20);  // beyond the history, allowed only up to this
   size_t capacity = 2000;     // samples kept (20 s at 100 Hz)
 };
 
-/// Empty if `c` is usable, else one "interpolation.<field>: reason" line per problem.
+/// The problems of `c`, each at its key in assembler.yaml ("interpolation.lagrange_n").
+[[nodiscard]] std::vector<FieldError> check(const InterpolationConfig& c);
+/// Empty if `c` is usable, else check()'s errors as "key: reason" lines.
 [[nodiscard]] std::string validate(const InterpolationConfig& c);
 
 enum class PushResult { kAccepted, kDuplicate, kOutOfOrder };

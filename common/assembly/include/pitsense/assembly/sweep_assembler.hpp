@@ -110,7 +110,11 @@ struct AssemblerCounters {
 
 class SweepAssembler {
  public:
-  /// Validates the configuration (error code "config", message names the field).
+  /// The configuration's problems, each at its key path in deploy/config/assembler.yaml
+  /// (cross-field ones included: duplicate ids, max_pose_wait_s vs fit_window_s).
+  [[nodiscard]] static std::vector<FieldError> check(const AssemblerConfig& config);
+  /// Refuses a configuration check() finds fault with (error code "config", "key: reason"
+  /// lines).
   static Result<SweepAssembler> create(AssemblerConfig config);
 
   void add_pose(const PoseSample& pose, SteadyTime now);

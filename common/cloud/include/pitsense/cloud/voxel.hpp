@@ -17,9 +17,20 @@
 #include <cstddef>
 
 #include "pitsense/cloud/cloud.hpp"
+#include "pitsense/core/keys.hpp"
 #include "pitsense/core/result.hpp"
 
 namespace pitsense::cloud {
+
+/// The `chain.voxel:` keys of deploy/config/conditioner.yaml (pitsense/core/keys.hpp):
+/// parse_chain_config reads through it, and services/conditioner/README.md's table is checked
+/// against it (tests/unit/cloud/test_keys.cpp).
+inline constexpr KeySpec kVoxelKeys[] = {
+    {"mode", "—", 0, 0, false, "fixed|adaptive", "fixed cubes (eq. 13–15), or adaptive: blocks holding more than max_points are split"},
+    {"leaf_m", "m", 1e-3, 1e3, false, "", "cube side l (the largest block in adaptive mode)"},
+    {"max_points", "points", 1, 1e9, true, "", "adaptive: the most points a block keeps unsplit"},
+    {"min_leaf_m", "m", 1e-3, 1e3, false, "", "adaptive: the smallest block side, at most leaf_m"},
+};
 
 struct VoxelParams {
   enum class Mode { kFixed, kAdaptive };

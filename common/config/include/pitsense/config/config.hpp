@@ -22,9 +22,11 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "pitsense/core/keys.hpp"
 #include "pitsense/core/result.hpp"
 
 namespace pitsense::config {
@@ -60,6 +62,12 @@ class Node {
   std::optional<std::vector<double>> get_vector_optional(const std::string& key, size_t size,
                                                          Range range = {});
   std::string get_enum(const std::string& key, const std::vector<std::string>& allowed);
+  /// The same through a key table entry (pitsense/core/keys.hpp): its range, its choices.
+  template <class T>
+  T get(const KeySpec& k) {
+    return get<T>(std::string(k.name), Range{k.min, k.max});
+  }
+  std::string get_enum(const KeySpec& k) { return get_enum(std::string(k.name), choices(k)); }
   std::optional<std::string> get_enum_optional(const std::string& key,
                                                const std::vector<std::string>& allowed);
   /// A required list of strings: a YAML sequence (`[a, b]` or one `- a` per line), or one
@@ -105,5 +113,13 @@ class Reader {
   Document doc_;
   std::vector<std::string> errors_;
 };
+
+/// The README parameter table of one config section, from its key table (pitsense/core/keys.hpp)
+/// and the shipped file's values of that section (the defaults: every key there is required):
+///   | key | unit | default | range | meaning |
+/// one row per key, in table order, the key written `section.name`. Tests compare it with the
+/// README's block between "<!-- keys: section -->" and "<!-- /keys -->".
+std::string key_table_markdown(const std::string& section, std::span<const KeySpec> keys,
+                               const YAML::Node& shipped_section);
 
 }  // namespace pitsense::config
