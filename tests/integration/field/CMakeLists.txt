@@ -18,3 +18,8 @@ set_tests_properties(field.TimesyncConfigIsValid PROPERTIES LABELS "deploy;field
 add_test(NAME field.PipelineLaunchFileUsesTheFieldConfigs
   COMMAND sh -c "grep -q 'config: deploy/config/field/pose.yaml' '${CMAKE_SOURCE_DIR}/deploy/launch/pipeline.yaml' && grep -q 'config: deploy/config/field/assembler.yaml' '${CMAKE_SOURCE_DIR}/deploy/launch/pipeline.yaml' && grep -q 'config: deploy/config/field/timesync.yaml' '${CMAKE_SOURCE_DIR}/deploy/launch/pipeline.yaml' && ! grep -n '# sim' '${CMAKE_SOURCE_DIR}/deploy/config/field/pose.yaml' '${CMAKE_SOURCE_DIR}/deploy/config/field/assembler.yaml' '${CMAKE_SOURCE_DIR}/deploy/config/field/timesync.yaml'")
 set_tests_properties(field.PipelineLaunchFileUsesTheFieldConfigs PROPERTIES LABELS "deploy;field" TIMEOUT 10)
+# pitsense-recorder has no config file: --validate checks its arguments, --config is refused (2).
+pitsense_require(field.RecorderValidatesItsArguments TARGETS pitsense-recorder)
+add_test(NAME field.RecorderValidatesItsArguments
+  COMMAND sh -c "out=$($<TARGET_FILE:pitsense-recorder> --validate --out /nonexistent/rec --lidars a,b --no-pcd) && [ \"$out\" = 'pitsense-recorder: valid (LiDARs a,b -> /nonexistent/rec, no PCD)' ] && $<TARGET_FILE:pitsense-recorder> --validate --out /tmp/x --config f.yaml; [ $? -eq 2 ] && { $<TARGET_FILE:pitsense-recorder> --validate; [ $? -eq 2 ]; }")
+set_tests_properties(field.RecorderValidatesItsArguments PROPERTIES LABELS "deploy;field" TIMEOUT 30)
