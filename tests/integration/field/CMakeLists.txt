@@ -21,6 +21,5 @@ set_tests_properties(field.PipelineLaunchFileUsesTheFieldConfigs PROPERTIES LABE
 # pitsense-recorder has no config file: --validate checks its arguments, --config is refused (2).
 pitsense_require(field.RecorderValidatesItsArguments TARGETS pitsense-recorder)
 add_test(NAME field.RecorderValidatesItsArguments
-  COMMAND sh -c "r=$0; out=$($r --validate --out /nonexistent/rec --lidars a,b --no-pcd) || exit 1; [ \"$out\" = 'pitsense-recorder: valid (LiDARs a,b -> /nonexistent/rec, no PCD)' ] || { echo \"got: $out\"; exit 1; }; $r --validate --out /tmp/x --config f.yaml; [ $? -eq 2 ] || exit 1; $r --validate; [ $? -eq 2 ]"
-    $<TARGET_FILE:pitsense-recorder>)
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/recorder_validate.sh $<TARGET_FILE:pitsense-recorder>)
 set_tests_properties(field.RecorderValidatesItsArguments PROPERTIES LABELS "deploy;field" TIMEOUT 30)
