@@ -12,9 +12,9 @@
 #pragma once
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <span>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,18 +41,17 @@ inline const KeySpec& key_spec(std::span<const KeySpec> table, std::string_view 
   for (const KeySpec& k : table) {
     if (k.name == name) return k;
   }
-  std::fprintf(stderr, "key_spec: no key '%.*s' in its table\n", static_cast<int>(name.size()),
-               name.data());
-  std::abort();
+  std::abort();  // the tests read every key of every table
 }
 
+/// Like printf's %g: 0.001, 2, 1e+06.
 inline std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+  std::ostringstream os;
+  os << v;
+  return os.str();
 }
 
-/// "1..8" (integer), "0.001..2" (number, %g), "nearest, linear" (choices).
+/// "1..8" (integer), "0.001..2" (number, number_text), "nearest, linear" (choices).
 inline std::string range_text(const KeySpec& k) {
   if (!k.choices.empty()) {
     std::string s(k.choices);
