@@ -12,7 +12,7 @@
 
 #include "pitsense/bus/topics.hpp"
 #include "pitsense/launch/launch_file.hpp"
-#include "pitsense/launch/supervisor.hpp"
+#include "pitsense/supervisor/supervisor.hpp"
 
 using namespace pitsense;
 using namespace pitsense::launch;

@@ -3,10 +3,13 @@
 #include <cmath>
 #include <chrono>
 #include <cinttypes>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "pitsense/io/pcd.hpp"
+#include "pitsense/io/signals.hpp"
 
 namespace pitsense::recorder {
 
@@ -42,14 +45,13 @@ double yaw_of(const msg::Quaternion& q) {
 }
 }  // namespace
 
-RecorderNode::RecorderNode(std::shared_ptr<bus::Participant> bus, Options options)
+RecorderNode::RecorderNode(Options options, std::shared_ptr<bus::Participant> bus)
     : bus_(std::move(bus)), options_(std::move(options)) {}
 
-Result<std::unique_ptr<RecorderNode>> RecorderNode::create(std::shared_ptr<bus::Participant> bus,
-                                                           const Options& options) {
-  std::unique_ptr<RecorderNode> node(new RecorderNode(std::move(bus), options));
-  if (auto s = node->open_files(); !s.ok()) return s.error();
-  RecorderNode* self = node.get();
+Status RecorderNode::start() {
+  if (auto s = open_files(); !s.ok()) return s;
+  const Options& options = options_;
+  RecorderNode* self = this;
   auto add = [&](Result<std::unique_ptr<bus::Subscription>> sub) -> Status {
     if (!sub.ok()) return sub.error();
     self->subs_.push_back(std::move(sub.value()));
@@ -101,7 +103,13 @@ Result<std::unique_ptr<RecorderNode>> RecorderNode::create(std::shared_ptr<bus::
       !s.ok()) {
     return s.error();
   }
-  return node;
+  std::cout << "recorder: writing to " << options_.out_dir << std::endl;
+  return Ok{};
+}
+
+void RecorderNode::run() {
+  while (!io::wait_for_shutdown(5000)) std::cout << "recorder: " << progress() << std::endl;
+  stop();
 }
 
 RecorderNode::~RecorderNode() { stop(); }
@@ -243,6 +251,55 @@ std::string RecorderNode::progress() const {
   return "assembled " + std::to_string(assembled_) + ", conditioned " +
          std::to_string(conditioned_) + ", frames " + std::to_string(frames_) + ", poses " +
          std::to_string(poses_) + (write_errors_ ? ", write errors " + std::to_string(write_errors_) : "");
+}
+
+}  // namespace pitsense::recorder
+
+namespace pitsense::recorder {
+
+Result<Options> parse_args(const std::string& config_file, const std::vector<std::string>& args) {
+  const std::string allowed =
+      "--out DIR, --lidars a,b, --no-pcd, --clouds assembled|conditioned|assembled,conditioned, "
+      "--machines a,b, --lost-after S";
+  if (!config_file.empty()) {
+    return make_error("usage", "pitsense-recorder has no config file (allowed: " + allowed + ")");
+  }
+  Options o;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--out" && i + 1 < args.size()) {
+      o.out_dir = args[++i];
+    } else if (a == "--lidars" && i + 1 < args.size()) {
+      o.lidars_given = true;
+      o.lidar_ids.clear();
+      std::stringstream ss(args[++i]);
+      for (std::string id; std::getline(ss, id, ',');) o.lidar_ids.push_back(id);
+    } else if (a == "--no-pcd") {
+      o.write_pcd = false;
+    } else if (a == "--machines" && i + 1 < args.size()) {
+      auto m = bus::parse_machine_list(args[++i], "--machines");
+      if (!m.ok()) return m.error();
+      o.machines = std::move(m.value());
+    } else if (a == "--clouds" && i + 1 < args.size()) {
+      const std::string v = args[++i];
+      o.assembled = v == "assembled" || v == "assembled,conditioned" || v == "conditioned,assembled";
+      o.conditioned = v == "conditioned" || v == "assembled,conditioned" || v == "conditioned,assembled";
+      if (!o.assembled && !o.conditioned) {
+        return make_error("usage", "--clouds: '" + v + "' (allowed: assembled, conditioned, assembled,conditioned)");
+      }
+    } else if (a == "--lost-after" && i + 1 < args.size()) {
+      char* end = nullptr;
+      const std::string v = args[++i];
+      o.lost_after_s = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(o.lost_after_s >= 0.1 && o.lost_after_s <= 3600)) {
+        return make_error("usage", "--lost-after: '" + v + "' is not a number of seconds in 0.1..3600");
+      }
+    } else {
+      return make_error("usage", "unknown argument '" + a + "' (allowed: " + allowed + ")");
+    }
+  }
+  if (o.out_dir.empty()) return make_error("usage", "--out DIR is required");
+  return o;
 }
 
 }  // namespace pitsense::recorder

@@ -28,6 +28,7 @@
 
 namespace pitsense::recorder {
 
+/// From the command line (pitsense-recorder has no config file).
 struct Options {
   std::string out_dir;
   std::vector<std::string> lidar_ids{"left", "right"};
@@ -35,6 +36,11 @@ struct Options {
   bool assembled = true, conditioned = true;  // which clouds (--clouds)
   bus::Names names;          // whose topics (default: no machine namespace)
   bool count_bytes = false;  // fleet: CDR bytes per topic class (bus::serialize of each sample)
+  // --machines a,b,c: a fleet recorder (fleet.hpp), one folder per machine; raw frames only with
+  // an explicit --lidars (they stay on the shovel otherwise).
+  std::vector<bus::Names> machines;
+  bool lidars_given = false;
+  double lost_after_s = 2.0;  // --lost-after: a machine without pose this long is lost
 };
 
 /// What a fleet consumer watches per machine (health()).
@@ -47,11 +53,19 @@ struct MachineHealth {
   uint64_t samples[4] = {0, 0, 0, 0};
 };
 
+/// `--out DIR [--lidars a,b] [--no-pcd] [--clouds K] [--machines a,b] [--lost-after S]`;
+/// `config_file` must be empty (there is none).
+Result<Options> parse_args(const std::string& config_file, const std::vector<std::string>& args);
+
 class RecorderNode {
  public:
-  static Result<std::unique_ptr<RecorderNode>> create(std::shared_ptr<bus::Participant> bus,
-                                                      const Options& options);
+  RecorderNode(Options options, std::shared_ptr<bus::Participant> bus);
   ~RecorderNode();
+  /// Creates the output folder and files, subscribes.
+  Status start();
+  /// Prints a progress line every 5 s until io::shutdown_requested(), then stop().
+  void run();
+  /// Unsubscribes and closes (flushes) every file; idempotent.
   void stop();
   /// Counts so far (for progress lines): assembled, conditioned, frames, poses.
   std::string progress() const;
@@ -60,7 +74,6 @@ class RecorderNode {
   MachineHealth health() const;
 
  private:
-  RecorderNode(std::shared_ptr<bus::Participant> bus, Options options);
   Status open_files();
   void on_cloud(const std::string& kind, const msg::PointCloud2& cloud);
   void on_frame(const msg::ScanFrame& frame);
