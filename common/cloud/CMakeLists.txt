@@ -10,6 +10,7 @@ set(cloud_sources
     src/voxel.cpp
     src/cells.cpp
     src/chain.cpp
+    src/live.cpp
     src/coverage.cpp
     src/simd.cpp)
 set(cloud_public_libs pitsense::core pitsense::msgs pitsense::config Eigen3::Eigen)

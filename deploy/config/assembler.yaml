@@ -36,15 +36,28 @@ sweep:
   max_yaw_span_deg: 360.0         # ... or after this much yaw
   idle_timeout_s: 1.0             # no frame for this long (wall time): the sweep ends (end of input)
   flush_on_shutdown: true         # SIGINT/SIGTERM: publish the partial sweep
+  # Early end (optional keys, absent = off): the swing stopped = |yaw rate| below this, the
+  # rate measured over stop_rate_window_s of pose samples, for stop_hold_s. One cut where the
+  # first still window began; re-armed after moving for stop_hold_s. 0: off.
+  stop_rate_deg_s: 0.0
+  stop_rate_window_s: 0.1
+  stop_hold_s: 0.05
 queues:
   max_pose_wait_s: 0.5            # a frame waits this long (wall time) for the poses after it (> fit_window_s)
   max_waiting_frames: 200         # frames waiting for poses (oldest dropped, counted)
   max_pending_frames: 6000        # transformed frames not yet in a published sweep
   max_output_sweeps: 4            # completed sweeps not yet published
+  max_live_frames: 200            # live frames not yet published (optional)
+live:                             # the live path (optional section; absent = off)
+  enabled: true                   # every frame once more on topics.live_frames, for the live cloud
+  pose: bracketing                # bracketing: linear between the samples around its beams, as soon
+                                  # as they exist (never extrapolated) | final: the sweep's pose
+  stall_warn_s: 0.1               # [s] a frame unbracketed this long: pose stall, diagnostics WARN
 topics:
   pose: /pitsense/pose
   frame_prefix: /pitsense/lidar/  # + <id> + /frame
   cloud: /pitsense/cloud/assembled
+  live_frames: /pitsense/cloud/live_frames  # live path: one PointCloud2 per frame (frame = number)
   diagnostics: /pitsense/diagnostics
   tf_static: /tf_static           # base_link -> lidar_<id> from lidars[] (transient local)
 output:

@@ -4,6 +4,15 @@ topics:
   input: /pitsense/cloud/assembled      # PointCloud2, one sweep (DESIGN §3)
   output: /pitsense/cloud/conditioned   # PointCloud2, same fields and header
   diagnostics: /pitsense/diagnostics
+  live_input: /pitsense/cloud/live_frames  # PointCloud2, one frame each (the assembler's live path)
+  live_output: /pitsense/cloud/live     # PointCloud2, the live window (same fields)
+live:                             # the live cloud (common/cloud/README.md "Live cloud"); optional
+  enabled: true
+  window_s: 2.0                   # [s] frames this far before the newest are in the window
+  rate_hz: 10.0                   # [Hz] ticks: condition what arrived, publish the window if changed
+  reorder_frames: 4               # a frame up to this many behind its LiDAR's newest is still taken;
+                                  # a frame's points are final this many frames after its context
+  stall_warn_s: 0.5               # [s] no live frame this long (after they flowed): WARN, frozen
 diagnostics_period_s: 1.0         # [s] diagnostics also follow every conditioned cloud
 queue_depth: 2                    # clouds waiting; beyond it the oldest is dropped (counted)
 coverage_max_gap_s: 0.5           # [s] a longer hole between received sweeps is reported as

@@ -84,6 +84,12 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     s.max_duration = Duration::from_seconds(n.get<double>("max_duration_s", {0.1, 600}));
     s.max_yaw_span_deg = n.get<double>("max_yaw_span_deg", {1, 3600});
     s.idle_timeout = Duration::from_seconds(n.get<double>("idle_timeout_s", {0.01, 600}));
+    // Early end when the swing stops (optional keys; absent: off).
+    s.stop_rate_deg_s = n.get_optional<double>("stop_rate_deg_s", {0, 360}).value_or(0.0);
+    s.stop_rate_window = Duration::from_seconds(
+        n.get_optional<double>("stop_rate_window_s", {1e-3, 10}).value_or(0.1));
+    s.stop_hold =
+        Duration::from_seconds(n.get_optional<double>("stop_hold_s", {0, 10}).value_or(0.05));
     c.flush_on_shutdown = n.get<bool>("flush_on_shutdown");
     n.finish();
   }
@@ -93,6 +99,14 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     core.max_waiting_frames = n.get<unsigned>("max_waiting_frames", {1, 1e6});
     core.max_pending_frames = n.get<unsigned>("max_pending_frames", {1, 1e6});
     core.max_output_sweeps = n.get<unsigned>("max_output_sweeps", {1, 1000});
+    core.max_live_frames = n.get_optional<unsigned>("max_live_frames", {1, 1e6}).value_or(200);
+    n.finish();
+  }
+  if (root.has("live")) {  // the live path (optional section; absent: off)
+    config::Node n = root.child("live");
+    core.live.enabled = n.get<bool>("enabled");
+    core.live.bracketing = n.get_enum("pose", {"bracketing", "final"}) == "bracketing";
+    core.live.stall_warn = Duration::from_seconds(n.get<double>("stall_warn_s", {1e-3, 60}));
     n.finish();
   }
   {
@@ -102,7 +116,10 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     c.cloud_topic = n.get<std::string>("cloud");
     c.diagnostics_topic = n.get<std::string>("diagnostics");
     c.tf_static_topic = n.get<std::string>("tf_static");
+    if (core.live.enabled) c.live_frames_topic = n.get<std::string>("live_frames");
+    else c.live_frames_topic = n.get_optional<std::string>("live_frames").value_or("");
     const std::pair<const char*, const std::string*> topics[] = {
+        {"live_frames", &c.live_frames_topic},
         {"tf_static", &c.tf_static_topic},
         {"pose", &c.pose_topic},
         {"frame_prefix", &c.frame_prefix},
@@ -161,6 +178,12 @@ Status AssemblerNode::start() {
   auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));
   if (!dp.ok()) return dp.error();
   diag_pub_ = std::move(dp.value());
+  if (cfg_.core.live.enabled) {
+    // Small (one frame each), best kept in order and complete: a reliable stream.
+    auto lp = bus_->advertise<msg::PointCloud2>(cfg_.live_frames_topic, bus::qos::stream(50));
+    if (!lp.ok()) return lp.error();
+    live_pub_ = std::move(lp.value());
+  }
   // The assembler owns the mounts (lidars[]), so it publishes them: tf2's /tf_static QoS
   // (reliable, transient local, depth 1), sent once; a late joiner gets it from the history.
   auto tp = bus_->advertise<msg::TFMessage>(cfg_.tf_static_topic, bus::qos::state());
@@ -184,15 +207,49 @@ Status AssemblerNode::start() {
 }
 
 void AssemblerNode::on_pose(const msg::Odometry& o) {
-  std::lock_guard<std::mutex> lock(mu_);
-  core_.add_pose(assembly::pose_sample_from_odometry(o), SteadyTime::now());
-  for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    core_.add_pose(assembly::pose_sample_from_odometry(o), SteadyTime::now());
+    for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+    for (auto& f : core_.take_live_frames()) live_outbox_.push_back(std::move(f));
+  }
+  publish_live();  // a pose usually brackets the frames that waited for it
 }
 
 void AssemblerNode::on_frame(const msg::ScanFrame& f) {
-  std::lock_guard<std::mutex> lock(mu_);
-  core_.add_frame(f, SteadyTime::now());
-  for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    core_.add_frame(f, SteadyTime::now());
+    for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+    for (auto& l : core_.take_live_frames()) live_outbox_.push_back(std::move(l));
+  }
+  publish_live();
+}
+
+void AssemblerNode::publish_live() {
+  if (!live_pub_) return;
+  std::lock_guard<std::mutex> pub_lock(live_pub_mu_);
+  std::vector<assembly::LiveFrameOut> ready;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ready.swap(live_outbox_);
+  }
+  for (const auto& lf : ready) {
+    const assembly::FrameCloud& fc = lf.cloud;
+    cloud::Cloud c;
+    c.organized = true;
+    c.reserve(fc.size());
+    const auto seq = static_cast<uint32_t>(lf.seq);
+    for (size_t k = 0; k < fc.size(); ++k) {
+      c.push_back(fc.xyz[k], fc.intensity[k], fc.lidar, fc.echo[k], seq, fc.beam[k], fc.dt_s[k]);
+    }
+    msg::Header h;
+    h.stamp = fc.stamp;
+    h.frame_id = cfg_.frame_id;
+    const Status st = live_pub_->publish(cloud::to_pointcloud2(c, h));
+    std::lock_guard<std::mutex> lock(mu_);
+    st.ok() ? ++live_published_ : ++publish_errors_;
+  }
 }
 
 assembly::AssemblerCounters AssemblerNode::counters() {
@@ -232,6 +289,13 @@ void AssemblerNode::publish_ready() {
 
 void AssemblerNode::publish_diagnostics() {
   const assembly::AssemblerCounters n = counters();
+  bool live_stalled = false;
+  uint64_t live_published = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    live_stalled = live_stalled_;
+    live_published = live_published_;
+  }
   msg::DiagnosticArray a;
   a.header.stamp = UtcTime{std::chrono::duration_cast<std::chrono::nanoseconds>(
                                std::chrono::system_clock::now().time_since_epoch())
@@ -242,8 +306,13 @@ void AssemblerNode::publish_diagnostics() {
   const bool trouble = n.frames_extrapolation_refused + n.frames_dropped_overflow +
                            n.sweeps_dropped_overflow + publish_errors_ >
                        0;
-  s.level = trouble ? msg::DiagnosticStatus::kWarn : msg::DiagnosticStatus::kOk;
+  s.level = trouble || live_stalled ? msg::DiagnosticStatus::kWarn : msg::DiagnosticStatus::kOk;
   s.message = trouble ? "frames or sweeps dropped (see values)" : "ok";
+  if (live_stalled) {
+    s.message = std::string("pose stream stalled: live cloud frozen (no pose brackets the "
+                            "newest frames; never extrapolated beyond max_extrapolation_s)") +
+                (trouble ? "; frames or sweeps dropped (see values)" : "");
+  }
   auto kv = [&](const char* k, uint64_t v) { s.values.push_back({k, std::to_string(v)}); };
   kv("poses_received", n.poses_received);
   kv("poses_duplicate", n.poses_duplicate);
@@ -277,6 +346,13 @@ void AssemblerNode::publish_diagnostics() {
   kv("cuts_idle", n.cuts_idle);
   kv("cuts_flush", n.cuts_flush);
   kv("cuts_suppressed", n.cuts_suppressed);
+  kv("cuts_stop", n.cuts_stop);
+  kv("live_frames", n.live_frames);
+  kv("live_frames_published", live_published);
+  kv("live_frames_sweep_pose", n.live_frames_sweep_pose);
+  kv("live_frames_dropped", n.live_frames_dropped);
+  kv("live_stalls", n.live_stalls);
+  kv("live_stalled", live_stalled ? 1 : 0);
   a.status.push_back(std::move(s));
   if (diag_pub_) (void)diag_pub_->publish(a);
 }
@@ -290,7 +366,16 @@ void AssemblerNode::run() {
       std::lock_guard<std::mutex> lock(mu_);
       core_.poll(now);
       for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+      for (auto& f : core_.take_live_frames()) live_outbox_.push_back(std::move(f));
+      const bool stalled = core_.live_stalled(now);
+      if (stalled && !live_stalled_) {
+        std::cerr << "pitsense-assembler: pose stream stalled: a frame has waited "
+                  << cfg_.core.live.stall_warn.seconds()
+                  << " s for the poses bracketing it; the live cloud is frozen" << std::endl;
+      }
+      live_stalled_ = stalled;
     }
+    publish_live();
     publish_ready();
     if (now >= next_diag) {
       publish_diagnostics();
@@ -302,7 +387,9 @@ void AssemblerNode::run() {
     std::lock_guard<std::mutex> lock(mu_);
     core_.flush(SteadyTime::now());
     for (auto& s : core_.take_sweeps()) outbox_.push_back(std::move(s));
+    for (auto& f : core_.take_live_frames()) live_outbox_.push_back(std::move(f));
   }
+  publish_live();
   publish_ready();
   publish_diagnostics();
 }

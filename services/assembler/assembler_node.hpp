@@ -23,6 +23,7 @@ struct NodeConfig {
   bool flush_on_shutdown = true;
   std::string pose_topic, frame_prefix, cloud_topic, diagnostics_topic, frame_id;
   std::string tf_static_topic;  ///< base_link -> lidar_<id> from the mounts, transient local
+  std::string live_frames_topic;  ///< live path: one PointCloud2 per frame (live.enabled)
   std::string base_frame_id;    ///< parent of the mounts (the pose's child frame, base_link)
   double diagnostics_period_s = 1.0;
 };
@@ -46,12 +47,19 @@ class AssemblerNode {
 
  private:
   void publish_ready();
+  /// Live frames ready: one PointCloud2 each (frame = frame number), published at once.
+  void publish_live();
 
   NodeConfig cfg_;
   std::shared_ptr<bus::Participant> bus_;
   std::mutex mu_;
   assembly::SweepAssembler core_;
   std::vector<assembly::Sweep> outbox_;
+  std::vector<assembly::LiveFrameOut> live_outbox_;
+  std::unique_ptr<bus::Publisher<msg::PointCloud2>> live_pub_;
+  std::mutex live_pub_mu_;  // live_pub_ from the pose/frame callbacks and run()
+  uint64_t live_published_ = 0;
+  bool live_stalled_ = false;
   std::unique_ptr<bus::Publisher<msg::PointCloud2>> cloud_pub_;
   std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
   std::unique_ptr<bus::Publisher<msg::TFMessage>> tf_static_pub_;

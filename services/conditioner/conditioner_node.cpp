@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <thread>
 #include <utility>
 
 #include "pitsense/cloud/pointcloud2.hpp"
@@ -29,6 +30,12 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
     c.input_topic = t.get<std::string>("input");
     c.output_topic = t.get<std::string>("output");
     c.diagnostics_topic = t.get<std::string>("diagnostics");
+    c.live_input_topic = t.get_optional<std::string>("live_input").value_or("");
+    c.live_output_topic = t.get_optional<std::string>("live_output").value_or("");
+    for (const auto* k : {"live_input", "live_output"}) {
+      const std::string& v = std::string(k) == "live_input" ? c.live_input_topic : c.live_output_topic;
+      if (!v.empty() && v[0] != '/') t.error(k, "must be an absolute ROS topic name ('/...')");
+    }
     for (const auto* k : {"input", "output", "diagnostics"}) {
       const std::string& v = std::string(k) == "input"    ? c.input_topic
                              : std::string(k) == "output" ? c.output_topic
@@ -44,6 +51,21 @@ Result<NodeConfig> parse_config(const config::Document& doc) {
       root.get_optional<int>("prefault_heap_mib", {0, static_cast<double>(kMaxPrefaultBytes >> 20)})
           .value_or(0));
   c.chain = cloud::parse_chain_config(root.child("chain"));
+  if (root.has("live")) {  // optional section; absent: no live cloud
+    config::Node l = root.child("live");
+    c.live_enabled = l.get<bool>("enabled");
+    c.live.window = Duration::from_seconds(l.get<double>("window_s", {0.05, 60}));
+    c.live_rate_hz = l.get<double>("rate_hz", {0.1, 100});
+    c.live.reorder_frames = l.get<int>("reorder_frames", {0, 100});
+    c.live_stall_warn_s = l.get<double>("stall_warn_s", {0.01, 60});
+    l.finish();
+  }
+  if (c.live_enabled && c.live_input_topic.empty()) {
+    root.error("topics.live_input", "required when live.enabled");
+  }
+  if (c.live_enabled && c.live_output_topic.empty()) {
+    root.error("topics.live_output", "required when live.enabled");
+  }
   root.finish();
   if (!r.ok()) return r.as_error();
   return c;
@@ -129,11 +151,91 @@ msg::DiagnosticArray Conditioner::diagnostics(UtcTime stamp) const {
   return a;
 }
 
+LiveStage::LiveStage(cloud::LiveConditioner live, std::string frame_id)
+    : live_(std::move(live)), frame_id_(std::move(frame_id)) {}
+
+void LiveStage::add(const msg::PointCloud2& pc) {
+  auto c = cloud::from_pointcloud2(pc);
+  if (!c.ok() || !c->organized) {
+    ++malformed_;
+    last_error_ = c.ok() ? "live frame without frame/beam fields" : c.error().to_string();
+    return;
+  }
+  if (c->size() == 0) {  // the assembler sends no empty frames; nothing to condition
+    ++empty_;
+    return;
+  }
+  cloud::LiveFrame f;
+  f.lidar = c->lidar[0];
+  f.seq = static_cast<int64_t>(c->frame[0]);  // the assembler's frame number (mod 2^32)
+  for (size_t i = 1; i < c->size(); ++i) {
+    if (c->lidar[i] != f.lidar || c->frame[i] != c->frame[0]) {
+      ++malformed_;
+      last_error_ = "live frame mixes LiDARs or frame numbers";
+      return;
+    }
+  }
+  f.stamp = pc.header.stamp;
+  f.points = std::move(c).value();
+  const cloud::LiveAdd a = live_.add_frame(std::move(f));
+  if (a == cloud::LiveAdd::kAccepted || a == cloud::LiveAdd::kOutOfOrder) changed_ = true;
+}
+
+bool LiveStage::tick(msg::PointCloud2* out) {
+  if (!changed_) return false;
+  changed_ = false;
+  if (Status st = live_.update(); !st.ok()) last_error_ = "chain failed: " + st.error().to_string();
+  msg::Header h;
+  h.frame_id = frame_id_;
+  const cloud::Cloud w = live_.window(&h.stamp);
+  window_points_ = w.size();
+  *out = cloud::to_pointcloud2(w, h);
+  return true;
+}
+
+msg::DiagnosticStatus LiveStage::diagnostics(bool frozen, uint64_t published) const {
+  const cloud::LiveCounters& n = live_.counters();
+  msg::DiagnosticStatus s;
+  s.name = "pitsense-conditioner-live";
+  s.hardware_id = "conditioner";
+  const bool trouble = n.frames_late + n.frames_duplicate + n.chain_errors + malformed_ > 0;
+  s.level = frozen || trouble ? msg::DiagnosticStatus::kWarn : msg::DiagnosticStatus::kOk;
+  s.message = frozen ? "live cloud frozen: no new frame (pose stall or no input)" : "ok";
+  if (trouble) s.message += "; frames refused (see values)";
+  if (n.gaps > 0) s.message += "; " + std::to_string(n.frames_missing) + " frame(s) missing";
+  auto kv = [&](const std::string& k, uint64_t v) { s.values.push_back({k, std::to_string(v)}); };
+  kv("frames_received", n.frames_received);
+  kv("frames_accepted", n.frames_accepted);
+  kv("frames_out_of_order", n.frames_out_of_order);
+  kv("frames_duplicate", n.frames_duplicate);
+  kv("frames_late", n.frames_late);
+  kv("frames_malformed", malformed_);
+  kv("frames_empty", empty_);
+  kv("gaps", n.gaps);
+  kv("frames_missing", n.frames_missing);
+  kv("frames_final", n.frames_final);
+  kv("updates", n.updates);
+  kv("frames_conditioned", n.frames_conditioned);
+  kv("points_conditioned", n.points_conditioned);
+  kv("chain_errors", n.chain_errors);
+  kv("window_points", window_points_);
+  kv("clouds_published", published);
+  kv("frozen", frozen ? 1 : 0);
+  kv("context_frames", static_cast<uint64_t>(live_.context_frames()));
+  s.values.push_back({"last_error", last_error_});
+  return s;
+}
+
 ConditionerNode::ConditionerNode(NodeConfig cfg, std::shared_ptr<bus::Participant> bus)
     : cfg_(std::move(cfg)),
       bus_(std::move(bus)),
       coverage_(Duration::from_seconds(cfg_.coverage_max_gap_s)),
-      core_(cfg_.chain) {}
+      core_(cfg_.chain) {
+  if (cfg_.live_enabled) {
+    auto l = cloud::LiveConditioner::create(cfg_.chain, cfg_.live);
+    if (l.ok()) live_.emplace(std::move(l).value(), "site");
+  }
+}
 
 Status ConditionerNode::start() {
   if (cfg_.prefault_heap_mib > 0) {
@@ -159,6 +261,26 @@ Status ConditionerNode::start() {
   auto dp = bus_->advertise<msg::DiagnosticArray>(cfg_.diagnostics_topic, bus::qos::stream(50));
   if (!dp.ok()) return dp.error();
   diag_pub_ = std::move(dp).value();
+  if (live_) {
+    auto lp = bus_->advertise<msg::PointCloud2>(cfg_.live_output_topic, bus::qos::cloud(2));
+    if (!lp.ok()) return lp.error();
+    live_pub_ = std::move(lp).value();
+    auto ls = bus_->subscribe<msg::PointCloud2>(
+        cfg_.live_input_topic, bus::qos::stream(50), [this](const msg::PointCloud2& pc) {
+          {
+            std::lock_guard<std::mutex> lock(live_mu_);
+            live_queue_.push_back(pc);
+            while (live_queue_.size() > 400) {  // 8 s of two 25 Hz LiDARs: the thread is gone
+              live_queue_.pop_front();
+              ++live_queue_dropped_;
+            }
+            live_last_frame_ = SteadyTime::now();
+            live_seen_ = true;
+          }
+        });
+    if (!ls.ok()) return ls.error();
+    live_sub_ = std::move(ls).value();
+  }
   auto sub = bus_->subscribe<msg::PointCloud2>(
       cfg_.input_topic, bus::qos::cloud(),
       [this](const msg::PointCloud2& pc) { on_cloud(pc); });
@@ -208,10 +330,57 @@ void ConditionerNode::publish_diagnostics() {
     core_.set_coverage(coverage_.counters());
     a = core_.diagnostics(utc_now());
   }
+  if (live_) {
+    std::lock_guard<std::mutex> lock(live_mu_);
+    msg::DiagnosticStatus s = live_->diagnostics(live_frozen_, live_published_);
+    s.values.push_back({"frames_dropped_queue", std::to_string(live_queue_dropped_)});
+    if (live_queue_dropped_ > 0) s.level = msg::DiagnosticStatus::kWarn;
+    a.status.push_back(std::move(s));
+  }
   (void)diag_pub_->publish(a);
 }
 
+void ConditionerNode::live_loop() {
+  // Ticks at rate_hz: condition what arrived, publish the window when it changed. Its own
+  // thread, so a sweep being conditioned on run()'s thread never delays the live cloud.
+  const Duration period = Duration::from_seconds(1.0 / cfg_.live_rate_hz);
+  SteadyTime next = SteadyTime::now() + period;
+  while (!io::shutdown_requested()) {
+    const SteadyTime now = SteadyTime::now();
+    if (now < next) {
+      std::this_thread::sleep_for(std::chrono::nanoseconds((next - now).ns));
+      continue;
+    }
+    next = next + period;
+    if (next < now) next = now + period;  // fell behind: no burst of catch-up ticks
+    std::optional<msg::PointCloud2> out;
+    bool frozen_now = false, was_frozen = false;
+    {
+      std::lock_guard<std::mutex> lock(live_mu_);
+      for (const auto& pc : live_queue_) live_->add(pc);
+      live_queue_.clear();
+      msg::PointCloud2 w;
+      if (live_->tick(&w)) out = std::move(w);
+      was_frozen = live_frozen_;
+      frozen_now = live_seen_ && SteadyTime::now() - live_last_frame_ >=
+                                     Duration::from_seconds(cfg_.live_stall_warn_s);
+      live_frozen_ = frozen_now;
+    }
+    if (frozen_now && !was_frozen) {
+      std::cerr << "pitsense-conditioner: live cloud frozen: no live frame for "
+                << cfg_.live_stall_warn_s << " s" << std::endl;
+    }
+    if (out) {
+      const bool ok = live_pub_->publish(*out).ok();
+      std::lock_guard<std::mutex> lock(live_mu_);
+      if (ok) ++live_published_;
+    }
+  }
+}
+
 void ConditionerNode::run() {
+  std::thread live_thread;
+  if (live_) live_thread = std::thread([this] { live_loop(); });
   const auto period = std::chrono::duration<double>(cfg_.diagnostics_period_s);
   auto next_diag = std::chrono::steady_clock::now();
   while (!io::shutdown_requested()) {
@@ -247,6 +416,8 @@ void ConditionerNode::run() {
     }
   }
   sub_.reset();  // no more callbacks
+  live_sub_.reset();
+  if (live_thread.joinable()) live_thread.join();
   publish_diagnostics();
 }
 

@@ -22,6 +22,7 @@
 #include "pitsense/bus/bus.hpp"
 #include "pitsense/cloud/chain.hpp"
 #include "pitsense/cloud/coverage.hpp"
+#include "pitsense/cloud/live.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/core/result.hpp"
 
@@ -34,6 +35,12 @@ struct NodeConfig {
   size_t queue_depth = 2;  // clouds waiting to be conditioned; the oldest is dropped beyond
   double coverage_max_gap_s = 0.5;  // a longer hole between received sweeps = sweep lost upstream
   size_t prefault_heap_mib = 0;     // heap touched at start (pitsense/core/memory.hpp); optional
+  // The live cloud (cloud/live.hpp): optional section `live`, absent = off.
+  bool live_enabled = false;
+  std::string live_input_topic, live_output_topic;
+  cloud::LiveParams live;
+  double live_rate_hz = 10.0;
+  double live_stall_warn_s = 0.5;  // no live frame this long after they flowed: WARN (frozen)
 };
 
 /// Reads and validates deploy/config/conditioner.yaml; errors are "file:key: reason" lines.
@@ -76,6 +83,30 @@ class Conditioner {
   cloud::CoverageCounters coverage_;
 };
 
+/// The middleware-free core of the live cloud: per-frame PointCloud2 in (the assembler's live
+/// frames: frame = frame number), the window out as a PointCloud2 (same fields as the sweep
+/// cloud, header.stamp = the oldest frame's stamp, frame = frame number).
+class LiveStage {
+ public:
+  LiveStage(cloud::LiveConditioner live, std::string frame_id);
+  /// Decodes and adds one frame (malformed or empty clouds are counted and refused).
+  void add(const msg::PointCloud2& frame);
+  /// Conditions what arrived; true with the window in *out when anything changed.
+  bool tick(msg::PointCloud2* out);
+  [[nodiscard]] const cloud::LiveCounters& counters() const { return live_.counters(); }
+  [[nodiscard]] uint64_t malformed() const { return malformed_; }
+  [[nodiscard]] uint64_t empty() const { return empty_; }
+  /// DiagnosticStatus "pitsense-conditioner-live"; WARN when frozen, or frames were dropped.
+  [[nodiscard]] msg::DiagnosticStatus diagnostics(bool frozen, uint64_t published) const;
+
+ private:
+  cloud::LiveConditioner live_;
+  std::string frame_id_;
+  bool changed_ = false;
+  uint64_t malformed_ = 0, empty_ = 0, window_points_ = 0;
+  std::string last_error_;
+};
+
 class ConditionerNode {
  public:
   ConditionerNode(NodeConfig cfg, std::shared_ptr<bus::Participant> bus);
@@ -88,6 +119,7 @@ class ConditionerNode {
 
  private:
   void publish_diagnostics();
+  void live_loop();  // the live cloud's thread: rate_hz ticks
 
   NodeConfig cfg_;
   std::shared_ptr<bus::Participant> bus_;
@@ -103,6 +135,15 @@ class ConditionerNode {
   std::unique_ptr<bus::Publisher<msg::PointCloud2>> cloud_pub_;
   std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
   std::unique_ptr<bus::Subscription> sub_;
+  // Live cloud: live_mu_ guards live_queue_ (the bus callback) and live_ (its thread).
+  std::mutex live_mu_;
+  std::deque<msg::PointCloud2> live_queue_;
+  uint64_t live_queue_dropped_ = 0, live_published_ = 0;
+  SteadyTime live_last_frame_;
+  bool live_seen_ = false, live_frozen_ = false;
+  std::optional<LiveStage> live_;
+  std::unique_ptr<bus::Publisher<msg::PointCloud2>> live_pub_;
+  std::unique_ptr<bus::Subscription> live_sub_;
 };
 
 }  // namespace pitsense::conditioner

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cinttypes>
 #include <filesystem>
+#include <algorithm>
 #include <iostream>
 
+#include "pitsense/cloud/pointcloud2.hpp"
 #include "pitsense/io/pcd.hpp"
 
 namespace pitsense::recorder {
@@ -64,6 +66,13 @@ Result<std::unique_ptr<RecorderNode>> RecorderNode::create(std::shared_ptr<bus::
       return s.error();
     }
   }
+  // The live cloud: per cloud and LiDAR, the newest point's time (live.csv; no PCD: 10 Hz).
+  if (auto s = add(p.subscribe<msg::PointCloud2>(
+          "/pitsense/cloud/live", bus::qos::cloud(2),
+          [self](const msg::PointCloud2& c) { self->on_live(c); }));
+      !s.ok()) {
+    return s.error();
+  }
   for (const auto& id : options.lidar_ids) {
     if (auto s = add(p.subscribe<msg::ScanFrame>("/pitsense/lidar/" + id + "/frame",
                                                  bus::qos::stream(50),
@@ -105,7 +114,8 @@ Status RecorderNode::open_files() {
   pose_csv_ = open("pose.csv",
                    "stamp_ns,x,y,z,qx,qy,qz,qw,var_x,var_y,var_z,var_yaw,yaw_rad,recv_steady_ns\n");
   diag_jsonl_ = open("diagnostics.jsonl", nullptr);
-  if (!clouds_csv_ || !frames_csv_ || !pose_csv_ || !diag_jsonl_) {
+  live_csv_ = open("live.csv", "recv_steady_ns,stamp_ns,points,lidar,newest_point_ns\n");
+  if (!clouds_csv_ || !frames_csv_ || !pose_csv_ || !diag_jsonl_ || !live_csv_) {
     return make_error("io", "cannot create output files", options_.out_dir);
   }
   return Ok{};
@@ -114,7 +124,7 @@ Status RecorderNode::open_files() {
 void RecorderNode::stop() {
   subs_.clear();  // no callbacks after this
   std::lock_guard lock(mutex_);
-  for (std::FILE** f : {&clouds_csv_, &frames_csv_, &pose_csv_, &diag_jsonl_}) {
+  for (std::FILE** f : {&clouds_csv_, &frames_csv_, &pose_csv_, &diag_jsonl_, &live_csv_}) {
     if (*f) std::fclose(*f);
     *f = nullptr;
   }
@@ -144,6 +154,26 @@ void RecorderNode::on_cloud(const std::string& kind, const msg::PointCloud2& clo
     ++write_errors_;
     std::cerr << "recorder: " << s.error().to_string() << "\n";
   }
+}
+
+void RecorderNode::on_live(const msg::PointCloud2& pc) {
+  const int64_t recv_steady = SteadyTime::now().ns;
+  auto c = cloud::from_pointcloud2(pc);
+  if (!c.ok()) return;
+  std::vector<int64_t> newest(256, INT64_MIN);
+  for (size_t i = 0; i < c->size(); ++i) {
+    const int64_t t = pc.header.stamp.ns + static_cast<int64_t>(std::llround(c->time_offset[i] * 1e9));
+    newest[c->lidar[i]] = std::max(newest[c->lidar[i]], t);
+  }
+  std::lock_guard lock(mutex_);
+  if (!live_csv_) return;
+  for (size_t l = 0; l < newest.size(); ++l) {
+    if (newest[l] == INT64_MIN) continue;
+    const std::string id = l < options_.lidar_ids.size() ? options_.lidar_ids[l] : std::to_string(l);
+    std::fprintf(live_csv_, "%" PRId64 ",%" PRId64 ",%u,%s,%" PRId64 "\n", recv_steady,
+                 pc.header.stamp.ns, pc.width * pc.height, id.c_str(), newest[l]);
+  }
+  std::fflush(live_csv_);
 }
 
 void RecorderNode::on_frame(const msg::ScanFrame& f) {

@@ -46,6 +46,7 @@ class RecorderNode {
   Status open_files();
   void on_cloud(const std::string& kind, const msg::PointCloud2& cloud);
   void on_frame(const msg::ScanFrame& frame);
+  void on_live(const msg::PointCloud2& cloud);
   void on_pose(const msg::Odometry& odom);
   void on_diagnostics(const msg::DiagnosticArray& diag);
 
@@ -56,6 +57,7 @@ class RecorderNode {
   std::FILE* frames_csv_ = nullptr;
   std::FILE* pose_csv_ = nullptr;
   std::FILE* diag_jsonl_ = nullptr;
+  std::FILE* live_csv_ = nullptr;
   std::map<int64_t, int> sweep_index_;  // cloud stamp -> sweep number
   uint64_t assembled_ = 0, conditioned_ = 0, frames_ = 0, poses_ = 0, write_errors_ = 0;
   std::vector<std::unique_ptr<bus::Subscription>> subs_;

@@ -26,6 +26,7 @@
 #include "pitsense/cloud/voxel.hpp"
 #include "pitsense/config/config.hpp"
 #include "pitsense/eval/heights.hpp"
+#include "pitsense/eval/latency.hpp"
 #include "pitsense/eval/retention.hpp"
 #include "pitsense/io/pcd.hpp"
 #include "pitsense/sim/scene.hpp"
@@ -712,6 +713,35 @@ int main(int argc, char** argv) {
                                           "conditioned cloud at the recorder (same host clock)"}};
     }
   }
+  // Live cloud: per frame, arrival -> first live cloud holding it (common/eval/latency.hpp).
+  {
+    const Csv live = read_csv(dir + "/live.csv");
+    const int lr = live.col("recv_steady_ns"), ll = live.col("lidar"), ln = live.col("newest_point_ns");
+    const int fl = frames.col("lidar"), fs_ = frames.col("stamp_ns"), fr = frames.col("recv_steady_ns");
+    if (lr >= 0 && ll >= 0 && ln >= 0 && fl >= 0 && fs_ >= 0 && fr >= 0) {
+      std::vector<eval::FrameArrival> fa;
+      std::vector<eval::LiveCloudArrival> la;
+      for (const auto& r : frames.rows) fa.push_back({r[fl], std::stoll(r[fs_]), std::stoll(r[fr])});
+      for (const auto& r : live.rows) la.push_back({std::stoll(r[lr]), r[ll], std::stoll(r[ln])});
+      const eval::LiveLatency lat = eval::live_frame_latency(fa, la);
+      std::vector<double> ms;
+      std::ofstream csv(dir + "/live_latency.csv");
+      csv << "t_s,lidar,latency_ms\n";
+      for (const auto& f : lat.frames) {
+        ms.push_back(f.ms());
+        csv << static_cast<double>(f.frame.recv_ns - lat.frames.front().frame.recv_ns) * 1e-9 << ","
+            << f.frame.lidar << "," << f.ms() << "\n";
+      }
+      const eval::LatencyStats st = eval::summarize(ms);
+      if (st.n > 0) {
+        rep["live_latency_ms"] = {{"p50", r3(st.p50, 10)}, {"p99", r3(st.p99, 10)},
+                                  {"max", r3(st.max, 10)}, {"frames", st.n},
+                                  {"unmatched", lat.unmatched},
+                                  {"definition", "arrival of a frame at the recorder -> first live "
+                                                 "cloud holding it at the recorder (same host clock)"}};
+      }
+    }
+  }
   // Per-stage conditioning time and throughput, from the conditioner's diagnostics (published
   // after every cloud; one record per new clouds_conditioned value).
   {
@@ -880,6 +910,11 @@ int main(int argc, char** argv) {
       md << "\n\n";
     }
     md << "![latency](latency.png)\n";
+  }
+  if (rep.contains("live_latency_ms")) {
+    md << "\nLive cloud: frame in → in a live cloud: p50 " << rep["live_latency_ms"]["p50"]
+       << " ms, p99 " << rep["live_latency_ms"]["p99"] << " ms, max " << rep["live_latency_ms"]["max"]
+       << " ms over " << rep["live_latency_ms"]["frames"] << " frames.\n\n![live latency](live_latency.png)\n";
   }
   if (!errors.empty() || !failures.empty()) {
     md << "\n## Problems\n\n```\n" << failures << errors << "```\n";

@@ -3,7 +3,7 @@
 
 usage: plots.py DIR      (DIR holds report.json, assembled-NNNN.pcd, conditioned-NNNN.pcd,
                           interpolation.csv written by pitsense-report)
-Writes DIR/heights.png, compression.png, interpolation.png, latency.png, cloud.png.
+Writes DIR/heights.png, compression.png, interpolation.png, latency.png, live_latency.png, cloud.png.
 Only matplotlib and numpy (Debian python3-matplotlib, python3-numpy)."""
 import json
 import os
@@ -145,6 +145,27 @@ def latency_plot(d):
     plt.close(fig)
 
 
+def live_latency_plot(d):
+    path = os.path.join(d, "live_latency.csv")
+    if not os.path.exists(path):
+        return
+    data = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding=None))
+    if data.size == 0:
+        return
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for lidar in sorted(set(data["lidar"])):
+        m = data["lidar"] == lidar
+        ax.plot(data["t_s"][m], data["latency_ms"][m], ".", ms=2, label=str(lidar))
+    ax.axhline(100, color="k", lw=0.8, ls="--", label="target 100 ms")
+    ax.set_xlabel("time since the first frame [s]")
+    ax.set_ylabel("ms")
+    ax.set_title("Live cloud: frame in -> in a live cloud")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "live_latency.png"), dpi=110)
+    plt.close(fig)
+
+
 def cloud_plot(rep, d):
     idx = rep.get("reported_sweep")
     if idx is not None:
@@ -189,6 +210,7 @@ def main():
     compression_plot(rep, d)
     interpolation_plot(d)
     latency_plot(d)
+    live_latency_plot(d)
     cloud_plot(rep, d)
     return 0
 

@@ -25,6 +25,8 @@ const char* to_string(SweepEnd e) {
       return "idle";
     case SweepEnd::kFlush:
       return "flush";
+    case SweepEnd::kStop:
+      return "stop";
   }
   return "?";
 }
@@ -53,6 +55,12 @@ Result<SweepAssembler> SweepAssembler::create(AssemblerConfig c) {
   if (c.sweep.max_duration.ns <= 0) bad("sweep.max_duration: must be > 0");
   if (!(c.sweep.max_yaw_span_deg > 0)) bad("sweep.max_yaw_span_deg: must be > 0");
   if (c.sweep.idle_timeout.ns <= 0) bad("sweep.idle_timeout: must be > 0");
+  if (!(c.sweep.stop_rate_deg_s >= 0)) bad("sweep.stop_rate_deg_s: must be >= 0");
+  if (c.sweep.stop_rate_deg_s > 0 && c.sweep.stop_rate_window.ns <= 0) {
+    bad("sweep.stop_rate_window: must be > 0");
+  }
+  if (c.sweep.stop_hold.ns < 0) bad("sweep.stop_hold: negative");
+  if (c.max_live_frames < 1) bad("queue bounds must be >= 1");
   if (c.max_pose_wait.ns < 0) bad("max_pose_wait: negative");
   if (c.interpolation.method == InterpolationMethod::kLocalFit &&
       c.max_pose_wait <= c.interpolation.fit_window) {
@@ -69,6 +77,11 @@ Result<SweepAssembler> SweepAssembler::create(AssemblerConfig c) {
 SweepAssembler::SweepAssembler(AssemblerConfig config)
     : config_(std::move(config)),
       history_(config_.interpolation),
+      live_history_([&] {
+        InterpolationConfig l = config_.interpolation;
+        l.method = InterpolationMethod::kLinear;
+        return l;
+      }()),
       transformer_(config_.deskew, config_.echo, config_.edge),
       lidars_(config_.lidars.size()) {}
 
@@ -87,8 +100,33 @@ std::vector<Sweep> SweepAssembler::take_sweeps() {
   return v;
 }
 
+std::vector<LiveFrameOut> SweepAssembler::take_live_frames() {
+  std::vector<LiveFrameOut> v;
+  v.reserve(live_out_.size());
+  for (auto& f : live_out_) v.push_back(std::move(f));
+  live_out_.clear();
+  return v;
+}
+
+bool SweepAssembler::live_stalled(SteadyTime now) const {
+  if (!config_.live.enabled) return false;
+  return std::any_of(waiting_.begin(), waiting_.end(), [&](const Waiting& w) {
+    return !w.live_done && now - w.arrived >= config_.live.stall_warn;
+  });
+}
+
+void SweepAssembler::push_live(LiveFrameOut f) {
+  ++counters_.live_frames;
+  live_out_.push_back(std::move(f));
+  while (live_out_.size() > config_.max_live_frames) {
+    live_out_.pop_front();
+    ++counters_.live_frames_dropped;
+  }
+}
+
 void SweepAssembler::add_pose(const PoseSample& pose, SteadyTime now) {
   ++counters_.poses_received;
+  if (config_.live.enabled) (void)live_history_.push(pose);
   switch (history_.push(pose)) {
     case PushResult::kDuplicate:
       ++counters_.poses_duplicate;
@@ -135,12 +173,20 @@ void SweepAssembler::add_frame(const msg::ScanFrame& f, SteadyTime now) {
     poll(now);
     return;
   }
+  // Frame number: the newest frame's, plus scan periods from its stamp (a lost frame leaves a
+  // hole; drift between the stamps and the nominal period does not accumulate).
+  int64_t seq = 0;
+  if (ls.seen) {
+    const double period = f.scan_period_s > 0 ? f.scan_period_s : 1.0;
+    seq = ls.newest_seq + std::llround((f.header.stamp - ls.newest_stamp).seconds() / period);
+  }
   if (!ls.seen || f.header.stamp > ls.newest_stamp) {
     ls.newest_stamp = f.header.stamp;
     ls.newest_mid = mid;
+    ls.newest_seq = seq;
   }
   ls.seen = true;
-  waiting_.push_back(Waiting{f, static_cast<uint8_t>(idx), mid, now, false});
+  waiting_.push_back(Waiting{f, static_cast<uint8_t>(idx), mid, now, false, seq});
   process_waiting(now, false);
   while (waiting_.size() > config_.max_waiting_frames) {
     waiting_.pop_front();
@@ -227,6 +273,8 @@ void SweepAssembler::segment(const PoseSample& s, SteadyTime now) {
       cut = true;
     }
   }
+  // The stop rule sees every sample (its rate window), whatever the other rules did.
+  if (r.stop_rate_deg_s > 0 && segment_stop(s, now)) cut = true;
   if (!cut) {
     if (s.stamp - g.start >= r.max_duration) {
       push_cut(s.stamp, yaw, SweepEnd::kMaxDuration, now);
@@ -236,8 +284,54 @@ void SweepAssembler::segment(const PoseSample& s, SteadyTime now) {
   }
 }
 
+// Early end: |yaw rate| below the threshold for stop_hold -> one cut where the first still
+// window began (the yaw change over [t - window, t] is the rate's measure, so that window's
+// start is where the swing was last seen moving faster).
+bool SweepAssembler::segment_stop(const PoseSample& s, SteadyTime now) {
+  Segmenter& g = seg_;
+  const SweepRules& r = config_.sweep;
+  auto& q = g.rate_samples;
+  q.emplace_back(s.stamp, s.yaw_rad);
+  while (q.size() > 2 && s.stamp - q[1].first >= r.stop_rate_window) q.pop_front();
+  const Duration span = s.stamp - q.front().first;
+  if (q.size() < 2 || span < r.stop_rate_window) return false;  // no full window yet
+  const double rate = std::abs(s.yaw_rad - q.front().second) / span.seconds() / kDeg;
+  const bool still = rate < r.stop_rate_deg_s;
+  if (!g.stopped) {
+    if (!still) {
+      g.still_pending = false;
+      return false;
+    }
+    if (!g.still_pending) {
+      g.still_pending = true;
+      g.still_since = s.stamp;
+      g.still_cut_t = q.front().first;
+      g.still_cut_yaw = q.front().second;
+    }
+    if (s.stamp - g.still_since < r.stop_hold) return false;
+    g.stopped = true;
+    g.moving_pending = false;
+    push_cut(g.still_cut_t, g.still_cut_yaw, SweepEnd::kStop, now);
+    return true;
+  }
+  if (still) {
+    g.moving_pending = false;
+    return false;
+  }
+  if (!g.moving_pending) {
+    g.moving_pending = true;
+    g.moving_since = s.stamp;
+  }
+  if (s.stamp - g.moving_since >= r.stop_hold) {
+    g.stopped = false;
+    g.still_pending = false;
+  }
+  return false;
+}
+
 void SweepAssembler::push_cut(UtcTime t, double yaw, SweepEnd reason, SteadyTime now) {
-  const bool motion = reason == SweepEnd::kReversal || reason == SweepEnd::kDwell;
+  const bool motion =
+      reason == SweepEnd::kReversal || reason == SweepEnd::kDwell || reason == SweepEnd::kStop;
   if (motion && seg_.have_cut && t - seg_.last_cut_t < config_.sweep.min_duration) {
     ++counters_.cuts_suppressed;
     return;
@@ -261,6 +355,9 @@ void SweepAssembler::push_cut(UtcTime t, double yaw, SweepEnd reason, SteadyTime
     case SweepEnd::kMaxSpan:
       ++counters_.cuts_max_span;
       break;
+    case SweepEnd::kStop:
+      ++counters_.cuts_stop;
+      break;
     default:
       break;
   }
@@ -272,6 +369,18 @@ void SweepAssembler::process_waiting(SteadyTime now, bool force) {
     const bool expired = force || now - it->arrived >= config_.max_pose_wait;
     FrameCloud fc;
     const LidarMount& mount = config_.lidars[it->lidar];
+    if (config_.live.enabled && config_.live.bracketing && !it->live_done) {
+      // The live path: as soon as the samples bracketing every beam exist, never extrapolated.
+      FrameCloud lc;
+      if (transformer_.transform(it->frame, it->lidar, mount, live_history_, false, &lc) ==
+          FrameStatus::kOk) {
+        it->live_done = true;
+        push_live(LiveFrameOut{std::move(lc), it->seq, it->arrived, false});
+      } else if (!it->stall_counted && now - it->arrived >= config_.live.stall_warn) {
+        it->stall_counted = true;
+        ++counters_.live_stalls;
+      }
+    }
     FrameStatus st = transformer_.transform(it->frame, it->lidar, mount, history_, false, &fc);
     if (st == FrameStatus::kRefused || (st == FrameStatus::kWait && expired)) {
       st = transformer_.transform(it->frame, it->lidar, mount, history_, true, &fc);
@@ -293,6 +402,13 @@ void SweepAssembler::process_waiting(SteadyTime now, bool force) {
     } else {
       ++counters_.frames_assembled;
       if (fc.extrapolated_knots > 0) ++counters_.frames_extrapolated;
+      if (config_.live.enabled && !it->live_done) {
+        // Unbracketed until now (a pose stall, or bracketing off): the sweep path's pose,
+        // extrapolated at most max_extrapolation.
+        if (config_.live.bracketing) ++counters_.live_frames_sweep_pose;
+        push_live(LiveFrameOut{fc, it->seq, it->arrived, fc.extrapolated_knots > 0});
+        it->live_done = true;
+      }
       counters_.beams += fc.beams;
       counters_.points += fc.size();
       counters_.values_invalid += fc.invalid;

@@ -1,5 +1,6 @@
 pitsense_gtest(NAME assembly_unit_test
   SOURCES pose_test.cpp local_fit_test.cpp geometry_test.cpp edge_test.cpp sweep_test.cpp
+    live_sweep_test.cpp
     interpolation_study_test.cpp
   LIBS pitsense::assembly
   LABELS unit)

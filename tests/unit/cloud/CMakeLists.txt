@@ -1,6 +1,7 @@
 find_package(nlohmann_json REQUIRED)
 set(cloud_test_sources test_pointcloud2.cpp test_coverage.cpp test_outliers.cpp test_bilateral.cpp
-  test_voxel.cpp test_chain.cpp test_neighbours.cpp test_eigen3.cpp test_range_aware.cpp)
+  test_voxel.cpp test_chain.cpp test_neighbours.cpp test_eigen3.cpp test_range_aware.cpp
+  test_live.cpp)
 pitsense_gtest(NAME cloud_unit_tests
   SOURCES ${cloud_test_sources}
   LIBS pitsense::cloud nlohmann_json::nlohmann_json

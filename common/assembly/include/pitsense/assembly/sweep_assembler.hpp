@@ -59,6 +59,32 @@ struct SweepRules {
   Duration max_duration = Duration::from_seconds(20.0);
   double max_yaw_span_deg = 360.0;
   Duration idle_timeout = Duration::from_seconds(1.0);  // in `now` (steady) time
+  // Early end ("stop"): the swing stops when |yaw rate| < stop_rate_deg_s for stop_hold; the
+  // rate is the yaw change over the samples of the last stop_rate_window. One cut at the start
+  // of the first still window; the rule re-arms once the rate stays above the threshold for
+  // stop_hold. 0 = off.
+  double stop_rate_deg_s = 0.0;
+  Duration stop_rate_window = Duration::from_ms(100);
+  Duration stop_hold = Duration::from_ms(50);
+};
+
+// The live path (the live cloud, common/cloud/live.hpp): every frame once more, as soon as
+// the pose samples bracketing its beams exist (linear interpolation between them, never
+// extrapolated), instead of after the sweep path's wait for final poses (local fit: a sample
+// past the last beam + fit_window). bracketing = false: the sweep path's frame (final pose).
+struct LiveOutput {
+  bool enabled = false;
+  bool bracketing = true;
+  Duration stall_warn = Duration::from_ms(100);  // a frame unbracketed this long: pose stall
+};
+
+/// A frame for the live path: its per-LiDAR frame number (+1 per scan period from the stamps,
+/// so a lost frame leaves a hole) and when it arrived.
+struct LiveFrameOut {
+  FrameCloud cloud;
+  int64_t seq = 0;
+  SteadyTime arrived;
+  bool extrapolated = false;  // its pose was extrapolated (within max_extrapolation)
 };
 
 struct AssemblerConfig {
@@ -72,9 +98,11 @@ struct AssemblerConfig {
   size_t max_waiting_frames = 200;                  // frames waiting for poses
   size_t max_pending_frames = 4000;  // transformed frames not yet in an emitted sweep
   size_t max_output_sweeps = 8;      // completed sweeps not yet taken
+  LiveOutput live;
+  size_t max_live_frames = 200;      // live frames not yet taken
 };
 
-enum class SweepEnd { kReversal, kDwell, kMaxDuration, kMaxSpan, kIdle, kFlush };
+enum class SweepEnd { kReversal, kDwell, kMaxDuration, kMaxSpan, kIdle, kFlush, kStop };
 const char* to_string(SweepEnd e);
 
 struct Sweep {
@@ -105,7 +133,12 @@ struct AssemblerCounters {
   uint64_t sweeps_partial_start = 0;  // emitted sweeps with partial_start (see Sweep)
   uint64_t cuts_reversal = 0, cuts_dwell = 0, cuts_max_duration = 0, cuts_max_span = 0;
   uint64_t cuts_idle = 0, cuts_flush = 0;
-  uint64_t cuts_suppressed = 0;  // reversal/dwell cuts within sweep.min_duration of the previous
+  uint64_t cuts_suppressed = 0;  // reversal/dwell/stop cuts within sweep.min_duration of the previous
+  uint64_t cuts_stop = 0;        // early end: the swing stopped (SweepRules::stop_rate_deg_s)
+  uint64_t live_frames = 0;      // frames handed to the live path
+  uint64_t live_frames_sweep_pose = 0;  // ... with the sweep path's pose (unbracketed until then)
+  uint64_t live_frames_dropped = 0;     // live queue full (oldest dropped)
+  uint64_t live_stalls = 0;      // times a frame stayed unbracketed for live.stall_warn
 };
 
 class SweepAssembler {
@@ -123,6 +156,11 @@ class SweepAssembler {
 
   /// Completed sweeps in order, moved out.
   std::vector<Sweep> take_sweeps();
+  /// Frames for the live path in the order they became ready, moved out.
+  std::vector<LiveFrameOut> take_live_frames();
+  /// True while a frame has waited longer than live.stall_warn for the poses bracketing it
+  /// (a pose stream stall: the live cloud is frozen).
+  [[nodiscard]] bool live_stalled(SteadyTime now) const;
 
   [[nodiscard]] const AssemblerCounters& counters() const { return counters_; }
   [[nodiscard]] const AssemblerConfig& config() const { return config_; }
@@ -141,6 +179,9 @@ class SweepAssembler {
     UtcTime mid;
     SteadyTime arrived;
     bool waited = false;
+    int64_t seq = 0;
+    bool live_done = false;
+    bool stall_counted = false;
   };
   struct Cut {
     UtcTime t;
@@ -153,6 +194,7 @@ class SweepAssembler {
     UtcTime newest_stamp;
     UtcTime newest_mid;
     std::deque<UtcTime> recent;  // recent stamps for duplicate detection (bounded)
+    int64_t newest_seq = 0;      // frame number of newest_stamp (live path)
   };
   struct Segmenter {
     bool started = false;
@@ -167,9 +209,17 @@ class SweepAssembler {
     bool in_dwell = false;  // the still period since anchor_t is a dwell (its cut is pushed)
     bool have_cut = false;  // a cut since start-up / the last idle or flush end
     UtcTime last_cut_t;
+    // early end (stop rule)
+    std::deque<std::pair<UtcTime, double>> rate_samples;  // the last stop_rate_window
+    bool stopped = false;      // a stop cut was made; re-armed when moving for stop_hold
+    bool still_pending = false, moving_pending = false;
+    UtcTime still_since, moving_since, still_cut_t;
+    double still_cut_yaw = 0;
   };
 
   void segment(const PoseSample& s, SteadyTime now);
+  bool segment_stop(const PoseSample& s, SteadyTime now);
+  void push_live(LiveFrameOut f);
   void push_cut(UtcTime t, double yaw, SweepEnd reason, SteadyTime now);
   void process_waiting(SteadyTime now, bool force);
   void emit_ready(SteadyTime now);
@@ -177,6 +227,8 @@ class SweepAssembler {
 
   AssemblerConfig config_;
   PoseHistory history_;
+  PoseHistory live_history_;  // the same samples, linear (the live path's bracketing pose)
+  std::deque<LiveFrameOut> live_out_;
   FrameTransformer transformer_;
   AssemblerCounters counters_;
   std::vector<LidarState> lidars_;
