@@ -177,6 +177,7 @@ void LiveStage::add(const msg::PointCloud2& pc) {
   }
   f.stamp = pc.header.stamp;
   f.points = std::move(c).value();
+  frame_id_ = pc.header.frame_id;  // the window is in the frames' frame (site)
   const cloud::LiveAdd a = live_.add_frame(std::move(f));
   if (a == cloud::LiveAdd::kAccepted || a == cloud::LiveAdd::kOutOfOrder) changed_ = true;
 }
@@ -233,7 +234,7 @@ ConditionerNode::ConditionerNode(NodeConfig cfg, std::shared_ptr<bus::Participan
       core_(cfg_.chain) {
   if (cfg_.live_enabled) {
     auto l = cloud::LiveConditioner::create(cfg_.chain, cfg_.live);
-    if (l.ok()) live_.emplace(std::move(l).value(), "site");
+    if (l.ok()) live_.emplace(std::move(l).value(), std::string{});
   }
 }
 

@@ -88,6 +88,7 @@ class Conditioner {
 /// cloud, header.stamp = the oldest frame's stamp, frame = frame number).
 class LiveStage {
  public:
+  /// frame_id: until the first frame names its own (the window takes the frames' frame_id).
   LiveStage(cloud::LiveConditioner live, std::string frame_id);
   /// Decodes and adds one frame (malformed or empty clouds are counted and refused).
   void add(const msg::PointCloud2& frame);

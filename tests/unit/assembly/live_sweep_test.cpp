@@ -16,7 +16,6 @@ namespace {
 using namespace test;  // NOLINT
 
 SteadyTime steady(double t_s) { return SteadyTime{1'000'000'000'000 + std::llround(t_s * 1e9)}; }
-double steady_s(SteadyTime t) { return static_cast<double>(t.ns - 1'000'000'000'000) * 1e-9; }
 
 AssemblerConfig two_lidars() {
   AssemblerConfig c;
@@ -82,6 +81,16 @@ PoseSample ramp_then_stop(double t) {
   return s;
 }
 
+// The first sweep ending after `after_s` (the rest before a ramp is a stop of its own).
+const Emitted& first_after(const std::vector<Emitted>& out, double after_s) {
+  for (const auto& e : out) {
+    if (since_t0(e.sweep.end) > after_s) return e;
+  }
+  static const Emitted none{};
+  ADD_FAILURE() << "no sweep ends after " << after_s << " s";
+  return none;
+}
+
 AssemblerConfig with_stop(double rate, double window_s, double hold_s) {
   AssemblerConfig c = two_lidars();
   c.sweep.stop_rate_deg_s = rate;
@@ -98,12 +107,18 @@ AssemblerConfig with_stop(double rate, double window_s, double hold_s) {
 TEST(SweepStop, ASharpStopIsCutWhereTheLastMovingWindowEnded) {
   auto a = SweepAssembler::create(with_stop(3.0, 0.1, 0.05));
   ASSERT_TRUE(a.ok());
-  const auto out = drive(*a, ramp_then_stop, 3.0);
-  ASSERT_GE(out.size(), 2u);
+  const auto all = drive(*a, ramp_then_stop, 3.0);
+  // The rest before the ramp (0..0.5 s) is a stop too: a first sweep of one frame ending at the
+  // first full rate window (0.01 s).
+  ASSERT_GE(all.size(), 3u);
+  EXPECT_EQ(all[0].sweep.reason, SweepEnd::kStop);
+  EXPECT_NEAR(since_t0(all[0].sweep.end), 0.01, 1e-6);
+  const Emitted& e = first_after(all, 1.0);
+  const std::vector<Emitted> out = {e};
   EXPECT_EQ(out[0].sweep.reason, SweepEnd::kStop);
   EXPECT_NEAR(since_t0(out[0].sweep.end), 1.49, 1e-6);
   EXPECT_NEAR(out[0].sweep.yaw_end_rad / kDeg, 19.8, 1e-9);
-  EXPECT_EQ(a->counters().cuts_stop, 1u);
+  EXPECT_EQ(a->counters().cuts_stop, 2u);
   EXPECT_EQ(a->counters().cuts_dwell, 0u);  // the dwell's cut came within min_duration: dropped
   // Emitted once every LiDAR has a frame past the cut and the frames before it have their
   // poses: the cut is known at 1.66 s; both LiDARs' frames past 1.49 s arrived by then.
@@ -112,29 +127,27 @@ TEST(SweepStop, ASharpStopIsCutWhereTheLastMovingWindowEnded) {
 
   // The same profile without the stop rule: the dwell rule's cut, at least 0.1 s later.
   auto b = SweepAssembler::create(two_lidars());
-  const auto ref = drive(*b, ramp_then_stop, 3.0);
-  ASSERT_GE(ref.size(), 2u);
-  EXPECT_EQ(ref[0].sweep.reason, SweepEnd::kDwell);
-  EXPECT_GE(ref[0].at_s - out[0].at_s, 0.05);
-  std::printf("emitted: stop rule at %.3f s, dwell rule at %.3f s\n", out[0].at_s, ref[0].at_s);
+  const auto ref_all = drive(*b, ramp_then_stop, 3.0);
+  const Emitted& ref = first_after(ref_all, 1.0);
+  EXPECT_EQ(ref.sweep.reason, SweepEnd::kDwell);
+  EXPECT_GE(ref.at_s - out[0].at_s, 0.05);
+  std::printf("emitted: stop rule at %.3f s, dwell rule at %.3f s\n", out[0].at_s, ref.at_s);
 }
 
 TEST(SweepStop, ThresholdAndHoldAreHonoured) {
   // 2°/s is not below 1.9°/s: the first still window is at 1.60 s (rate 0), start 1.50 s.
   auto a = SweepAssembler::create(with_stop(1.9, 0.1, 0.05));
   const auto out = drive(*a, ramp_then_stop, 3.0);
-  ASSERT_GE(out.size(), 1u);
-  EXPECT_EQ(out[0].sweep.reason, SweepEnd::kStop);
-  EXPECT_NEAR(since_t0(out[0].sweep.end), 1.50, 1e-6);
+  EXPECT_EQ(first_after(out, 1.0).sweep.reason, SweepEnd::kStop);
+  EXPECT_NEAR(since_t0(first_after(out, 1.0).sweep.end), 1.50, 1e-6);
   // A rate window of 0.2 s: first below 2.5°/s at 1.68 s (0.4° over 0.2 s = 2°/s; at 1.67 s
   // 0.6°/0.2 s = 3°/s is not), start 1.48 s.
   auto b = SweepAssembler::create(with_stop(2.5, 0.2, 0.05));
   const auto o2 = drive(*b, ramp_then_stop, 3.0);
-  ASSERT_GE(o2.size(), 1u);
-  EXPECT_NEAR(since_t0(o2[0].sweep.end), 1.48, 1e-6);
+  EXPECT_NEAR(since_t0(first_after(o2, 1.0).sweep.end), 1.48, 1e-6);
   // Off (0): the dwell rule as before.
   auto c = SweepAssembler::create(with_stop(0.0, 0.1, 0.05));
-  EXPECT_EQ(drive(*c, ramp_then_stop, 3.0)[0].sweep.reason, SweepEnd::kDwell);
+  EXPECT_EQ(first_after(drive(*c, ramp_then_stop, 3.0), 1.0).sweep.reason, SweepEnd::kDwell);
   EXPECT_EQ(c->counters().cuts_stop, 0u);
 }
 

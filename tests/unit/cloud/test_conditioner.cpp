@@ -2,6 +2,7 @@
 // diagnostics, malformed clouds rejected and counted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <string>
 
@@ -118,4 +119,56 @@ TEST(CloudConditioner, CoverageGapsMakeTheDiagnosticsWarnAndNameTheHole) {
   EXPECT_EQ(value(d, "coverage_gaps"), "1");
   EXPECT_EQ(value(d, "coverage_sweeps"), "2");
   EXPECT_EQ(value(d, "coverage_last_gap_s").substr(0, 3), "3.0");
+}
+
+// The live cloud's core (LiveStage): the shipped config turns it on with its topics; per-frame
+// PointCloud2 in, the window out; malformed and mixed frames refused and counted.
+TEST(CloudConditioner, LiveStageConditionsFramesIntoAWindow) {
+  const auto c = shipped();
+  EXPECT_TRUE(c.live_enabled);
+  EXPECT_EQ(c.live_input_topic, "/pitsense/cloud/live_frames");
+  EXPECT_EQ(c.live_output_topic, "/pitsense/cloud/live");
+  EXPECT_DOUBLE_EQ(c.live.window.seconds(), 2.0);
+  EXPECT_DOUBLE_EQ(c.live_rate_hz, 10.0);
+  auto live = pc::LiveConditioner::create(c.chain, c.live);
+  ASSERT_TRUE(live.ok());
+  cn::LiveStage stage(std::move(live).value(), "");
+  pc::testing::SweepParams p;
+  p.target_points = 12000;
+  p.frame_step_deg = 0.4;
+  p.lidars = 1;
+  const pc::Cloud sweep = pc::testing::sweep(p);
+  uint32_t frames = 0;
+  for (uint32_t f : sweep.frame) frames = std::max(frames, f + 1);
+  for (uint32_t f = 0; f < frames; ++f) {
+    std::vector<bool> keep(sweep.size());
+    for (size_t i = 0; i < sweep.size(); ++i) keep[i] = sweep.frame[i] == f;
+    pc::Cloud one = sweep;
+    one.filter(keep);
+    pitsense::msg::Header h;
+    h.stamp = pitsense::UtcTime::from_seconds(1.8e9 + 0.04 * f);
+    h.frame_id = "site";
+    stage.add(pc::to_pointcloud2(one, h));
+  }
+  pitsense::msg::PointCloud2 out;
+  ASSERT_TRUE(stage.tick(&out));
+  EXPECT_FALSE(stage.tick(&out));  // nothing new: nothing to publish
+  EXPECT_EQ(out.header.frame_id, "site");
+  auto w = pc::from_pointcloud2(out);
+  ASSERT_TRUE(w.ok());
+  EXPECT_TRUE(w->organized);
+  EXPECT_GT(w->size(), sweep.size() / 2);
+  EXPECT_LE(w->size(), sweep.size());
+  EXPECT_EQ(stage.counters().frames_accepted, frames);
+  // A cloud mixing two frame numbers, and one without frame/beam: refused, counted, WARN.
+  pc::Cloud mixed = sweep;
+  pitsense::msg::Header h;
+  stage.add(pc::to_pointcloud2(mixed, h));
+  mixed.organized = false;
+  stage.add(pc::to_pointcloud2(mixed, h));
+  EXPECT_EQ(stage.malformed(), 2u);
+  const auto d = stage.diagnostics(false, 1);
+  EXPECT_EQ(d.level, pitsense::msg::DiagnosticStatus::kWarn);
+  const auto frozen = stage.diagnostics(true, 1);
+  EXPECT_NE(frozen.message.find("frozen"), std::string::npos);
 }

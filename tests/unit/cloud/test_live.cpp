@@ -167,11 +167,32 @@ TEST(CloudLive, FinalFramesAreByteIdenticalToTheSweepChain) {
 // With the whole sweep chain: the live cloud has no grid stage. Frames farther than the context
 // from any point the grid stage removes are byte-identical to the sweep chain before voxel
 // compression, and with nothing removed the voxel stage over the live frames (in the sweep's
-// order) gives the conditioned sweep cloud's bytes.
+// order) gives the conditioned sweep cloud's bytes. A small isolated cluster (2 beams x 2 frames
+// in the sky: below min_component_points and min_component_frames) is what the grid stage
+// removes and the local stages keep: it is in the live cloud and not in the sweep cloud.
 TEST(CloudLive, DiffersFromTheSweepChainOnlyNearGridOutliers) {
   const pc::ChainConfig shipped = pc::testing::load_shipped_chain();
-  for (double outliers : {0.0, 0.003}) {
-    const pc::Cloud sweep = test_sweep(outliers);
+  for (bool cluster : {false, true}) {
+    pc::Cloud sweep = test_sweep();
+    if (cluster) {
+      auto frames = split(sweep);
+      for (int f = 30; f <= 31; ++f) {
+        pc::Cloud& c = frames[{0, f}];
+        for (int b = 500; b < 502; ++b) {
+          c.push_back(Eigen::Vector3f(0.05f * (b - 500), 0.05f * (f - 30), 32.0f), 1.0f, 0, 0,
+                      static_cast<uint32_t>(f), static_cast<uint16_t>(b), c.time_offset.at(0));
+        }
+      }
+      pc::Cloud rebuilt;  // the sweep's order: lidar-major, frames ascending, beams ascending
+      rebuilt.organized = true;
+      for (const auto& [k, c] : frames) {
+        for (size_t i = 0; i < c.size(); ++i) {
+          rebuilt.push_back(c.xyz[i], c.intensity[i], c.lidar[i], c.echo[i], c.frame[i], c.beam[i],
+                            c.time_offset[i]);
+        }
+      }
+      sweep = rebuilt;
+    }
     auto keep = pc::grid_outliers(sweep, shipped.grid_outliers, 1);
     ASSERT_TRUE(keep.ok());
     std::set<Key> removed;
@@ -214,23 +235,27 @@ TEST(CloudLive, DiffersFromTheSweepChainOnlyNearGridOutliers) {
           ++near;
           if (!eq) ++differ_near;
         } else {
-          EXPECT_TRUE(eq) << "lidar " << int(l) << " frame " << f << " (outliers " << outliers
-                          << ")";
+          EXPECT_TRUE(eq) << "lidar " << int(l) << " frame " << f;
           ++same;
         }
       }
     }
-    std::printf("outliers %.3f: grid removes %zu points in %zu frames; %zu frames identical, "
+    std::printf("cluster %d: grid removes %zu points in %zu frames; %zu frames identical, "
                 "%zu within %d frames of a removal (%zu of them differ)\n",
-                outliers, static_cast<size_t>(std::count(keep->keep.begin(), keep->keep.end(), false)),
+                int(cluster),
+                static_cast<size_t>(std::count(keep->keep.begin(), keep->keep.end(), false)),
                 removed.size(), same, near, C, differ_near);
-    if (removed.empty()) {
+    if (!cluster) {
+      ASSERT_TRUE(removed.empty());
       auto vox = pc::voxel_compress(concat, shipped.voxel, 1);
       auto full = pc::run_chain(sweep, shipped);
       ASSERT_TRUE(vox.ok() && full.ok());
       EXPECT_TRUE(same_bytes(vox.value(), full->cloud));
     } else {
-      EXPECT_GT(differ_near, 0u);  // the grid stage made a difference, and only there
+      EXPECT_TRUE(removed.count({0, 30}) && removed.count({0, 31}));
+      EXPECT_EQ(differ_near, 2u);  // the cluster's two frames, nothing else
+      EXPECT_EQ(live->frame_points(0, 30)->size(), ref_frames.at({0, 30}).size() + 2);
+      EXPECT_EQ(live->frame_points(0, 31)->size(), ref_frames.at({0, 31}).size() + 2);
       EXPECT_GT(same, 0u);
     }
   }
@@ -257,7 +282,9 @@ TEST(CloudLive, AGapIsCountedAndShownNotBridged) {
       if (l == 0 && f == 20) continue;
       live->add_frame(live_frame(in_frames, {l, f}));
     }
-    if (f % 4 == 0) ASSERT_TRUE(live->update().ok());
+    if (f % 4 == 0) {
+      ASSERT_TRUE(live->update().ok());
+    }
   }
   ASSERT_TRUE(live->update().ok());
   EXPECT_EQ(live->counters().gaps, 1u);
@@ -312,7 +339,9 @@ TEST(CloudLive, OutOfOrderDuplicateAndLateFramesNeverCorruptTheWindow) {
     if (i == 5) {
       EXPECT_EQ(shuffled->add_frame(live_frame(in_frames, {0, 5})), pc::LiveAdd::kDuplicate);
     }
-    if (i % 2 == 1) ASSERT_TRUE(shuffled->update().ok());
+    if (i % 2 == 1) {
+      ASSERT_TRUE(shuffled->update().ok());
+    }
   }
   ASSERT_TRUE(shuffled->update().ok());
   EXPECT_EQ(ooo, 3u);
