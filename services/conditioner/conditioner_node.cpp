@@ -1,5 +1,6 @@
 #include "conditioner_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <thread>
@@ -335,6 +336,14 @@ void ConditionerNode::publish_diagnostics() {
     std::lock_guard<std::mutex> lock(live_mu_);
     msg::DiagnosticStatus s = live_->diagnostics(live_frozen_, live_published_);
     s.values.push_back({"frames_dropped_queue", std::to_string(live_queue_dropped_)});
+    // Time per tick that changed the window: add + condition + window + PointCloud2, then the
+    // bus write (the conditioner's own clock).
+    const double n = static_cast<double>(std::max<uint64_t>(live_ticks_, 1));
+    s.values.push_back({"tick_ms_last", std::to_string(live_tick_ms_last_)});
+    s.values.push_back({"tick_ms_mean", std::to_string(live_tick_ms_sum_ / n)});
+    s.values.push_back({"tick_ms_max", std::to_string(live_tick_ms_max_)});
+    s.values.push_back({"publish_ms_mean", std::to_string(live_publish_ms_sum_ / n)});
+    s.values.push_back({"publish_ms_max", std::to_string(live_publish_ms_max_)});
     if (live_queue_dropped_ > 0) s.level = msg::DiagnosticStatus::kWarn;
     a.status.push_back(std::move(s));
   }
@@ -358,10 +367,18 @@ void ConditionerNode::live_loop() {
     bool frozen_now = false, was_frozen = false;
     {
       std::lock_guard<std::mutex> lock(live_mu_);
+      const SteadyTime t0 = SteadyTime::now();
       for (const auto& pc : live_queue_) live_->add(pc);
       live_queue_.clear();
       msg::PointCloud2 w;
-      if (live_->tick(&w)) out = std::move(w);
+      if (live_->tick(&w)) {
+        out = std::move(w);
+        const double ms = (SteadyTime::now() - t0).seconds() * 1e3;
+        live_tick_ms_last_ = ms;
+        live_tick_ms_max_ = std::max(live_tick_ms_max_, ms);
+        live_tick_ms_sum_ += ms;
+        ++live_ticks_;
+      }
       was_frozen = live_frozen_;
       frozen_now = live_seen_ && SteadyTime::now() - live_last_frame_ >=
                                      Duration::from_seconds(cfg_.live_stall_warn_s);
@@ -372,9 +389,13 @@ void ConditionerNode::live_loop() {
                 << cfg_.live_stall_warn_s << " s" << std::endl;
     }
     if (out) {
+      const SteadyTime t0 = SteadyTime::now();
       const bool ok = live_pub_->publish(*out).ok();
+      const double ms = (SteadyTime::now() - t0).seconds() * 1e3;
       std::lock_guard<std::mutex> lock(live_mu_);
       if (ok) ++live_published_;
+      live_publish_ms_max_ = std::max(live_publish_ms_max_, ms);
+      live_publish_ms_sum_ += ms;
     }
   }
 }

@@ -142,6 +142,9 @@ class ConditionerNode {
   uint64_t live_queue_dropped_ = 0, live_published_ = 0;
   SteadyTime live_last_frame_;
   bool live_seen_ = false, live_frozen_ = false;
+  uint64_t live_ticks_ = 0;
+  double live_tick_ms_last_ = 0, live_tick_ms_max_ = 0, live_tick_ms_sum_ = 0;
+  double live_publish_ms_max_ = 0, live_publish_ms_sum_ = 0;
   std::optional<LiveStage> live_;
   std::unique_ptr<bus::Publisher<msg::PointCloud2>> live_pub_;
   std::unique_ptr<bus::Subscription> live_sub_;
