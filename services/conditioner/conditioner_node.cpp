@@ -270,7 +270,7 @@ Status ConditionerNode::start() {
     auto ls = bus_->subscribe<msg::PointCloud2>(
         cfg_.live_input_topic, bus::qos::stream(50), [this](const msg::PointCloud2& pc) {
           {
-            std::lock_guard<std::mutex> lock(live_mu_);
+            std::lock_guard<std::mutex> lock(live_q_mu_);  // never waits for a tick
             live_queue_.push_back(pc);
             while (live_queue_.size() > 400) {  // 8 s of two 25 Hz LiDARs: the thread is gone
               live_queue_.pop_front();
@@ -333,9 +333,14 @@ void ConditionerNode::publish_diagnostics() {
     a = core_.diagnostics(utc_now());
   }
   if (live_) {
+    uint64_t dropped = 0;
+    {
+      std::lock_guard<std::mutex> q(live_q_mu_);
+      dropped = live_queue_dropped_;
+    }
     std::lock_guard<std::mutex> lock(live_mu_);
     msg::DiagnosticStatus s = live_->diagnostics(live_frozen_, live_published_);
-    s.values.push_back({"frames_dropped_queue", std::to_string(live_queue_dropped_)});
+    s.values.push_back({"frames_dropped_queue", std::to_string(dropped)});
     // Time per tick that changed the window: add + condition + window + PointCloud2, then the
     // bus write (the conditioner's own clock).
     const double n = static_cast<double>(std::max<uint64_t>(live_ticks_, 1));
@@ -344,7 +349,7 @@ void ConditionerNode::publish_diagnostics() {
     s.values.push_back({"tick_ms_max", std::to_string(live_tick_ms_max_)});
     s.values.push_back({"publish_ms_mean", std::to_string(live_publish_ms_sum_ / n)});
     s.values.push_back({"publish_ms_max", std::to_string(live_publish_ms_max_)});
-    if (live_queue_dropped_ > 0) s.level = msg::DiagnosticStatus::kWarn;
+    if (dropped > 0) s.level = msg::DiagnosticStatus::kWarn;
     a.status.push_back(std::move(s));
   }
   (void)diag_pub_->publish(a);
@@ -365,11 +370,19 @@ void ConditionerNode::live_loop() {
     if (next < now) next = now + period;  // fell behind: no burst of catch-up ticks
     std::optional<msg::PointCloud2> out;
     bool frozen_now = false, was_frozen = false;
+    std::deque<msg::PointCloud2> arrived;
+    SteadyTime last_frame;
+    bool seen = false;
+    {
+      std::lock_guard<std::mutex> q(live_q_mu_);
+      arrived.swap(live_queue_);
+      last_frame = live_last_frame_;
+      seen = live_seen_;
+    }
     {
       std::lock_guard<std::mutex> lock(live_mu_);
       const SteadyTime t0 = SteadyTime::now();
-      for (const auto& pc : live_queue_) live_->add(pc);
-      live_queue_.clear();
+      for (const auto& pc : arrived) live_->add(pc);
       msg::PointCloud2 w;
       if (live_->tick(&w)) {
         out = std::move(w);
@@ -380,7 +393,7 @@ void ConditionerNode::live_loop() {
         ++live_ticks_;
       }
       was_frozen = live_frozen_;
-      frozen_now = live_seen_ && SteadyTime::now() - live_last_frame_ >=
+      frozen_now = seen && SteadyTime::now() - last_frame >=
                                      Duration::from_seconds(cfg_.live_stall_warn_s);
       live_frozen_ = frozen_now;
     }

@@ -136,12 +136,17 @@ class ConditionerNode {
   std::unique_ptr<bus::Publisher<msg::PointCloud2>> cloud_pub_;
   std::unique_ptr<bus::Publisher<msg::DiagnosticArray>> diag_pub_;
   std::unique_ptr<bus::Subscription> sub_;
-  // Live cloud: live_mu_ guards live_queue_ (the bus callback) and live_ (its thread).
-  std::mutex live_mu_;
+  // Live cloud: live_q_mu_ guards the queue the bus callback fills (held only to push or swap,
+  // so the callback never waits for a tick); live_mu_ guards live_ and the counters below
+  // (the live thread, diagnostics). The two are never held together.
+  std::mutex live_q_mu_;
   std::deque<msg::PointCloud2> live_queue_;
-  uint64_t live_queue_dropped_ = 0, live_published_ = 0;
+  uint64_t live_queue_dropped_ = 0;
   SteadyTime live_last_frame_;
-  bool live_seen_ = false, live_frozen_ = false;
+  bool live_seen_ = false;
+  std::mutex live_mu_;
+  uint64_t live_published_ = 0;
+  bool live_frozen_ = false;
   uint64_t live_ticks_ = 0;
   double live_tick_ms_last_ = 0, live_tick_ms_max_ = 0, live_tick_ms_sum_ = 0;
   double live_publish_ms_max_ = 0, live_publish_ms_sum_ = 0;
