@@ -220,6 +220,7 @@ msg::DiagnosticStatus LiveStage::diagnostics(bool frozen, uint64_t published) co
   kv("frames_conditioned", n.frames_conditioned);
   kv("points_conditioned", n.points_conditioned);
   kv("chain_errors", n.chain_errors);
+  kv("renumbered", n.renumbered);
   kv("window_points", window_points_);
   kv("clouds_published", published);
   kv("frozen", frozen ? 1 : 0);

@@ -52,6 +52,10 @@ LiveConditioner::LiveConditioner(ChainConfig chain, LiveParams params, int conte
 LiveAdd LiveConditioner::add_frame(LiveFrame f) {
   ++n_.frames_received;
   Lane& lane = lanes_[f.lidar];
+  if (lane.seen && f.seq <= lane.newest && f.stamp > lane.newest_stamp) {
+    ++n_.renumbered;
+    lane = Lane{};
+  }
   // Inserting a frame changes the frames within context_ of it: refused once any is final.
   if (lane.final_below != INT64_MIN && f.seq - context_ < lane.final_below) {
     ++n_.frames_late;
@@ -70,7 +74,10 @@ LiveAdd LiveConditioner::add_frame(LiveFrame f) {
     ++n_.gaps;
     n_.frames_missing += static_cast<uint64_t>(f.seq - lane.newest - 1);
   }
-  if (!lane.seen || f.seq > lane.newest) lane.newest = f.seq;
+  if (!lane.seen || f.seq > lane.newest) {
+    lane.newest = f.seq;
+    lane.newest_stamp = f.stamp;
+  }
   lane.seen = true;
   lane.dirty = true;
   if (!have_stamp_ || f.stamp > newest_stamp_) newest_stamp_ = f.stamp;

@@ -362,6 +362,16 @@ TEST(CloudLive, OutOfOrderDuplicateAndLateFramesNeverCorruptTheWindow) {
   ASSERT_TRUE(shuffled->update().ok());
   EXPECT_EQ(shuffled->counters().frames_late, 2u);
   EXPECT_TRUE(same_bytes(shuffled->window(&s2), a));
+  // The numbering restarts upstream (an assembler restart): frame 0 again, but newer in time.
+  // That LiDAR starts afresh instead of refusing everything as late; the other keeps its frames.
+  pc::LiveFrame again = live_frame(in_frames, {0, 0});
+  again.stamp = kT0 + Duration{(n + 5) * kFramePeriodNs};
+  EXPECT_EQ(shuffled->add_frame(again), pc::LiveAdd::kAccepted);
+  EXPECT_EQ(shuffled->counters().renumbered, 1u);
+  ASSERT_TRUE(shuffled->update().ok());
+  EXPECT_NE(shuffled->frame_points(0, 0), nullptr);
+  EXPECT_EQ(shuffled->frame_points(0, 30), nullptr);
+  EXPECT_NE(shuffled->frame_points(1, n - 1), nullptr);
 }
 
 // The window holds the frames of the last window_s before the newest frame; older frames leave

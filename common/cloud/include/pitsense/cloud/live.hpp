@@ -27,6 +27,9 @@
 // within C are already final is late and dropped (inserting it would change final points);
 // an out-of-order frame within that bound is taken; a missing frame leaves a hole in the frame
 // numbers, which the range-image window sees as an empty row (the window shows the gap).
+// A frame that is newer in time than its LiDAR's newest but not newer in number means the
+// numbering restarted upstream (an assembler restart numbers from 0 again): that LiDAR's frames
+// are dropped and it starts afresh (`renumbered`), instead of refusing every frame as late.
 // Everything is counted (LiveCounters).
 //
 // Threading: none inside; one owner. No clock is read here.
@@ -67,6 +70,8 @@ struct LiveCounters {
   uint64_t frames_final = 0;     // frames whose points will not change any more
   uint64_t updates = 0, frames_conditioned = 0, points_conditioned = 0;
   uint64_t chain_errors = 0;
+  uint64_t renumbered = 0;  // a frame newer in time but not in number (the numbering restarted
+                            // upstream, e.g. an assembler restart): that LiDAR starts afresh
 };
 
 class LiveConditioner {
@@ -104,6 +109,7 @@ class LiveConditioner {
   struct Lane {
     bool seen = false;
     int64_t newest = 0;
+    UtcTime newest_stamp;
     int64_t final_below = INT64_MIN;  // every frame with seq < this is final
     bool dirty = false;
     std::map<int64_t, Slot> frames;
