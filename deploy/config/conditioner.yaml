@@ -3,6 +3,15 @@
 # Topics (common/bus/include/pitsense/bus/topics.hpp): /pitsense/cloud/assembled (PointCloud2,
 # one sweep) in, /pitsense/cloud/conditioned (same fields and header) and /pitsense/diagnostics
 # out; /<machine>/pitsense/... on a host with a machine name (PITSENSE_MACHINE).
+# Live path: /pitsense/cloud/live_frames (one frame each, the assembler's live path) in,
+# /pitsense/cloud/live (the live window, same fields) out.
+live:                             # the live cloud (common/cloud/README.md "Live cloud"); optional
+  enabled: true
+  window_s: 2.0                   # [s] frames this far before the newest are in the window
+  rate_hz: 10.0                   # [Hz] ticks: condition what arrived, publish the window if changed
+  reorder_frames: 4               # a frame up to this many behind its LiDAR's newest is still taken;
+                                  # a frame's points are final this many frames after its context
+  stall_warn_s: 0.5               # [s] no live frame this long (after they flowed): WARN, frozen
 diagnostics_period_s: 1.0         # [s] diagnostics also follow every conditioned cloud
 queue_depth: 2                    # clouds waiting; beyond it the oldest is dropped (counted)
 coverage_max_gap_s: 0.5           # [s] a longer hole between received sweeps is reported as

@@ -115,6 +115,11 @@ std::string render_markdown(json rep, const sim::Scene& scene, const Chosen& ch,
     }
     md << "![latency](latency.png)\n";
   }
+  if (rep.contains("live_latency_ms")) {
+    md << "\nLive cloud: frame in → in a live cloud: p50 " << rep["live_latency_ms"]["p50"]
+       << " ms, p99 " << rep["live_latency_ms"]["p99"] << " ms, max " << rep["live_latency_ms"]["max"]
+       << " ms over " << rep["live_latency_ms"]["frames"] << " frames.\n\n![live latency](live_latency.png)\n";
+  }
   if (!errors.empty() || !failures.empty()) {
     md << "\n## Problems\n\n```\n" << failures << errors << "```\n";
   }

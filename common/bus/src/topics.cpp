@@ -17,7 +17,7 @@ constexpr Qos kSensor{R::kBestEffort, D::kVolatile, 10};
 // multihost loss test lost 1 of 4 clouds at depth 1); late joiners get the last sweeps.
 constexpr Qos kCloud{R::kReliable, D::kTransientLocal, 4};
 
-constexpr std::array<TopicSpec, 12> kTable{{
+constexpr std::array<TopicSpec, 13> kTable{{
     {Topic::kTimeStatus, "/pitsense/time/status", "pitsense_msgs/msg/TimeSyncStatus", kState,
      TopicClass::kState, false, true},
     {Topic::kDiagnostics, "/pitsense/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
@@ -32,6 +32,9 @@ constexpr std::array<TopicSpec, 12> kTable{{
      kCloud, TopicClass::kCloud, false, true},
     {Topic::kCloudLive, "/pitsense/cloud/live", "sensor_msgs/msg/PointCloud2", kCloud,
      TopicClass::kCloud, false, true},
+    // The assembler's live path: one frame each, small, best kept in order and complete.
+    {Topic::kCloudLiveFrames, "/pitsense/cloud/live_frames", "sensor_msgs/msg/PointCloud2",
+     stream(50), TopicClass::kCloud, false, true},
     // tf2's QoS: /tf a stream, /tf_static latched (a late joiner gets every machine's mounts).
     {Topic::kTf, "/tf", "tf2_msgs/msg/TFMessage", stream(100), TopicClass::kPose, false, false},
     {Topic::kTfStatic, "/tf_static", "tf2_msgs/msg/TFMessage", kState, TopicClass::kState, false,

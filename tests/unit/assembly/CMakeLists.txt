@@ -1,5 +1,6 @@
 pitsense_gtest(NAME assembly_unit_test
   SOURCES test_pose.cpp test_local_fit.cpp test_geometry.cpp test_edge.cpp test_sweep.cpp
+    test_live_sweep.cpp
     test_interpolation_study.cpp
   LIBS pitsense::assembly
   LABELS unit)

@@ -37,6 +37,7 @@ enum class Topic {
   kCloudAssembled,    // /pitsense/cloud/assembled         sensor_msgs/msg/PointCloud2
   kCloudConditioned,  // /pitsense/cloud/conditioned       sensor_msgs/msg/PointCloud2
   kCloudLive,         // /pitsense/cloud/live              sensor_msgs/msg/PointCloud2
+  kCloudLiveFrames,   // /pitsense/cloud/live_frames       sensor_msgs/msg/PointCloud2 (one frame)
   kTf,                // /tf                               tf2_msgs/msg/TFMessage (shared)
   kTfStatic,          // /tf_static                        tf2_msgs/msg/TFMessage (shared)
   kLidarFrame,        // /pitsense/lidar/<id>/frame        pitsense_msgs/msg/ScanFrame
