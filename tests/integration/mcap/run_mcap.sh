@@ -92,7 +92,7 @@ grep -q "pitsense-record: stopped" "$work/record.log" || { echo "FAIL: record di
 (( n_asm >= 2 )) || { echo "FAIL: only $n_asm sweeps"; tail "$work/assembler.log"; exit 1; }
 a=$(python3 -c "import math; print(math.cos(math.radians(22.5))*math.sqrt(0.5))")
 b=$(python3 -c "import math; print(math.sin(math.radians(22.5))*math.sqrt(0.5))")
-topics='"/pitsense/time/status","/pitsense/diagnostics","/pitsense/pose","/pitsense/gnss/fix","/pitsense/cloud/assembled","/pitsense/cloud/conditioned","/pitsense/cloud/live","/tf","/tf_static"'  # the topic table (common/bus/include/pitsense/bus/topics.hpp)
+topics='"/pitsense/time/status","/pitsense/diagnostics","/pitsense/pose","/pitsense/gnss/fix","/pitsense/cloud/assembled","/pitsense/cloud/conditioned","/pitsense/cloud/live","/pitsense/cloud/live_frames","/tf","/tf_static"'  # the topic table (common/bus/include/pitsense/bus/topics.hpp)
 for id in left right; do topics+=",\"/pitsense/lidar/$id/frame\",\"/pitsense/lidar/$id/scan\",\"/pitsense/lidar/$id/time/status\""; done
 cat > "$work/expect.json" <<JSON
 {"topics": [$topics],

@@ -49,7 +49,7 @@ TEST(TopicTable, TableIsInEnumOrderAndEveryNameIsUnique) {
     EXPECT_EQ(t[i].per_lidar, std::string_view(t[i].pattern).find("{lidar}") != std::string_view::npos);
     EXPECT_TRUE(seen.insert(std::string(t[i].pattern)).second) << t[i].pattern;
   }
-  EXPECT_EQ(t.size(), 12u);
+  EXPECT_EQ(t.size(), 13u);
 }
 
 TEST(TopicTable, MachineNamespacePrefixesTopicsAndFramesButNotTfOrSite) {
@@ -131,12 +131,12 @@ TEST(TopicTable, MatchReadsNamesBack) {
 
 TEST(TopicTable, MachineTopicsListsTheTableThenEachLidarsTopics) {
   const auto t = bus::machine_topics(bus::Names(), {"left", "right"});
-  ASSERT_EQ(t.size(), 9u + 2 * 3);
+  ASSERT_EQ(t.size(), 10u + 2 * 3);
   EXPECT_EQ(t[0].name, "/pitsense/time/status");
-  EXPECT_EQ(t[9].name, "/pitsense/lidar/left/frame");
-  EXPECT_EQ(t[10].name, "/pitsense/lidar/left/scan");
-  EXPECT_EQ(t[12].name, "/pitsense/lidar/right/frame");
-  EXPECT_EQ(bus::machine_topics(bus::Names(), {}, false).size(), 7u);
+  EXPECT_EQ(t[10].name, "/pitsense/lidar/left/frame");
+  EXPECT_EQ(t[11].name, "/pitsense/lidar/left/scan");
+  EXPECT_EQ(t[13].name, "/pitsense/lidar/right/frame");
+  EXPECT_EQ(bus::machine_topics(bus::Names(), {}, false).size(), 8u);
 }
 
 TEST(TopicTable, MachineListsAreParsedAndCheckedEntryByEntry) {
