@@ -121,10 +121,11 @@ Status RecordNode::start() {
           topics_[i].name, topics_[i].qos, [this, i](const msg::PointCloud2& pc) {
             const uint64_t now = utc_now_ns();
             std::lock_guard lk(mu_);
-            if (pending_clouds_.size() >= kMaxPendingClouds) {
+            if (!pending_clouds_.empty() && pending_bytes_ + pc.data.size() > kMaxPendingBytes) {
               ++clouds_dropped_;
               return;
             }
+            pending_bytes_ += pc.data.size();
             pending_clouds_.push_back({i, now, pc});
           });
       if (!s.ok()) return s.error();
@@ -198,6 +199,7 @@ void RecordNode::encode_pending_clouds() {
       if (pending_clouds_.empty()) return;
       p = std::move(pending_clouds_.front());
       pending_clouds_.pop_front();
+      pending_bytes_ -= p.cloud.data.size();
     }
     // cdr: the vendor's serialization, as for every other topic; protobuf: foxglove.PointCloud.
     Result<std::vector<uint8_t>> bytes = make_error("unset", "");

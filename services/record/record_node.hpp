@@ -71,8 +71,9 @@ class RecordNode {
     uint64_t recv_ns;
     msg::PointCloud2 cloud;
   };
-  std::deque<PendingCloud> pending_clouds_;  // under mu_; at most kMaxPendingClouds
-  static constexpr size_t kMaxPendingClouds = 8;
+  std::deque<PendingCloud> pending_clouds_;  // under mu_; at most kMaxPendingBytes of data
+  size_t pending_bytes_ = 0;
+  static constexpr size_t kMaxPendingBytes = size_t{256} << 20;  // ~12 sweeps of 1M points
   static constexpr int32_t kMinStreamReaderDepth = 2000;  // 10 s of a 200 Hz stream
   uint64_t clouds_dropped_ = 0;  // a cloud arriving with the queue full (counted, not written)
   uint64_t bytes_written_ = 0, write_errors_ = 0;

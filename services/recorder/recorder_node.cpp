@@ -308,7 +308,7 @@ Result<Options> parse_args(const std::string& config_file, const std::vector<std
       o.write_pcd = false;
     } else if (a == "--machines" && i + 1 < args.size()) {
       auto m = bus::parse_machine_list(args[++i], "--machines");
-      if (!m.ok()) return m.error();
+      if (!m.ok()) return make_error("usage", "--machines: " + m.error().message);
       o.machines = std::move(m.value());
     } else if (a == "--clouds" && i + 1 < args.size()) {
       const std::string v = args[++i];

@@ -104,7 +104,8 @@ async function live(path, expectPath) {
     decoded++;
     if (m.type === "sensor_msgs/msg/PointCloud2") {
       const ok = v.header.frame_id === "site" && v.data.length === v.width * v.height * v.point_step &&
-        v.row_step === v.width * v.point_step && v.fields.length > 3 && v.fields[0].name === "x" && v.width > 1000;
+        v.row_step === v.width * v.point_step && v.fields.length > 3 && v.fields[0].name === "x" &&
+        (v.width > 1000 || m.topic.startsWith("/pitsense/cloud/live"));   // a sweep, or a live frame / window
       if (!ok) { bad++; console.log(`bad cloud on ${m.topic}: ${v.header.frame_id} ${v.width}x${v.height} step ${v.point_step} data ${v.data.length}`); }
     }
     if (m.type === "pitsense_msgs/msg/ScanFrame" || m.type === "sensor_msgs/msg/LaserScan") lidarFrames.add(v.header.frame_id);
