@@ -27,17 +27,18 @@ services:
               /pitsense/time/status]
   pose:         # its status is its /pitsense/diagnostics entry
     publish: [/pitsense/pose, /pitsense/gnss/fix, /tf]
-  assembler:    # /tf_static: the LiDAR mounts it assembles with
+  assembler:    # /tf_static: the LiDAR mounts it assembles with; live_frames: the live path
     subscribe: [/pitsense/lidar/*/frame, /pitsense/pose]
-    publish: [/pitsense/cloud/assembled, /tf_static]
-  conditioner:
-    subscribe: [/pitsense/cloud/assembled]
-    publish: [/pitsense/cloud/conditioned]
+    publish: [/pitsense/cloud/assembled, /pitsense/cloud/live_frames, /tf_static]
+  conditioner:  # the sweep cloud, and the live cloud from the live frames
+    subscribe: [/pitsense/cloud/assembled, /pitsense/cloud/live_frames]
+    publish: [/pitsense/cloud/conditioned, /pitsense/cloud/live]
   recorder:     # read-only
-    subscribe: [/pitsense/cloud/assembled, /pitsense/cloud/conditioned, /pitsense/lidar/*/frame,
-                /pitsense/pose, /pitsense/diagnostics]
+    subscribe: [/pitsense/cloud/assembled, /pitsense/cloud/conditioned, /pitsense/cloud/live,
+                /pitsense/lidar/*/frame, /pitsense/pose, /pitsense/diagnostics]
   gateway:      # read-only: the off-shovel consumers' bridge
-    subscribe: [/pitsense/cloud/conditioned, /pitsense/cloud/assembled, /pitsense/pose,
+    subscribe: [/pitsense/cloud/conditioned, /pitsense/cloud/assembled, /pitsense/cloud/live,
+                /pitsense/pose,
                 /pitsense/gnss/fix, /pitsense/lidar/*/scan, /pitsense/time/status,
                 /pitsense/diagnostics, /tf, /tf_static]
   record:       # read-only: pitsense record, every topic to MCAP
