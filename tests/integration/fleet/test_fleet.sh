@@ -65,43 +65,6 @@ fleet_shovel_start() {
 fleet_sim() {   # NAME HOST SCENE: the simulator in the background (bounded)
   mh_spawn "$1" "$2" timeout 200 "$MH_BIN/pitsense-sim" --scene "$3" --quiet --time sim --speed "$MH_SPEED"
 }
-fleet_topology_up() {   # like mh_topology_up, for the hosts of MH_HOSTS only
-  local sw; sw="$(mh_ns sw)"
-  _mh_ns_add sw || { echo "FAIL: cannot create namespaces"; exit 1; }
-  ip -n "$sw" link add br0 type bridge
-  ip -n "$sw" link set br0 up
-  for h in "${MH_HOSTS[@]}"; do
-    _mh_ns_add "$h"
-    ip -n "$sw" link add "p-$h" type veth peer name eth0 netns "$(mh_ns "$h")"
-    ip -n "$sw" link set "p-$h" master br0 up
-    ip -n "$(mh_ns "$h")" addr add "${MH_IP[$h]}/24" dev eth0
-    ip -n "$(mh_ns "$h")" link set eth0 up
-  done
-  ip netns exec "$sw" nft -f - <<'EOF'
-table bridge pitsense {
-  chain forward {
-    type filter hook forward priority 0; policy accept;
-    ether type ip6 drop
-    ip daddr 224.0.0.0/4 counter drop
-  }
-}
-EOF
-  local first="${MH_HOSTS[0]}"
-  for h in "${MH_HOSTS[@]}"; do
-    mh_exec "$h" timeout 5 python3 -c 'import socket,sys
-s=socket.socket(socket.AF_INET,socket.SOCK_DGRAM); s.bind((sys.argv[1],9999)); s.recv(16)' "${MH_IP[$h]}" &
-    local rx=$! ok=0
-    for _ in $(seq 1 25); do
-      mh_exec "$first" python3 -c 'import socket,sys
-socket.socket(socket.AF_INET,socket.SOCK_DGRAM).sendto(b"x",(sys.argv[1],9999))' "${MH_IP[$h]}" 2>/dev/null
-      sleep 0.2
-      kill -0 $rx 2>/dev/null || { ok=1; break; }
-    done
-    wait $rx 2>/dev/null
-    [[ $ok -eq 1 ]] || { echo "FAIL: ${MH_IP[$h]} ($h) unreachable"; exit 1; }
-  done
-  mh_log "topology up: ${MH_HOSTS[*]} (namespaces ${MH_PREFIX}-*)"
-}
 tx_bytes() {   # bytes the switch sent towards HOST
   ip -n "$(mh_ns sw)" -s -j link show "p-$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)[0]["stats64"]["tx"]["bytes"])'
 }
@@ -162,7 +125,7 @@ done
 T1=$(mh_now_ms)
 
 # ---- 2. the fleet over a thin link ----------------------------------------------------------
-fleet_topology_up
+mh_topology_up
 [[ "${FLEET_RATE:-20mbit}" == none ]] || mh_rate control "${FLEET_RATE:-20mbit}"
 mh_cyclone_site_xml "$MH_WORK/cyclone-site.xml"
 DDS=(--dds cyclone --dds-xml "$MH_WORK/cyclone-site.xml")

@@ -89,13 +89,13 @@ table bridge pitsense {
   }
 }
 EOF
-  # bounded wait until every host receives a UDP datagram from sensors (links up, ARP done)
+  # bounded wait until every host receives a UDP datagram from the first host (links up, ARP done)
   for h in "${hosts[@]}"; do
     mh_exec "$h" timeout 5 python3 -c 'import socket,sys
 s=socket.socket(socket.AF_INET,socket.SOCK_DGRAM); s.bind((sys.argv[1],9999)); s.recv(16)' "${MH_IP[$h]}" &
     local rx=$! ok=0
     for _ in $(seq 1 25); do
-      mh_exec sensors python3 -c 'import socket,sys
+      mh_exec "${hosts[0]}" python3 -c 'import socket,sys
 socket.socket(socket.AF_INET,socket.SOCK_DGRAM).sendto(b"x",(sys.argv[1],9999))' "${MH_IP[$h]}" 2>/dev/null
       sleep 0.2
       kill -0 $rx 2>/dev/null || { ok=1; break; }
